@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.25)
+project(hopper VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+# No -ffast-math: results must be bit-identical for a scene, seed and thread count.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+option(HOPPER_NATIVE "tune for this CPU (-march=native); off keeps binaries portable" OFF)
+if(HOPPER_NATIVE)
+  add_compile_options(-march=native)
+endif()
+option(HOPPER_SANITIZE "build with address and undefined-behaviour sanitizers" OFF)
+if(HOPPER_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(GTest REQUIRED)
+find_package(box2d REQUIRED)
+find_package(benchmark QUIET)
+
+execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE HOPPER_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT HOPPER_GIT)
+  set(HOPPER_GIT "unknown")
+endif()
+configure_file(engine/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
+
+# engine/: scene, contact law, state, neighbour search, integrator, the DEM engine.
+file(GLOB ENGINE_SRC CONFIGURE_DEPENDS engine/*.cpp)
+add_library(hopper_engine STATIC ${ENGINE_SRC})
+target_include_directories(hopper_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(hopper_engine PUBLIC fmt::fmt tomlplusplus::tomlplusplus Eigen3::Eigen OpenMP::OpenMP_CXX)
+
+# measure/: measurements from snapshots, shared by both engines.
+file(GLOB MEASURE_SRC CONFIGURE_DEPENDS measure/*.cpp)
+add_library(hopper_measure STATIC ${MEASURE_SRC})
+target_link_libraries(hopper_measure PUBLIC hopper_engine)
+
+# box2d_baseline/: the same scene as Box2D rigid bodies.
+file(GLOB BOX2D_SRC CONFIGURE_DEPENDS box2d_baseline/*.cpp)
+add_library(hopper_box2d STATIC ${BOX2D_SRC})
+target_link_libraries(hopper_box2d PUBLIC hopper_engine box2d::box2d)
+
+# io/ and protocol/: results, snapshots, piles; the run protocol above any engine.
+file(GLOB RUN_SRC CONFIGURE_DEPENDS io/*.cpp protocol/*.cpp compare/*.cpp)
+list(FILTER RUN_SRC EXCLUDE REGEX ".*_main\\.cpp$")
+add_library(hopper_run STATIC ${RUN_SRC})
+target_link_libraries(hopper_run PUBLIC hopper_measure hopper_box2d nlohmann_json::nlohmann_json)
+
+add_executable(hopper app/main.cpp)
+target_link_libraries(hopper PRIVATE hopper_run CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,113 @@
+// The Box2D rigid-body baseline (SPEC 7): the same hopper scene, walls and recycling
+// as the DEM engine, with Box2D 2.4 circles instead of Hertz contacts. A qualitative
+// cross-check of flow patterns and clogging, not of forces.
+//
+// Units. Box2D is tuned for bodies of 0.1-10 m, so lengths are multiplied by
+// s = scene.box2d.length_scale inside Box2D, and g* is kept numerically (Froude
+// similarity). Then every time scales by sqrt(s) and every velocity by sqrt(s):
+//   x_b2 = s x,  t_b2 = sqrt(s) t,  v_b2 = sqrt(s) v,  omega_b2 = omega / sqrt(s),
+//   a_b2 = a (so gravity is (0, -g*) in both).
+// Masses: Box2D density 1 per grain material (mass_b2 = k m with k = s^2/(rho T)),
+// so forces are F = F_b2 / k. Everything the Simulator interface returns is SI.
+// Since the whole problem is Froude-invariant, only Box2D's fixed absolute
+// tolerances break scale invariance (b2_linearSlop = 0.005: the resting overlap,
+// 5/s of a 1 mm radius; b2_aabbExtension; b2_maxTranslation = 2 per step). That is
+// what bounds the usable scale range below (tests/box2d measure it).
+//
+// Restitution threshold. Box2D 2.4.1 makes impacts slower than a per-fixture
+// restitutionThreshold (default 1 Box2D unit/s, i.e. 1/sqrt(s) m/s physical: scale
+// dependent) perfectly inelastic, to keep resting stacks quiet. Here it is set in
+// physical units, kRestitutionThresholdFroude sqrt(g* d_S), the same at every scale.
+// Softer impacts than that do not bounce: unlike the DEM engine, whose restitution
+// is e at every speed.
+#pragma once
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "engine/scene.hpp"
+#include "engine/simulator.hpp"
+
+class b2World;
+class b2Body;
+class b2ContactListener;
+
+namespace hopper {
+
+// length_scale values that tests/box2d verified (flow rate independent of s within
+// statistical error, no tunnelling). Outside them the engine refuses the scene.
+inline constexpr double kBox2dMinLengthScale = 1;
+inline constexpr double kBox2dMaxLengthScale = 1e5;
+// Normal impact speed below which Box2D does not bounce, in units of sqrt(g* d_S).
+inline constexpr double kRestitutionThresholdFroude = 0.25;
+
+class Box2dEngine final : public Simulator {
+ public:
+  // Throws SceneError when the [box2d] parameters are outside the tested range.
+  explicit Box2dEngine(const Scene& scene);
+  ~Box2dEngine() override;
+  Box2dEngine(const Box2dEngine&) = delete;
+  Box2dEngine& operator=(const Box2dEngine&) = delete;
+
+  std::string engine_name() const override { return "box2d"; }
+  void add_grains(std::span<const GrainSpec> grains) override;
+  void set_outlet_open(bool open) override;
+  void advance(double duration_s) override;
+  void snapshot(Snapshot& out) const override;
+  double time() const override { return double(step_) * dt_; }
+  std::uint64_t step() const override { return step_; }
+  std::size_t grain_count() const override { return grains_.size(); }
+  double kinetic_energy() const override;
+  double max_grain_top() const override;
+  // Box2D's float state is written bit-exactly; its warm-start impulses (the
+  // contact cache) cannot be set through the API, so a loaded run restarts its
+  // contacts cold and continues close to, not bit-identical with, the saved one.
+  void save_state(std::ostream& out) const override;
+  void load_state(std::istream& in) override;
+
+  // For tests and benchmarks.
+  std::size_t queued() const { return queue_.size(); }
+  std::uint64_t recycled_total() const { return recycled_total_; }
+
+ private:
+  struct Grain {
+    b2Body* body = nullptr;
+    double radius = 0, mass = 0;  // SI
+    std::uint32_t generation = 0;
+    std::uint8_t species = 0;
+    bool active = true;
+    double tx = 0, ty = 0, tvx = 0, tvy = 0, tomega = 0;  // queued: where it re-enters (SI)
+  };
+
+  void build_walls();
+  b2Body* create_body(double x, double y, double angle, double vx, double vy, double omega, double radius,
+                      double mass, std::uint32_t id);
+  void world_step();
+  void recycle();
+  void check_sanity() const;
+  [[noreturn]] void blow_up(std::uint32_t id, const std::string& what) const;
+
+  Scene scene_;
+  double s_, sqrt_s_, mass_k_;  // length scale, sqrt(s), Box2D mass per kg
+  double dt_;                   // physical step, s
+  float dt_sub_b2_;             // one world.Step, Box2D time
+  int substeps_, vel_iters_, pos_iters_;
+  float restitution_threshold_b2_;
+  std::unique_ptr<b2ContactListener> listener_;
+  std::unique_ptr<b2World> world_;
+  b2Body* walls_ = nullptr;
+  bool outlet_open_ = false;
+  std::vector<Grain> grains_;     // index = id
+  std::deque<std::uint32_t> queue_;  // ids waiting to re-enter at the top (FIFO)
+  std::uint64_t step_ = 0, recycled_total_ = 0;
+  std::int64_t recycle_every_, sanity_every_;
+  double v_fall_;                 // free-fall speed over the domain height, m/s
+  double max_initial_speed_ = 0;  // of the grains added, m/s
+  double v_max() const;           // runaway-speed limit, m/s (SPEC 4, safety.max_speed_m_s)
+  double xmin_, xmax_;            // sideways limits of grain centres (free scenes may have none: +-inf)
+};
+
+std::unique_ptr<Simulator> make_box2d_engine(const Scene& scene);
+
+}  // namespace hopper

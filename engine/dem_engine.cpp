@@ -1,0 +1,495 @@
+#include "dem_engine.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "binary_io.hpp"
+#include "hopper_walls.hpp"
+#include "material.hpp"
+#include "segment_geometry.hpp"
+
+namespace hopper {
+
+DemEngine::DemEngine(const Scene& scene, int threads)
+    : scene_(scene), threads_(std::max(threads, 1)), dt_(scene.time.dt_s), g_star_(scene.gravity.effective()) {
+  gg_ = grain_grain_material(scene);
+  gw_ = grain_wall_material(scene);
+  friction_ = scene.material.friction > 0 || scene.material.wall_friction > 0;
+  skin_ = scene.neighbor.skin_fraction * scene.grains.small_diameter_m;
+  if (scene.kind == SceneKind::free && !scene.grains_init.empty()) {
+    double dmin = 1e300;
+    for (const auto& gi : scene.grains_init) dmin = std::min(dmin, gi.diameter_m);
+    skin_ = scene.neighbor.skin_fraction * dmin;
+  }
+  walls_ = scene_walls(scene, false);
+  wall_on_.assign(walls_.size(), 1);
+
+  // Cell grid: cells hold any pair within cutoff in neighbouring cells.
+  const double cell = scene.max_diameter() + skin_;
+  double x0, x1, y0, y1;
+  if (scene.kind == SceneKind::hopper) {
+    x0 = 0, x1 = scene.hopper.width_m, y0 = -2 * cell, y1 = scene.hopper.height_m + 2 * cell;
+  } else if (scene.domain.xmax_m > scene.domain.xmin_m) {
+    x0 = scene.domain.xmin_m, x1 = scene.domain.xmax_m, y0 = scene.domain.ymin_m, y1 = scene.domain.ymax_m;
+  } else {
+    x0 = y0 = 1e300, x1 = y1 = -1e300;
+    for (const auto& gi : scene.grains_init)
+      x0 = std::min(x0, gi.x_m), x1 = std::max(x1, gi.x_m), y0 = std::min(y0, gi.y_m), y1 = std::max(y1, gi.y_m);
+    for (const auto& w : walls_)
+      x0 = std::min({x0, w.x0_m, w.x1_m}), x1 = std::max({x1, w.x0_m, w.x1_m}),
+      y0 = std::min({y0, w.y0_m, w.y1_m}), y1 = std::max({y1, w.y0_m, w.y1_m});
+    const double margin = 20 * scene.max_diameter();
+    x0 -= margin, x1 += margin, y0 -= margin, y1 += margin;
+  }
+  grid_.x0 = x0, grid_.y0 = y0;
+  grid_.cell = cell;
+  while (((x1 - x0) / grid_.cell + 1) * ((y1 - y0) / grid_.cell + 1) > 4e6) grid_.cell *= 2;  // huge boxes
+  grid_.nx = std::max(1, int(std::ceil((x1 - x0) / grid_.cell)));
+  grid_.ny = std::max(1, int(std::ceil((y1 - y0) / grid_.cell)));
+
+  v_max_ = scene.safety.max_speed_m_s > 0 ? scene.safety.max_speed_m_s : 10.0 * impact_speed(scene);
+  recycle_every_ = std::max<std::int64_t>(1, std::llround(scene.recycle.check_interval_s / dt_));
+  sanity_every_ = std::max<std::int64_t>(1, std::llround(scene.safety.check_interval_s / dt_));
+
+  if (scene.kind == SceneKind::free) {
+    std::vector<GrainSpec> init;
+    for (const auto& gi : scene.grains_init)
+      init.push_back({gi.x_m, gi.y_m, gi.vx_m_s, gi.vy_m_s, gi.omega_rad_s, 0.5 * gi.diameter_m, 0});
+    add_grains(init);
+  }
+}
+
+void DemEngine::add_grains(std::span<const GrainSpec> add) {
+  const std::size_t n0 = g_.size(), n = n0 + add.size();
+  g_.for_each_array([n](auto& v) { v.resize(n); });
+  for (std::size_t k = 0; k < add.size(); ++k) {
+    const GrainSpec& s = add[k];
+    const std::size_t a = n0 + k;
+    const double m = disk_mass(scene_, s.radius);
+    g_.x[a] = s.x, g_.y[a] = s.y, g_.vx[a] = s.vx, g_.vy[a] = s.vy, g_.omega[a] = s.omega;
+    g_.radius[a] = s.radius, g_.inv_mass[a] = 1.0 / m, g_.inv_inertia[a] = 2.0 / (m * s.radius * s.radius);
+    g_.fx[a] = 0, g_.fy[a] = -m * g_star_, g_.torque[a] = 0;  // new grains touch nothing
+    g_.id[a] = std::uint32_t(a), g_.generation[a] = 0, g_.species[a] = s.species, g_.active[a] = 1, g_.fresh[a] = 1;
+  }
+  index_of_id_.resize(n);
+  need_build_ = true;
+}
+
+void DemEngine::set_outlet_open(bool open) {
+  if (scene_.kind != SceneKind::hopper || open == outlet_open_) return;
+  outlet_open_ = open;
+  // Wall indices: 0, 1 side walls; then the floor (closed) or two baffles (open); explicit walls after.
+  // The floor's springs are dropped with it; the half-step of its force already applied is negligible.
+  walls_ = scene_walls(scene_, open);
+  wall_on_.assign(walls_.size(), 1);
+  walls_list_ = WallList{};
+  need_build_ = true;
+}
+
+void DemEngine::rebuild_lists(bool sort) {
+  builder_.build(g_, walls_, wall_on_, grid_, skin_, sort, pairs_, walls_list_);
+  for (std::size_t k = 0; k < g_.size(); ++k) index_of_id_[g_.id[k]] = std::uint32_t(k);
+  stats_.list_builds++;
+  stats_.pairs = pairs_.size();
+  max_disp2_ = 0;
+  need_build_ = false;
+}
+
+// Velocity Verlet, first half: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt.
+void DemEngine::drift_and_kick() {
+  const std::size_t n = g_.size();
+  const double h = 0.5 * dt_, dt = dt_;
+  double md2 = 0;
+  double* __restrict x = g_.x.data();
+  double* __restrict y = g_.y.data();
+  double* __restrict vx = g_.vx.data();
+  double* __restrict vy = g_.vy.data();
+  double* __restrict om = g_.omega.data();
+  const double* __restrict fx = g_.fx.data();
+  const double* __restrict fy = g_.fy.data();
+  const double* __restrict tq = g_.torque.data();
+  const double* __restrict im = g_.inv_mass.data();
+  const double* __restrict ii = g_.inv_inertia.data();
+  const double* __restrict xb = g_.x_built.data();
+  const double* __restrict yb = g_.y_built.data();
+  const std::uint8_t* __restrict act = g_.active.data();
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : md2)
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!act[k]) continue;
+    vx[k] += h * fx[k] * im[k];
+    vy[k] += h * fy[k] * im[k];
+    om[k] += h * tq[k] * ii[k];
+    x[k] += dt * vx[k];
+    y[k] += dt * vy[k];
+    const double dx = x[k] - xb[k], dy = y[k] - yb[k];
+    md2 = std::max(md2, dx * dx + dy * dy);
+  }
+  max_disp2_ = md2;
+}
+
+template <bool Friction>
+void DemEngine::pair_forces() {
+  const std::size_t np = pairs_.size();
+  const double dt = dt_;
+  const PairMaterial mat = gg_;
+  const double* __restrict x = g_.x.data();
+  const double* __restrict y = g_.y.data();
+  const double* __restrict vx = g_.vx.data();
+  const double* __restrict vy = g_.vy.data();
+  const double* __restrict om = g_.omega.data();
+  const double* __restrict r = g_.radius.data();
+  const double* __restrict im = g_.inv_mass.data();
+  const std::uint32_t* __restrict pi = pairs_.i.data();
+  const std::uint32_t* __restrict pj = pairs_.j.data();
+  double* __restrict xi = pairs_.xi.data();
+  double* __restrict pfx = pairs_.fx.data();
+  double* __restrict pfy = pairs_.fy.data();
+  double* __restrict pft = pairs_.ft.data();
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::uint32_t a = pi[k], b = pj[k];
+    const double dx = x[a] - x[b], dy = y[a] - y[b], rs = r[a] + r[b];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rs * rs) {  // apart: the contact (if any) has ended, and its history with it
+      xi[k] = 0, pfx[k] = 0, pfy[k] = 0, pft[k] = 0;
+      continue;
+    }
+    const double d = std::sqrt(d2), inv_d = 1.0 / d;
+    const double nx = dx * inv_d, ny = dy * inv_d;  // from b to a
+    const double dvx = vx[a] - vx[b], dvy = vy[a] - vy[b];
+    ContactInput c;
+    c.delta_n = rs - d;
+    c.v_n = -(dvx * nx + dvy * ny);
+    c.v_t = Friction ? dvx * ny - dvy * nx + om[a] * r[a] + om[b] * r[b] : 0.0;  // t = (n_y, -n_x)
+    c.r_eff = r[a] * r[b] / rs;
+    c.m_eff = 1.0 / (im[a] + im[b]);
+    ContactForce f;
+    if constexpr (Friction) {
+      f = hertz_mindlin(c, mat, dt, xi[k]);
+    } else {
+      double unused = 0;
+      PairMaterial m0 = mat;
+      m0.mu = 0;
+      f = hertz_mindlin(c, m0, dt, unused);
+      f.f_t = 0;
+    }
+    pfx[k] = f.f_n * nx + f.f_t * ny;
+    pfy[k] = f.f_n * ny - f.f_t * nx;
+    pft[k] = f.f_t;
+  }
+}
+
+// Sums each grain's pair forces in a fixed order, adds its wall contacts and gravity,
+// then (with `kick`) the second half of velocity Verlet: v(t + dt) = v(t + dt/2) + a dt/2.
+template <bool Friction>
+void DemEngine::gather_and_kick(bool kick) {
+  const std::size_t n = g_.size();
+  const double h = 0.5 * dt_, dt = dt_, gs = g_star_;
+  const PairMaterial mat = gw_;
+  const Segment* walls = walls_.data();
+  double* __restrict fxo = g_.fx.data();
+  double* __restrict fyo = g_.fy.data();
+  double* __restrict tqo = g_.torque.data();
+  const double* __restrict x = g_.x.data();
+  const double* __restrict y = g_.y.data();
+  double* __restrict vx = g_.vx.data();
+  double* __restrict vy = g_.vy.data();
+  double* __restrict om = g_.omega.data();
+  const double* __restrict r = g_.radius.data();
+  const double* __restrict im = g_.inv_mass.data();
+  const double* __restrict ii = g_.inv_inertia.data();
+  const std::uint8_t* __restrict act = g_.active.data();
+  const std::uint32_t* __restrict gs0 = pairs_.gather_start.data();
+  const std::uint32_t* __restrict ge = pairs_.gather_entry.data();
+  const double* __restrict pfx = pairs_.fx.data();
+  const double* __restrict pfy = pairs_.fy.data();
+  const double* __restrict pft = pairs_.ft.data();
+  const std::uint32_t* __restrict ws = walls_list_.start.data();
+  const std::uint32_t* __restrict ww = walls_list_.wall.data();
+  double* __restrict wxi = walls_list_.xi.data();
+  double* __restrict wfx = walls_list_.fx.data();
+  double* __restrict wfy = walls_list_.fy.data();
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    if (!act[a]) {
+      fxo[a] = fyo[a] = tqo[a] = 0;
+      continue;
+    }
+    double fx = 0, fy = 0, ft = 0;
+    for (std::uint32_t e = gs0[a]; e < gs0[a + 1]; ++e) {
+      const std::uint32_t code = ge[e], k = code >> 1;
+      const double s = (code & 1u) ? -1.0 : 1.0;  // the pair's j receives minus the force
+      fx += s * pfx[k];
+      fy += s * pfy[k];
+      ft += pft[k];  // torque R f_t on both grains (see contact_law.hpp frame)
+    }
+    for (std::uint32_t e = ws[a]; e < ws[a + 1]; ++e) {
+      const Point q = closest_point(walls[ww[e]], x[a], y[a]);
+      const double dx = x[a] - q.x, dy = y[a] - q.y, d2 = dx * dx + dy * dy;
+      if (d2 >= r[a] * r[a]) {
+        wxi[e] = 0, wfx[e] = 0, wfy[e] = 0;
+        continue;
+      }
+      const double d = std::sqrt(d2), nx = dx / d, ny = dy / d;  // wall is an infinite-mass, flat "grain"
+      ContactInput c;
+      c.delta_n = r[a] - d;
+      c.v_n = -(vx[a] * nx + vy[a] * ny);
+      c.v_t = Friction ? vx[a] * ny - vy[a] * nx + om[a] * r[a] : 0.0;
+      c.r_eff = r[a];
+      c.m_eff = 1.0 / im[a];
+      double unused = 0;
+      const ContactForce f = hertz_mindlin(c, mat, dt, Friction ? wxi[e] : unused);
+      const double ftw = Friction ? f.f_t : 0.0;
+      wfx[e] = f.f_n * nx + ftw * ny;
+      wfy[e] = f.f_n * ny - ftw * nx;
+      fx += wfx[e];
+      fy += wfy[e];
+      ft += ftw;
+    }
+    fy -= gs / im[a];
+    fxo[a] = fx, fyo[a] = fy;
+    tqo[a] = Friction ? ft * r[a] : 0.0;
+    if (kick) {
+      vx[a] += h * fx * im[a];
+      vy[a] += h * fy * im[a];
+      om[a] += h * tqo[a] * ii[a];
+    }
+  }
+}
+
+void DemEngine::compute_forces() {
+  if (need_build_) rebuild_lists(false);
+  if (friction_) {
+    pair_forces<true>();
+    gather_and_kick<true>(false);
+  } else {
+    pair_forces<false>();
+    gather_and_kick<false>(false);
+  }
+}
+
+void DemEngine::step_once() {
+  drift_and_kick();
+  const double half_skin = 0.5 * skin_;
+  if (need_build_ || max_disp2_ > half_skin * half_skin) {
+    const bool sort = scene_.neighbor.sort_interval_builds > 0 &&
+                      ++builds_since_sort_ >= std::uint64_t(scene_.neighbor.sort_interval_builds);
+    if (sort) builds_since_sort_ = 0;
+    rebuild_lists(sort);
+  }
+  if (friction_) {
+    pair_forces<true>();
+    gather_and_kick<true>(true);
+  } else {
+    pair_forces<false>();
+    gather_and_kick<false>(true);
+  }
+  ++step_;
+  if (scene_.kind == SceneKind::hopper && std::int64_t(step_ % std::uint64_t(recycle_every_)) == 0) recycle();
+  if (std::int64_t(step_ % std::uint64_t(sanity_every_)) == 0) check_sanity();
+}
+
+void DemEngine::advance(double duration_s) {
+  const auto n = std::llround(duration_s / dt_);
+  if (need_build_) rebuild_lists(false);
+  for (long long k = 0; k < n; ++k) step_once();
+  check_sanity();  // what a caller sees after advance() has always been checked
+}
+
+void DemEngine::recycle() {
+  const std::size_t n = g_.size();
+  bool any = !queue_.empty();
+  for (std::size_t k = 0; k < n && !any; ++k) any = g_.active[k] && g_.y[k] < 0;
+  if (!any) return;
+  const double H = scene_.hopper.height_m, W = scene_.hopper.width_m, reach = 2 * scene_.max_diameter();
+  top_scratch_.clear();
+  for (std::size_t k = 0; k < n; ++k)
+    if (g_.active[k] && g_.y[k] > H - 2 * reach) top_scratch_.push_back({g_.x[k], g_.y[k], g_.radius[k]});
+  auto place = [&](std::size_t k) {
+    const double ty = g_.y[k] + H;
+    auto fx = free_spot_x(g_.x[k], ty, g_.radius[k], top_scratch_, 0.0, W);
+    if (!fx) return false;
+    g_.x[k] = *fx, g_.y[k] = ty;
+    g_.generation[k]++, g_.fresh[k] = 1, g_.active[k] = 1;
+    top_scratch_.push_back({g_.x[k], g_.y[k], g_.radius[k]});
+    stats_.recycled++;
+    need_build_ = true;
+    return true;
+  };
+  // The queue first (FIFO), then grains that have just left, in id order.
+  std::size_t kept = 0;
+  for (std::size_t q = 0; q < queue_.size(); ++q) {
+    const std::uint32_t k = index_of_id_[queue_[q]];
+    if (!place(k)) queue_[kept++] = queue_[q];
+  }
+  queue_.resize(kept);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!g_.active[k] || g_.y[k] >= 0) continue;
+    if (!place(k)) {  // wait, frozen below the hopper, velocity kept for re-entry
+      g_.active[k] = 0;
+      g_.fresh[k] = 1;
+      queue_.push_back(g_.id[k]);
+      need_build_ = true;
+    }
+  }
+  stats_.max_queue = std::max<std::uint64_t>(stats_.max_queue, queue_.size());
+}
+
+double DemEngine::max_overlap_fraction() const {
+  double worst = 0;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::uint32_t a = pairs_.i[k], b = pairs_.j[k];
+    const double d = std::hypot(g_.x[a] - g_.x[b], g_.y[a] - g_.y[b]);
+    worst = std::max(worst, (g_.radius[a] + g_.radius[b] - d) / std::min(g_.radius[a], g_.radius[b]));
+  }
+  return worst;
+}
+
+void DemEngine::blow_up(const std::string& what, const std::string& cause) const {
+  throw SimulationError(fmt::format("{}: simulation stopped at step {} (t = {:.6g} s): {}. Likely cause: {}",
+                                    scene_.source, step_, time(), what, cause));
+}
+
+void DemEngine::check_sanity() const {
+  const std::size_t n = g_.size();
+  const auto st = stability(scene_);
+  const std::string dt_cause =
+      fmt::format("the time step is too large for the contact stiffness (time.dt_s = {:g} s, stability limit "
+                  "{:.3g} s){}",
+                  dt_, st.dt_limit_s, st.ok ? "; or grains were placed overlapping" : "");
+  const double W = scene_.hopper.width_m, dmax = scene_.max_diameter();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!g_.active[k]) continue;
+    const double v2 = g_.vx[k] * g_.vx[k] + g_.vy[k] * g_.vy[k];
+    if (!std::isfinite(g_.x[k] + g_.y[k] + v2 + g_.omega[k]))
+      blow_up(fmt::format("grain {} has a non-finite position or velocity", g_.id[k]), dt_cause);
+    if (v2 > v_max_ * v_max_)
+      blow_up(fmt::format("grain {} moves at {:.3g} m/s, above the runaway limit {:.3g} m/s (safety.max_speed_m_s)",
+                          g_.id[k], std::sqrt(v2), v_max_),
+              "energy is growing without input: " + dt_cause);
+    if (scene_.kind == SceneKind::hopper) {
+      if (g_.x[k] < -dmax || g_.x[k] > W + dmax)
+        blow_up(fmt::format("grain {} left the hopper sideways at x = {:.4g} mm", g_.id[k], g_.x[k] * 1e3),
+                "it tunnelled through a side wall: " + dt_cause);
+    } else {
+      const double gx0 = grid_.x0, gy0 = grid_.y0, gx1 = gx0 + grid_.nx * grid_.cell,
+                   gy1 = gy0 + grid_.ny * grid_.cell;
+      if (g_.x[k] < gx0 || g_.x[k] > gx1 || g_.y[k] < gy0 || g_.y[k] > gy1)
+        blow_up(fmt::format("grain {} left the domain at ({:.4g}, {:.4g}) mm", g_.id[k], g_.x[k] * 1e3,
+                            g_.y[k] * 1e3),
+                "the [domain] box is too small for this scene, or " + dt_cause);
+    }
+  }
+  const double lim = scene_.safety.max_overlap_fraction;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::uint32_t a = pairs_.i[k], b = pairs_.j[k];
+    const double rs = g_.radius[a] + g_.radius[b];
+    const double dx = g_.x[a] - g_.x[b], dy = g_.y[a] - g_.y[b];
+    if (dx * dx + dy * dy >= rs * rs) continue;
+    const double ov = (rs - std::sqrt(dx * dx + dy * dy)) / std::min(g_.radius[a], g_.radius[b]);
+    if (ov > lim)
+      blow_up(fmt::format("grains {} and {} overlap by {:.3g} of the smaller radius (limit "
+                          "safety.max_overlap_fraction = {:g})",
+                          g_.id[a], g_.id[b], ov, lim),
+              dt_cause);
+  }
+  for (std::size_t a = 0; a + 1 < walls_list_.start.size(); ++a)
+    for (std::uint32_t e = walls_list_.start[a]; e < walls_list_.start[a + 1]; ++e) {
+      const Point q = closest_point(walls_[walls_list_.wall[e]], g_.x[a], g_.y[a]);
+      const double ov = (g_.radius[a] - std::hypot(g_.x[a] - q.x, g_.y[a] - q.y)) / g_.radius[a];
+      if (ov > lim)
+        blow_up(fmt::format("grain {} overlaps wall {} by {:.3g} of its radius (limit safety.max_overlap_fraction "
+                            "= {:g})",
+                            g_.id[a], walls_list_.wall[e], ov, lim),
+                dt_cause);
+    }
+}
+
+double DemEngine::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t k = 0; k < g_.size(); ++k) {
+    if (!g_.active[k]) continue;
+    e += 0.5 * (g_.vx[k] * g_.vx[k] + g_.vy[k] * g_.vy[k]) / g_.inv_mass[k] +
+         0.5 * g_.omega[k] * g_.omega[k] / g_.inv_inertia[k];
+  }
+  return e;
+}
+
+double DemEngine::max_grain_top() const {
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < g_.size(); ++k)
+    if (g_.active[k]) top = std::max(top, g_.y[k] + g_.radius[k]);
+  return top;
+}
+
+void DemEngine::snapshot(Snapshot& s) const {
+  const std::size_t n = g_.size();
+  s.resize(n);
+  s.time_s = time();
+  s.step = step_;
+  s.outlet_open = outlet_open_;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t o = g_.id[k];  // snapshot order is id order
+    s.id[o] = g_.id[k], s.generation[o] = g_.generation[k], s.species[o] = g_.species[k];
+    s.active[o] = g_.active[k];
+    s.x[o] = g_.x[k], s.y[o] = g_.y[k], s.vx[o] = g_.vx[k], s.vy[o] = g_.vy[k], s.omega[o] = g_.omega[k];
+    s.radius[o] = g_.radius[k], s.mass[o] = 1.0 / g_.inv_mass[k];
+    double fx = 0, fy = 0, fs = 0;
+    if (!need_build_ && k + 1 < pairs_.gather_start.size()) {
+      for (std::uint32_t e = pairs_.gather_start[k]; e < pairs_.gather_start[k + 1]; ++e) {
+        const std::uint32_t code = pairs_.gather_entry[e], p = code >> 1;
+        const double sg = (code & 1u) ? -1.0 : 1.0;
+        fx += sg * pairs_.fx[p], fy += sg * pairs_.fy[p], fs += std::hypot(pairs_.fx[p], pairs_.fy[p]);
+      }
+      for (std::uint32_t e = walls_list_.start[k]; e < walls_list_.start[k + 1]; ++e)
+        fx += walls_list_.fx[e], fy += walls_list_.fy[e], fs += std::hypot(walls_list_.fx[e], walls_list_.fy[e]);
+    }
+    s.fx[o] = fx, s.fy[o] = fy, s.f_sum[o] = fs;
+  }
+}
+
+namespace {
+constexpr const char* kMagic = "HOPPER-DEM-STATE-1";
+}
+
+void DemEngine::save_state(std::ostream& o) const {
+  o.write(kMagic, std::streamsize(std::char_traits<char>::length(kMagic)));
+  bin::put(o, std::uint64_t(g_.size()));
+  g_.for_each_array([&](const auto& v) { bin::put_vec(o, v); });
+  for (const auto* v : {&pairs_.i, &pairs_.j, &pairs_.gather_start, &pairs_.gather_entry}) bin::put_vec(o, *v);
+  for (const auto* v : {&pairs_.xi, &pairs_.fx, &pairs_.fy, &pairs_.ft}) bin::put_vec(o, *v);
+  bin::put_vec(o, walls_list_.start), bin::put_vec(o, walls_list_.wall);
+  bin::put_vec(o, walls_list_.xi), bin::put_vec(o, walls_list_.fx), bin::put_vec(o, walls_list_.fy);
+  bin::put_vec(o, queue_);
+  bin::put(o, step_), bin::put(o, builds_since_sort_), bin::put(o, std::uint8_t(need_build_)),
+      bin::put(o, std::uint8_t(outlet_open_)), bin::put(o, max_disp2_), bin::put(o, stats_);
+}
+
+void DemEngine::load_state(std::istream& in) {
+  bin::expect_magic(in, kMagic);
+  std::uint64_t n = 0;
+  bin::get(in, n);
+  g_.for_each_array([&](auto& v) { bin::get_vec(in, v); });
+  if (g_.size() != n) throw std::runtime_error("state file is corrupt (grain count)");
+  for (auto* v : {&pairs_.i, &pairs_.j, &pairs_.gather_start, &pairs_.gather_entry}) bin::get_vec(in, *v);
+  for (auto* v : {&pairs_.xi, &pairs_.fx, &pairs_.fy, &pairs_.ft}) bin::get_vec(in, *v);
+  bin::get_vec(in, walls_list_.start), bin::get_vec(in, walls_list_.wall);
+  bin::get_vec(in, walls_list_.xi), bin::get_vec(in, walls_list_.fx), bin::get_vec(in, walls_list_.fy);
+  bin::get_vec(in, queue_);
+  std::uint8_t nb = 0, op = 0;
+  bin::get(in, step_), bin::get(in, builds_since_sort_), bin::get(in, nb), bin::get(in, op), bin::get(in, max_disp2_),
+      bin::get(in, stats_);
+  need_build_ = nb != 0;
+  if ((op != 0) != outlet_open_) {  // walls follow the outlet; the lists saved above already match them
+    outlet_open_ = op != 0;
+    walls_ = scene_walls(scene_, outlet_open_);
+    wall_on_.assign(walls_.size(), 1);
+  }
+  index_of_id_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) index_of_id_[g_.id[k]] = std::uint32_t(k);
+}
+
+}  // namespace hopper

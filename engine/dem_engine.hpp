@@ -1,0 +1,83 @@
+// The soft-sphere DEM engine: Hertz-Mindlin contacts with Cundall-Strack history
+// (contact_law.hpp), velocity Verlet for translation and rotation, Verlet neighbour
+// lists, recycling through the bottom, and blow-up detection (SPEC 3-4).
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "contact_law.hpp"
+#include "grain_state.hpp"
+#include "neighbor_list.hpp"
+#include "recycle.hpp"
+#include "scene.hpp"
+#include "simulator.hpp"
+
+namespace hopper {
+
+struct DemStats {  // counters for progress lines and benchmarks
+  std::uint64_t list_builds = 0, recycled = 0, max_queue = 0;
+  std::size_t pairs = 0;
+};
+
+class DemEngine final : public Simulator {
+ public:
+  DemEngine(const Scene& scene, int threads = 1);
+  std::string engine_name() const override { return "dem"; }
+  void add_grains(std::span<const GrainSpec> grains) override;
+  void set_outlet_open(bool open) override;
+  void advance(double duration_s) override;
+  void snapshot(Snapshot& out) const override;
+  double time() const override { return double(step_) * dt_; }
+  std::uint64_t step() const override { return step_; }
+  std::size_t grain_count() const override { return g_.size(); }
+  double kinetic_energy() const override;
+  double max_grain_top() const override;
+  void save_state(std::ostream& out) const override;
+  void load_state(std::istream& in) override;
+
+  // For tests and benchmarks.
+  void step_once();
+  const GrainState& grains() const { return g_; }
+  GrainState& grains_mut() { return g_; }
+  const PairList& pairs() const { return pairs_; }
+  const DemStats& stats() const { return stats_; }
+  void rebuild_lists(bool sort);
+  void compute_forces();  // one force evaluation at the current state (advances the springs)
+  double max_overlap_fraction() const;
+
+ private:
+  void drift_and_kick();
+  template <bool Friction>
+  void pair_forces();
+  template <bool Friction>
+  void gather_and_kick(bool kick);
+  void recycle();
+  void check_sanity() const;
+  [[noreturn]] void blow_up(const std::string& what, const std::string& cause) const;
+
+  Scene scene_;
+  int threads_;
+  double dt_, g_star_, skin_;
+  bool friction_;  // mu > 0 anywhere: tangential springs and rotation are modelled
+  PairMaterial gg_, gw_;
+  std::vector<Segment> walls_;
+  std::vector<std::uint8_t> wall_on_;
+  bool outlet_open_ = false;
+  CellGrid grid_;
+  GrainState g_;
+  PairList pairs_;
+  WallList walls_list_;
+  NeighborBuilder builder_;
+  std::vector<std::uint32_t> queue_;  // ids waiting to re-enter at the top (FIFO)
+  std::uint64_t step_ = 0;
+  std::uint64_t builds_since_sort_ = 0;
+  bool need_build_ = true;
+  double max_disp2_ = 0;
+  double v_max_;                      // runaway-speed limit, m/s
+  std::int64_t recycle_every_, sanity_every_;
+  DemStats stats_;
+  std::vector<std::uint32_t> index_of_id_;
+  mutable std::vector<Disk> top_scratch_;
+};
+
+}  // namespace hopper

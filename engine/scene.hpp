@@ -1,0 +1,95 @@
+// The validated scene: every parameter of SPEC sections 1-5 in SI units.
+// A Scene is produced only by scene_reader (TOML -> validated Scene) or by
+// default_scene(); engines and measurements never see unvalidated input.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hopper {
+
+enum class TangentialStiffness { mindlin, paper };  // SPEC 3: S_t = 8 G* sqrt(R* dn) | 8 E* sqrt(R* dn)
+enum class SceneKind { hopper, free };              // hopper protocol, or explicit walls + grains only
+
+struct Segment {  // a wall: line segment, contact on both faces and at the end points
+  double x0_m, y0_m, x1_m, y1_m;
+};
+
+struct GrainInit {  // an explicit initial grain (validation scenes)
+  double x_m, y_m, vx_m_s, vy_m_s, omega_rad_s, diameter_m;
+};
+
+struct Scene {
+  std::string source;  // file path, for messages and results
+  SceneKind kind = SceneKind::hopper;
+  std::uint64_t seed = 1;
+
+  struct Hopper {
+    double width_m, height_m, thickness_m, baffle_height_m, outlet_m;
+  } hopper;
+  struct Grains {
+    double small_diameter_m, size_ratio, big_mass_fraction, polydispersity, density_kg_m3;
+  } grains;
+  struct Material {
+    double youngs_modulus_pa, poisson_ratio, friction, restitution;
+    double wall_youngs_modulus_pa, wall_poisson_ratio, wall_friction;
+  } material;
+  struct Contact {
+    TangentialStiffness tangential_stiffness;
+    bool clamp_attractive;
+  } contact;
+  struct Gravity {
+    double g_m_s2, tilt_deg;
+    double effective() const;  // g* = g sin(tilt)
+  } gravity;
+  struct Time {
+    double dt_s, max_dt_fraction_rayleigh, min_steps_per_contact, impact_speed_m_s;
+    bool allow_unstable;
+  } time;
+  struct Neighbor {
+    double skin_fraction;  // Verlet skin in units of the small diameter
+    double sort_interval_builds;
+  } neighbor;
+  struct Fill {
+    double fill_height_m, fill_packing_estimate, pour_packing_fraction, pour_interval_s, max_time_s;
+    std::int64_t grain_count;  // 0: derived from fill_height_m
+  } fill;
+  struct Settle {
+    double ke_threshold;  // kinetic energy per grain, units of m_S g* d_S
+    double max_time_s, check_interval_s;
+  } settle;
+  struct Run {
+    double transient_s, duration_s, sample_interval_s, block_count;
+  } run;
+  struct Recycle {
+    double check_interval_s;
+  } recycle;
+  struct Safety {
+    double max_overlap_fraction, max_speed_m_s, check_interval_s;
+  } safety;
+  struct Output {
+    double snapshot_interval_s;  // 0: none
+    bool csv, vtp;
+  } output;
+  struct Box2d {  // the rigid-body baseline (SPEC 7); lengths are multiplied by length_scale inside Box2D
+    double length_scale, dt_s, substeps, velocity_iterations, position_iterations;
+  } box2d;
+  struct Domain {  // free scenes: the box grains must stay in (0 extent: derived)
+    double xmin_m, xmax_m, ymin_m, ymax_m;
+  } domain;
+
+  std::vector<Segment> walls;      // explicit walls, in addition to the hopper's
+  std::vector<GrainInit> grains_init;  // explicit grains (inline or CSV)
+  std::string grains_csv;          // path as given, for results
+
+  // Derived, all from the fields above.
+  double small_radius() const { return 0.5 * grains.small_diameter_m; }
+  double big_diameter() const { return grains.small_diameter_m * grains.size_ratio; }
+  double small_mass() const;  // m_S = rho pi r^2 T
+  double max_diameter() const;
+};
+
+Scene default_scene();  // the defaults table applied to an empty file
+
+}  // namespace hopper

@@ -1,0 +1,165 @@
+#include "scene_params.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace hopper {
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr double mm = 1e-3;
+
+#define REAL(sec, k, field, def, lo, hi, si, doc) \
+  ParamSpec{sec, k, ParamKind::real, def, lo, hi, si, "", doc, [](Scene& s) { return &s.field; }}
+#define INT(sec, k, field, def, lo, hi, doc)                                                   \
+  ParamSpec{sec, k, ParamKind::integer, def, lo, hi, 1.0, "", doc, nullptr, nullptr, \
+            [](Scene& s) { return &s.field; }}
+#define BOOL(sec, k, field, def, doc) \
+  ParamSpec{sec, k, ParamKind::boolean, def, 0, 1, 1.0, "", doc, nullptr, [](Scene& s) { return &s.field; }}
+
+std::int64_t* seed_ref(Scene& s) { return reinterpret_cast<std::int64_t*>(&s.seed); }
+
+const std::array kParams = {
+    ParamSpec{"scene", "kind", ParamKind::choice, 0, 0, 1, 1.0, "hopper|free",
+              "hopper: the paper's protocol (pour, settle, open, recycle); free: explicit walls and grains only",
+              nullptr, nullptr, nullptr,
+              [](Scene& s, int v) { s.kind = static_cast<SceneKind>(v); },
+              [](const Scene& s) { return static_cast<int>(s.kind); }},
+    ParamSpec{"scene", "seed", ParamKind::integer, 1, 0, 9.007199254740992e15, 1.0, "",
+              "random seed (fill positions, species order); --seed overrides", nullptr, nullptr, seed_ref},
+
+    REAL("hopper", "width_mm", hopper.width_m, 100, 5, 5000, mm, "W: distance between the side walls"),
+    REAL("hopper", "height_mm", hopper.height_m, 450, 10, 20000, mm, "H: side wall height; recycling adds H to y"),
+    REAL("hopper", "thickness_mm", hopper.thickness_m, 2, 0.01, 1000, mm, "T: disk thickness (mass = rho pi r^2 T)"),
+    REAL("hopper", "baffle_height_mm", hopper.baffle_height_m, 25, 1, 10000, mm, "Hb: height of the outlet baffles"),
+    REAL("hopper", "outlet_mm", hopper.outlet_m, 30, 0, 5000, mm, "D: outlet size, centred at W/2"),
+
+    REAL("grains", "small_diameter_mm", grains.small_diameter_m, 2.0, 0.01, 1000, mm, "d_S: small grain diameter"),
+    REAL("grains", "size_ratio", grains.size_ratio, 1.2, 1.0, 10.0, 1.0, "gamma = d_B / d_S"),
+    REAL("grains", "big_mass_fraction", grains.big_mass_fraction, 0.5, 0.0, 1.0, 1.0,
+         "X_B: mass of big grains / mass of all grains"),
+    REAL("grains", "polydispersity", grains.polydispersity, 0.0, 0.0, 0.3, 1.0,
+         "relative half-width of a uniform diameter noise on every grain"),
+    REAL("grains", "density_kg_m3", grains.density_kg_m3, 7800, 1, 1e5, 1.0, "rho: grain density"),
+
+    REAL("material", "youngs_modulus_pa", material.youngs_modulus_pa, 1e9, 1e3, 1e13, 1.0, "E of the grains"),
+    REAL("material", "poisson_ratio", material.poisson_ratio, 0.3, 0.0, 0.49, 1.0, "nu of the grains"),
+    REAL("material", "friction", material.friction, 0.5, 0.0, 100, 1.0, "mu, grain-grain Coulomb friction"),
+    REAL("material", "restitution", material.restitution, 0.5, 0.0, 1.0, 1.0,
+         "e: normal restitution (enters through beta; e = 0 is fully damped)"),
+    REAL("material", "wall_youngs_modulus_pa", material.wall_youngs_modulus_pa, 1e9, 1e3, 1e13, 1.0, "E of the walls"),
+    REAL("material", "wall_poisson_ratio", material.wall_poisson_ratio, 0.3, 0.0, 0.49, 1.0, "nu of the walls"),
+    REAL("material", "wall_friction", material.wall_friction, 0.5, 0.0, 100, 1.0, "mu, grain-wall Coulomb friction"),
+
+    ParamSpec{"contact", "tangential_stiffness", ParamKind::choice, 0, 0, 1, 1.0, "mindlin|paper",
+              "mindlin: S_t = 8 G* sqrt(R* dn); paper: S_t = 8 E* sqrt(R* dn) as printed", nullptr, nullptr, nullptr,
+              [](Scene& s, int v) { s.contact.tangential_stiffness = static_cast<TangentialStiffness>(v); },
+              [](const Scene& s) { return static_cast<int>(s.contact.tangential_stiffness); }},
+    BOOL("contact", "clamp_attractive", contact.clamp_attractive, 0,
+         "clamp a net attractive normal force to 0 (changes the restitution; see docs/physics.md)"),
+
+    REAL("gravity", "g_m_s2", gravity.g_m_s2, 9.81, 0, 1000, 1.0, "g"),
+    REAL("gravity", "tilt_deg", gravity.tilt_deg, 18, 0, 90, 1.0, "tilt of the hopper plane: g* = g sin(tilt)"),
+
+    REAL("time", "dt_s", time.dt_s, 1e-6, 1e-12, 1e-2, 1.0, "time step"),
+    REAL("time", "max_dt_fraction_rayleigh", time.max_dt_fraction_rayleigh, 0.2, 0.001, 1.0, 1.0,
+         "stability limit: dt may not exceed this fraction of the Rayleigh time"),
+    REAL("time", "min_steps_per_contact", time.min_steps_per_contact, 20, 2, 1e6, 1.0,
+         "stability limit: a Hertz contact at the impact speed must last this many steps"),
+    REAL("time", "impact_speed_m_s", time.impact_speed_m_s, 0, 0, 1e4, 1.0,
+         "largest impact speed for the contact-time limit (0: free fall over the domain height)"),
+    BOOL("time", "allow_unstable", time.allow_unstable, 0,
+         "run even when dt exceeds the stability limit (trade studies); blow-up detection stays on"),
+
+    REAL("neighbor", "skin_fraction", neighbor.skin_fraction, 0.2, 0.01, 5, 1.0,
+         "Verlet skin in units of d_S; the list is rebuilt when a grain moved half of it"),
+    REAL("neighbor", "sort_interval_builds", neighbor.sort_interval_builds, 20, 0, 1e9, 1.0,
+         "reorder grains along the cell grid every this many list builds (0: never)"),
+
+    REAL("fill", "fill_height_mm", fill.fill_height_m, 425, 1, 1e5, mm, "Hp: target height of the settled pile top"),
+    INT("fill", "grain_count", fill.grain_count, 0, 0, 1e8, "number of grains (0: derived from fill_height_mm)"),
+    REAL("fill", "fill_packing_estimate", fill.fill_packing_estimate, 0.84, 0.3, 0.91, 1.0,
+         "packing fraction assumed to turn fill_height_mm into a grain count"),
+    REAL("fill", "pour_packing_fraction", fill.pour_packing_fraction, 0.45, 0.01, 0.6, 1.0,
+         "packing fraction of each random batch poured in above the pile"),
+    REAL("fill", "pour_interval_s", fill.pour_interval_s, 0.02, 1e-5, 100, 1.0,
+         "time between pour batches (the pour rate)"),
+    REAL("fill", "max_time_s", fill.max_time_s, 10, 1e-4, 1e4, 1.0, "give up pouring after this simulated time"),
+
+    REAL("settle", "ke_threshold", settle.ke_threshold, 1e-3, 1e-12, 1e6, 1.0,
+         "settled when kinetic energy per grain < this, in units of m_S g* d_S"),
+    REAL("settle", "max_time_s", settle.max_time_s, 10, 1e-4, 1e4, 1.0, "give up settling after this simulated time"),
+    REAL("settle", "check_interval_s", settle.check_interval_s, 0.005, 1e-6, 10, 1.0, "how often settling is checked"),
+
+    REAL("run", "transient_s", run.transient_s, 1.0, 0, 1e5, 1.0, "discarded time after the outlet opens"),
+    REAL("run", "duration_s", run.duration_s, 5.0, 0, 1e6, 1.0, "measured time after the transient"),
+    REAL("run", "sample_interval_s", run.sample_interval_s, 0.01, 1e-6, 100, 1.0,
+         "time between samples of the measurements (flow-rate time series bin)"),
+    REAL("run", "block_count", run.block_count, 10, 2, 1000, 1.0, "blocks for block-averaged error bars"),
+
+    REAL("recycle", "check_interval_s", recycle.check_interval_s, 1e-4, 1e-9, 1, 1.0,
+         "how often grains below y = 0 are moved to the top"),
+
+    REAL("safety", "max_overlap_fraction", safety.max_overlap_fraction, 0.2, 0.001, 1, 1.0,
+         "stop when an overlap exceeds this fraction of the smaller radius"),
+    REAL("safety", "max_speed_m_s", safety.max_speed_m_s, 0, 0, 1e6, 1.0,
+         "stop when a grain is faster (0: 10 x the free-fall speed over the domain plus initial speeds)"),
+    REAL("safety", "check_interval_s", safety.check_interval_s, 1e-4, 1e-9, 10, 1.0, "how often blow-up is checked"),
+
+    REAL("output", "snapshot_interval_s", output.snapshot_interval_s, 0.5, 0, 1e6, 1.0,
+         "time between particle snapshots (0: none)"),
+    BOOL("output", "csv", output.csv, 1, "write snapshots as CSV"),
+    BOOL("output", "vtp", output.vtp, 1, "write snapshots as VTK PolyData (.vtp) for ParaView"),
+
+    REAL("box2d", "length_scale", box2d.length_scale, 100, 10, 1000, 1.0,
+         "Box2D lengths = physical lengths x this (Box2D is tuned for 0.1-10 m bodies); g* kept"),
+    REAL("box2d", "dt_s", box2d.dt_s, 2e-4, 1e-7, 1e-2, 1.0, "Box2D physical time step (before scaling)"),
+    REAL("box2d", "substeps", box2d.substeps, 1, 1, 100, 1.0, "Box2D world steps per time step"),
+    REAL("box2d", "velocity_iterations", box2d.velocity_iterations, 8, 1, 1000, 1.0, "Box2D velocity iterations"),
+    REAL("box2d", "position_iterations", box2d.position_iterations, 3, 1, 1000, 1.0, "Box2D position iterations"),
+
+    REAL("domain", "xmin_mm", domain.xmin_m, 0, -1e6, 1e6, mm, "free scenes: domain box (all four 0: derived)"),
+    REAL("domain", "xmax_mm", domain.xmax_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),
+    REAL("domain", "ymin_mm", domain.ymin_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),
+    REAL("domain", "ymax_mm", domain.ymax_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),
+};
+#undef REAL
+#undef INT
+#undef BOOL
+}  // namespace
+
+std::span<const ParamSpec> scene_params() { return kParams; }
+
+const ParamSpec* find_param(std::string_view section, std::string_view key) {
+  for (const auto& p : kParams)
+    if (p.section == section && p.key == key) return &p;
+  return nullptr;
+}
+
+double param_value(const ParamSpec& p, const Scene& s) {
+  auto& m = const_cast<Scene&>(s);  // accessors are shared by reader and writer
+  switch (p.kind) {
+    case ParamKind::real: return *p.real(m) / p.to_si;
+    case ParamKind::integer: return static_cast<double>(*p.integer(m));
+    case ParamKind::boolean: return *p.boolean(m) ? 1.0 : 0.0;
+    case ParamKind::choice: return p.get_choice(s);
+  }
+  return 0;
+}
+
+void set_param(const ParamSpec& p, Scene& s, double v) {
+  switch (p.kind) {
+    case ParamKind::real: *p.real(s) = v * p.to_si; break;
+    case ParamKind::integer: *p.integer(s) = static_cast<std::int64_t>(std::llround(v)); break;
+    case ParamKind::boolean: *p.boolean(s) = v != 0; break;
+    case ParamKind::choice: p.set_choice(s, static_cast<int>(v)); break;
+  }
+}
+
+Scene default_scene() {
+  Scene s;
+  for (const auto& p : kParams) set_param(p, s, p.def);
+  return s;
+}
+
+}  // namespace hopper

@@ -1,0 +1,333 @@
+#include "scene_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "scene_params.hpp"
+
+namespace hopper {
+namespace {
+
+[[noreturn]] void fail(const std::string& file, std::string_view key, const std::string& what) {
+  throw SceneError(fmt::format("{}: {}: {}", file, key, what));
+}
+
+std::string range_text(const ParamSpec& p) {
+  if (p.kind == ParamKind::choice) return fmt::format("one of {}", p.choices);
+  if (p.kind == ParamKind::boolean) return "true or false";
+  return fmt::format("allowed range [{:g}, {:g}]", p.lo, p.hi);
+}
+
+double checked_number(const toml::node& n, const std::string& file, const std::string& key) {
+  if (auto v = n.value_exact<double>()) return *v;
+  if (auto i = n.value_exact<int64_t>()) return static_cast<double>(*i);
+  fail(file, key, "expected a number");
+}
+
+void apply_value(Scene& s, const ParamSpec& p, const toml::node& n, const std::string& file) {
+  const std::string key = fmt::format("{}.{}", p.section, p.key);
+  double v = 0;
+  switch (p.kind) {
+    case ParamKind::boolean:
+      if (!n.is_boolean()) fail(file, key, "expected true or false");
+      v = n.value<bool>().value() ? 1 : 0;
+      break;
+    case ParamKind::choice: {
+      if (!n.is_string()) fail(file, key, fmt::format("expected a string, {}", range_text(p)));
+      const std::string str = n.value<std::string>().value();
+      int idx = 0, found = -1;
+      std::string_view rest = p.choices;
+      while (!rest.empty()) {
+        auto bar = rest.find('|');
+        if (rest.substr(0, bar) == str) found = idx;
+        ++idx;
+        rest = bar == std::string_view::npos ? std::string_view{} : rest.substr(bar + 1);
+      }
+      if (found < 0) fail(file, key, fmt::format("'{}' is not {}", str, range_text(p)));
+      v = found;
+      break;
+    }
+    case ParamKind::integer:
+      if (!n.is_integer()) fail(file, key, "expected an integer");
+      v = static_cast<double>(n.value<int64_t>().value());
+      break;
+    case ParamKind::real: v = checked_number(n, file, key); break;
+  }
+  if (!std::isfinite(v) || v < p.lo || v > p.hi)
+    fail(file, key, fmt::format("{:g} is out of range: {}", v, range_text(p)));
+  set_param(p, s, v);
+}
+
+double req_number(const toml::table& t, const char* k, const std::string& file, const std::string& where,
+                  double dflt = NAN) {
+  const toml::node* n = t.get(k);
+  if (!n) {
+    if (!std::isnan(dflt)) return dflt;
+    fail(file, fmt::format("{}.{}", where, k), "missing");
+  }
+  double v = checked_number(*n, file, fmt::format("{}.{}", where, k));
+  if (!std::isfinite(v)) fail(file, fmt::format("{}.{}", where, k), "must be finite");
+  return v;
+}
+
+void check_keys(const toml::table& t, std::initializer_list<std::string_view> allowed, const std::string& file,
+                const std::string& where) {
+  for (auto&& [k, v] : t) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || a == k.str();
+    if (!ok) {
+      std::string list;
+      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      fail(file, fmt::format("{}.{}", where, k.str()), fmt::format("unknown key (allowed: {})", list));
+    }
+  }
+}
+
+GrainInit grain_from_table(const toml::table& t, const std::string& file, const std::string& where) {
+  check_keys(t, {"x_mm", "y_mm", "vx_m_s", "vy_m_s", "omega_rad_s", "diameter_mm"}, file, where);
+  GrainInit g{req_number(t, "x_mm", file, where) * 1e-3, req_number(t, "y_mm", file, where) * 1e-3,
+              req_number(t, "vx_m_s", file, where, 0), req_number(t, "vy_m_s", file, where, 0),
+              req_number(t, "omega_rad_s", file, where, 0), req_number(t, "diameter_mm", file, where) * 1e-3};
+  if (g.diameter_m <= 0) fail(file, where + ".diameter_mm", "must be > 0");
+  return g;
+}
+
+std::vector<GrainInit> read_grains_csv(const std::string& path, const std::string& file) {
+  std::ifstream in(path);
+  if (!in) fail(file, "scene.grains_csv", fmt::format("cannot open '{}'", path));
+  std::string line;
+  std::getline(in, line);
+  const std::string expected = "x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm";
+  if (line.rfind(expected, 0) != 0)
+    fail(file, "scene.grains_csv", fmt::format("'{}': first line must be the header '{}'", path, expected));
+  std::vector<GrainInit> out;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    double v[6];
+    char comma;
+    for (int c = 0; c < 6; ++c) {
+      if (!(ss >> v[c]) || !std::isfinite(v[c]))
+        fail(file, "scene.grains_csv", fmt::format("'{}' line {}: column {} is not a number", path, row, c + 1));
+      if (c < 5 && !(ss >> comma && comma == ','))
+        fail(file, "scene.grains_csv", fmt::format("'{}' line {}: expected 6 comma-separated numbers", path, row));
+    }
+    if (v[5] <= 0) fail(file, "scene.grains_csv", fmt::format("'{}' line {}: diameter_mm must be > 0", path, row));
+    out.push_back({v[0] * 1e-3, v[1] * 1e-3, v[2], v[3], v[4], v[5] * 1e-3});
+  }
+  return out;
+}
+
+void apply_table(Scene& s, const toml::table& root, const std::string& file, const std::filesystem::path& dir,
+                 std::set<std::string>& seen_extends) {
+  if (auto ext = root.get("extends")) {
+    if (!ext->is_string()) fail(file, "extends", "expected a file name");
+    auto base = (dir / ext->value<std::string>().value()).lexically_normal();
+    if (!seen_extends.insert(base.string()).second) fail(file, "extends", "circular extends");
+    toml::table bt;
+    try {
+      bt = toml::parse_file(base.string());
+    } catch (const toml::parse_error& e) {
+      fail(base.string(), "extends", fmt::format("parse error at line {}: {}", e.source().begin.line,
+                                                 std::string(e.description())));
+    }
+    apply_table(s, bt, base.string(), base.parent_path(), seen_extends);
+  }
+  for (auto&& [sec, node] : root) {
+    const std::string section(sec.str());
+    if (section == "extends") continue;
+    if (section == "wall" || section == "grain") {
+      auto* arr = node.as_array();
+      if (!arr) fail(file, section, "expected an array of tables: [[" + section + "]]");
+      int idx = 0;
+      for (auto& el : *arr) {
+        const std::string where = fmt::format("{}[{}]", section, idx++);
+        auto* t = el.as_table();
+        if (!t) fail(file, where, "expected a table");
+        if (section == "wall") {
+          check_keys(*t, {"x0_mm", "y0_mm", "x1_mm", "y1_mm"}, file, where);
+          Segment w{req_number(*t, "x0_mm", file, where) * 1e-3, req_number(*t, "y0_mm", file, where) * 1e-3,
+                    req_number(*t, "x1_mm", file, where) * 1e-3, req_number(*t, "y1_mm", file, where) * 1e-3};
+          if (std::hypot(w.x1_m - w.x0_m, w.y1_m - w.y0_m) <= 0) fail(file, where, "wall has zero length");
+          s.walls.push_back(w);
+        } else {
+          s.grains_init.push_back(grain_from_table(*t, file, where));
+        }
+      }
+      continue;
+    }
+    auto* tbl = node.as_table();
+    if (!tbl) fail(file, section, "unknown top-level key (expected a table such as [hopper])");
+    for (auto&& [k, v] : *tbl) {
+      const std::string key(k.str());
+      if (section == "scene" && key == "grains_csv") {
+        if (!v.is_string()) fail(file, "scene.grains_csv", "expected a file name");
+        s.grains_csv = v.value<std::string>().value();
+        auto csv = s.grains_csv;
+        if (!std::filesystem::path(csv).is_absolute()) csv = (dir / csv).string();
+        auto g = read_grains_csv(csv, file);
+        s.grains_init.insert(s.grains_init.end(), g.begin(), g.end());
+        continue;
+      }
+      const ParamSpec* p = find_param(section, key);
+      if (!p) {
+        std::string list;
+        for (const auto& q : scene_params())
+          if (q.section == section) list += (list.empty() ? "" : ", ") + std::string(q.key);
+        if (list.empty()) fail(file, section, "unknown table");
+        fail(file, section + "." + key, fmt::format("unknown key (allowed in [{}]: {})", section, list));
+      }
+      apply_value(s, *p, v, file);
+    }
+  }
+}
+
+void apply_override(Scene& s, const std::string& ov) {
+  auto eq = ov.find('=');
+  auto dot = ov.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+    fail("--set", ov, "expected section.key=value");
+  const std::string sec = ov.substr(0, dot), key = ov.substr(dot + 1, eq - dot - 1);
+  const ParamSpec* p = find_param(sec, key);
+  if (!p) fail("--set", sec + "." + key, "unknown key");
+  toml::table t;
+  try {
+    t = toml::parse("v = " + ov.substr(eq + 1));
+  } catch (const toml::parse_error&) {
+    try {  // bare words are strings: --set contact.tangential_stiffness=paper
+      t = toml::parse("v = \"" + ov.substr(eq + 1) + "\"");
+    } catch (const toml::parse_error&) {
+      fail("--set", sec + "." + key, "cannot parse the value");
+    }
+  }
+  apply_value(s, *p, *t.get("v"), "--set");
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(fmt::format("{}:{}:{}: TOML parse error: {}", name, e.source().begin.line,
+                                 e.source().begin.column, std::string(e.description())));
+  }
+  Scene s = default_scene();
+  s.source = name;
+  std::set<std::string> seen{name};
+  apply_table(s, root, name, std::filesystem::path(name).parent_path(), seen);
+  for (const auto& ov : overrides) apply_override(s, ov);
+  validate_scene(s);
+  return s;
+}
+
+Scene read_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path, overrides);
+}
+
+void validate_scene(const Scene& s) {
+  const std::string& f = s.source;
+  const auto& h = s.hopper;
+  const double dmax = s.max_diameter();
+  if (s.kind == SceneKind::hopper) {
+    if (h.outlet_m >= h.width_m)
+      fail(f, "hopper.outlet_mm", fmt::format("{:g} must be smaller than hopper.width_mm = {:g}", h.outlet_m * 1e3,
+                                              h.width_m * 1e3));
+    if (h.baffle_height_m >= h.height_m)
+      fail(f, "hopper.baffle_height_mm", fmt::format("{:g} must be below hopper.height_mm = {:g}",
+                                                     h.baffle_height_m * 1e3, h.height_m * 1e3));
+    if (h.width_m < 4 * dmax)
+      fail(f, "hopper.width_mm", fmt::format("{:g} must hold at least 4 of the largest grains ({:g} mm)",
+                                             h.width_m * 1e3, 4 * dmax * 1e3));
+    if (s.fill.grain_count == 0) {
+      const double top = h.height_m - 3 * dmax;  // room for recycled grains to enter above the pile
+      if (s.fill.fill_height_m <= h.baffle_height_m + dmax || s.fill.fill_height_m > top)
+        fail(f, "fill.fill_height_mm", fmt::format("{:g} must lie in ({:g}, {:g}]: above the baffles and 3 grain "
+                                                   "diameters below the wall top",
+                                                   s.fill.fill_height_m * 1e3, (h.baffle_height_m + dmax) * 1e3,
+                                                   top * 1e3));
+    }
+    if (!s.grains_init.empty())
+      fail(f, "grain", "explicit grains belong to scene.kind = \"free\"; a hopper scene pours its own");
+    // A grain falling from Hb to 0 must be seen below Hb by at least one sample, or the
+    // outlet counter would miss it (measure/outlet_flow.hpp).
+    const double fall = std::sqrt(2 * h.baffle_height_m / std::max(s.gravity.effective(), 1e-300));
+    if (s.run.sample_interval_s > 0.5 * fall)
+      fail(f, "run.sample_interval_s",
+           fmt::format("{:g} s must be below half the free-fall time from the baffles to the bottom ({:g} s)",
+                       s.run.sample_interval_s, 0.5 * fall));
+    if (s.recycle.check_interval_s > s.run.sample_interval_s)
+      fail(f, "recycle.check_interval_s", fmt::format("{:g} s must not exceed run.sample_interval_s = {:g} s",
+                                                      s.recycle.check_interval_s, s.run.sample_interval_s));
+  } else {
+    if (s.grains_init.empty()) fail(f, "grain", "a free scene needs at least one [[grain]] or scene.grains_csv");
+    const auto& d = s.domain;
+    const bool derived = d.xmin_m == 0 && d.xmax_m == 0 && d.ymin_m == 0 && d.ymax_m == 0;
+    if (!derived && (d.xmax_m <= d.xmin_m || d.ymax_m <= d.ymin_m))
+      fail(f, "domain", "xmax_mm must exceed xmin_mm and ymax_mm must exceed ymin_mm");
+    for (size_t i = 0; i < s.grains_init.size(); ++i) {
+      const auto& g = s.grains_init[i];
+      if (!derived && (g.x_m < d.xmin_m || g.x_m > d.xmax_m || g.y_m < d.ymin_m || g.y_m > d.ymax_m))
+        fail(f, fmt::format("grain[{}]", i), "lies outside the [domain] box");
+    }
+    // Initial overlaps beyond the blow-up limit would explode at the first step.
+    for (size_t i = 0; i < s.grains_init.size() && s.grains_init.size() <= 5000; ++i)
+      for (size_t j = i + 1; j < s.grains_init.size(); ++j) {
+        const auto &a = s.grains_init[i], &b = s.grains_init[j];
+        const double ov = 0.5 * (a.diameter_m + b.diameter_m) - std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+        if (ov > s.safety.max_overlap_fraction * 0.5 * std::min(a.diameter_m, b.diameter_m))
+          fail(f, fmt::format("grain[{}]", j), fmt::format("overlaps grain[{}] by {:g} mm", i, ov * 1e3));
+      }
+  }
+  if (s.output.snapshot_interval_s > 0 && s.output.snapshot_interval_s < s.time.dt_s)
+    fail(f, "output.snapshot_interval_s", "must be 0 (none) or at least one time step");
+  if (s.run.sample_interval_s < s.time.dt_s)
+    fail(f, "run.sample_interval_s", fmt::format("must be at least time.dt_s = {:g}", s.time.dt_s));
+}
+
+std::string canonical_toml(const Scene& s) {
+  std::string out;
+  std::string_view section;
+  for (const auto& p : scene_params()) {
+    if (p.section != section) {
+      section = p.section;
+      out += fmt::format("{}[{}]\n", out.empty() ? "" : "\n", section);
+    }
+    const double v = param_value(p, s);
+    switch (p.kind) {
+      case ParamKind::boolean: out += fmt::format("{} = {}\n", p.key, v != 0 ? "true" : "false"); break;
+      case ParamKind::integer: out += fmt::format("{} = {}\n", p.key, static_cast<int64_t>(v)); break;
+      case ParamKind::choice: {
+        std::string_view rest = p.choices;
+        for (int i = 0; i < static_cast<int>(v); ++i) rest = rest.substr(rest.find('|') + 1);
+        out += fmt::format("{} = \"{}\"\n", p.key, rest.substr(0, rest.find('|')));
+        break;
+      }
+      case ParamKind::real: out += fmt::format("{} = {:.17g}\n", p.key, v); break;
+    }
+  }
+  for (const auto& w : s.walls)
+    out += fmt::format("\n[[wall]]\nx0_mm = {:.17g}\ny0_mm = {:.17g}\nx1_mm = {:.17g}\ny1_mm = {:.17g}\n",
+                       w.x0_m * 1e3, w.y0_m * 1e3, w.x1_m * 1e3, w.y1_m * 1e3);
+  for (const auto& g : s.grains_init)
+    out += fmt::format(
+        "\n[[grain]]\nx_mm = {:.17g}\ny_mm = {:.17g}\nvx_m_s = {:.17g}\nvy_m_s = {:.17g}\nomega_rad_s = {:.17g}\n"
+        "diameter_mm = {:.17g}\n",
+        g.x_m * 1e3, g.y_m * 1e3, g.vx_m_s, g.vy_m_s, g.omega_rad_s, g.diameter_m * 1e3);
+  return out;
+}
+
+}  // namespace hopper

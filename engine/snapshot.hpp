@@ -1,0 +1,33 @@
+// The engine-independent picture of the grains at one instant. Both engines fill it;
+// every measurement and every writer reads only this. Grains are ordered by id.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace hopper {
+
+struct Snapshot {
+  double time_s = 0;
+  std::uint64_t step = 0;
+  bool outlet_open = false;
+  std::vector<std::uint32_t> id;          // stable grain id, 0..N-1
+  std::vector<std::uint32_t> generation;  // times the grain was recycled (a recycled grain is new)
+  std::vector<std::uint8_t> species;      // 0 small, 1 big (free scenes: 0)
+  std::vector<double> x, y;               // centre, m
+  std::vector<double> vx, vy;             // m/s
+  std::vector<double> omega;              // rad/s, counter-clockwise
+  std::vector<double> radius;             // m
+  std::vector<double> mass;               // kg
+  std::vector<double> fx, fy;             // net contact force (no gravity), N
+  std::vector<double> f_sum;              // sum of contact force magnitudes, N (force maps)
+  std::vector<std::uint8_t> active;       // 0 while waiting in the recycling queue
+
+  std::size_t size() const { return id.size(); }
+  void resize(std::size_t n) {
+    for (auto* v : {&id, &generation}) v->resize(n);
+    for (auto* v : {&species, &active}) v->resize(n);
+    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &mass, &fx, &fy, &f_sum}) v->resize(n);
+  }
+};
+
+}  // namespace hopper

@@ -1,0 +1,13 @@
+// The engines behind `--engine`: one name each.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "engine/scene.hpp"
+#include "engine/simulator.hpp"
+
+namespace hopper {
+
+std::unique_ptr<Simulator> make_engine(const Scene& s, const std::string& name, int threads);
+
+}  // namespace hopper

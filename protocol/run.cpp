@@ -1,0 +1,274 @@
+#include "run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "engine/binary_io.hpp"
+#include "engine/material.hpp"
+#include "engine/rng.hpp"
+#include "engine/scene_reader.hpp"
+#include "io/atomic_file.hpp"
+#include "io/sha256.hpp"
+#include "io/snapshot_writer.hpp"
+#include "measure/outlet_flow.hpp"
+#include "measure/packing.hpp"
+#include "mixture.hpp"
+#include "progress.hpp"
+
+namespace hopper {
+namespace {
+
+constexpr const char* kPileMagic = "HOPPER-PILE-1";
+
+double elapsed(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+FillInfo pour_and_settle(const Scene& s, Simulator& sim, Rng& rng, Progress& pr) {
+  FillInfo f;
+  MixturePlan plan = plan_mixture(s, rng);
+  f.n_small = plan.n_small, f.n_big = plan.n_big, f.mass_fraction_big = plan.mass_fraction_big;
+  const double W = s.hopper.width_m, H = s.hopper.height_m, Hb = s.hopper.baffle_height_m;
+  const double dmax = s.max_diameter(), gap = 0.05 * s.grains.small_diameter_m;
+  const double t0 = sim.time();
+  pr.phase("pour", t0, 0, sim.step());
+  std::size_t next = 0;
+  double last_space = -1;
+  while (next < plan.radius.size()) {
+    double top = sim.max_grain_top();
+    if (!std::isfinite(top)) top = Hb;
+    const double y0 = top + gap, y1 = H - gap, space = y1 - y0;
+    // Pour when a band of 40 % of the hopper (or all that the rest needs) is free above the
+    // pile, or when the pile has stopped sinking and any useful band is free.
+    double rest_area = 0;
+    for (std::size_t k = next; k < plan.radius.size(); ++k) rest_area += M_PI * plan.radius[k] * plan.radius[k];
+    const double need = std::min(0.4 * (H - Hb), rest_area / (s.fill.pour_packing_fraction * W) + 2 * dmax);
+    const bool landed = last_space >= 0 && space <= last_space + 0.01 * dmax;
+    if (space >= 4 * dmax && (space >= need || landed)) {
+      auto batch = pour_batch(plan, next, gap, y0, W - gap, y1, s.fill.pour_packing_fraction, rng);
+      sim.add_grains(batch);
+      last_space = -1;
+    } else {
+      last_space = space;
+    }
+    sim.advance(s.fill.pour_interval_s);
+    pr.update(sim.time(), sim.step());
+    if (sim.time() - t0 > s.fill.max_time_s)
+      throw SimulationError(fmt::format("{}: fill.max_time_s: pouring {} grains did not finish in {:g} s (poured "
+                                        "{}, free band above the pile {:.3g} mm); raise fill.max_time_s or "
+                                        "hopper.height_mm, or lower fill.fill_height_mm",
+                                        s.source, plan.radius.size(), s.fill.max_time_s, next, space * 1e3));
+  }
+  f.pour_time_s = sim.time() - t0;
+  pr.done(fmt::format("{} grains poured ({} small, {} big, X_B = {:.4f})", plan.radius.size(), f.n_small, f.n_big,
+                      f.mass_fraction_big));
+
+  const double unit = s.small_mass() * s.gravity.effective() * s.grains.small_diameter_m;  // m_S g* d_S
+  const double t1 = sim.time();
+  pr.phase("settle", t1, 0, sim.step());
+  while (true) {
+    sim.advance(s.settle.check_interval_s);
+    pr.update(sim.time(), sim.step());
+    f.ke_per_grain = sim.kinetic_energy() / double(sim.grain_count()) / unit;
+    if (f.ke_per_grain < s.settle.ke_threshold) {
+      f.settled = true;
+      break;
+    }
+    if (sim.time() - t1 > s.settle.max_time_s) break;
+  }
+  f.settle_time_s = sim.time() - t1;
+  Snapshot snap;
+  sim.snapshot(snap);
+  const double margin = std::min(5 * dmax, 0.25 * W);
+  const Rect bulk = bulk_region(snap, W, Hb, margin);
+  f.bulk_region[0] = bulk.x0, f.bulk_region[1] = bulk.y0, f.bulk_region[2] = bulk.x1, f.bulk_region[3] = bulk.y1;
+  f.bulk_packing = bulk.y1 > bulk.y0 ? packing_fraction(snap, bulk) : NAN;
+  f.pile_top_m = bulk.y1 + margin;
+  pr.done(fmt::format("{} after {:.3g} s: KE per grain {:.3g} m_S g* d_S, pile top {:.1f} mm, bulk packing {:.4f}",
+                      f.settled ? "settled" : "NOT settled (settle.max_time_s reached)", f.settle_time_s,
+                      f.ke_per_grain, f.pile_top_m * 1e3, f.bulk_packing));
+  return f;
+}
+
+void save_pile(const std::string& path, const Scene& s, const Simulator& sim, const FillInfo& f, const Rng& rng) {
+  write_atomic(
+      path,
+      [&](std::ostream& o) {
+        o.write(kPileMagic, std::streamsize(std::char_traits<char>::length(kPileMagic)));
+        bin::put_str(o, fill_hash(s, sim.engine_name()));
+        bin::put_str(o, sim.engine_name());
+        bin::put(o, f.n_small), bin::put(o, f.n_big), bin::put(o, f.mass_fraction_big), bin::put(o, f.pour_time_s),
+            bin::put(o, f.settle_time_s), bin::put(o, std::uint8_t(f.settled)), bin::put(o, f.ke_per_grain),
+            bin::put(o, f.pile_top_m), bin::put(o, f.bulk_packing);
+        for (double v : f.bulk_region) bin::put(o, v);
+        bin::put(o, rng.state());
+        sim.save_state(o);
+      },
+      true);
+}
+
+FillInfo load_pile(const std::string& path, const Scene& s, Simulator& sim, Rng& rng) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(fmt::format("{}: cannot open the pile file", path));
+  FillInfo f;
+  try {
+    bin::expect_magic(in, kPileMagic);
+    std::string hash, engine;
+    bin::get_str(in, hash), bin::get_str(in, engine);
+    if (engine != sim.engine_name())
+      throw SceneError(fmt::format("{}: the pile was made by engine '{}', not '{}'", path, engine, sim.engine_name()));
+    if (hash != fill_hash(s, engine))
+      throw SceneError(fmt::format("{}: the pile was made from a different scene (fill hash differs: only "
+                                   "hopper.outlet_mm, [run] and [output] may change between fill and run)",
+                                   path));
+    std::uint8_t settled = 0;
+    bin::get(in, f.n_small), bin::get(in, f.n_big), bin::get(in, f.mass_fraction_big), bin::get(in, f.pour_time_s),
+        bin::get(in, f.settle_time_s), bin::get(in, settled), bin::get(in, f.ke_per_grain), bin::get(in, f.pile_top_m),
+        bin::get(in, f.bulk_packing);
+    for (double& v : f.bulk_region) bin::get(in, v);
+    f.settled = settled != 0;
+    std::array<std::uint64_t, 4> st;
+    bin::get(in, st);
+    rng.set_state(st);
+    sim.load_state(in);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const SceneError*>(&e)) throw;
+    throw SceneError(fmt::format("{}: {}", path, e.what()));
+  }
+  f.pile_from = path;
+  return f;
+}
+
+struct SnapshotSink {
+  const Scene& s;
+  const RunOptions& opt;
+  RunResult& res;
+  double next_t = 0;
+  int count = 0;
+  void maybe_write(const Snapshot& snap) {
+    if (opt.out_dir.empty() || !opt.write_snapshots || s.output.snapshot_interval_s <= 0) return;
+    if (snap.time_s + 1e-12 < next_t) return;
+    next_t = snap.time_s + s.output.snapshot_interval_s;
+    const std::string base = fmt::format("{}/snapshots/snap_{:05d}", opt.out_dir, count++);
+    if (s.output.csv) write_snapshot_csv(base + ".csv", snap), res.snapshots.push_back(base + ".csv");
+    if (s.output.vtp) write_snapshot_vtp(base + ".vtp", snap), res.snapshots.push_back(base + ".vtp");
+  }
+};
+
+}  // namespace
+
+std::string fill_hash(const Scene& s, const std::string& engine) {
+  std::istringstream in(canonical_toml(s));
+  std::string line, section, kept = "engine = " + engine + "\n";
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[' && line[1] != '[') section = line;
+    if (section == "[run]" || section == "[output]") continue;
+    if (section == "[hopper]" && line.rfind("outlet_mm", 0) == 0) continue;
+    kept += line + "\n";
+  }
+  return sha256_hex(kept);
+}
+
+void require_stable(const Scene& s) {
+  const auto st = stability(s);
+  if (st.ok) return;
+  if (!s.time.allow_unstable) throw SceneError(st.message);
+  fmt::print(stderr, "warning: {}\n", st.message);
+}
+
+RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
+  require_stable(s);
+  RunResult res;
+  res.engine = sim.engine_name();
+  Progress pr(opt.progress);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::uint64_t step0 = sim.step();
+  Rng rng(s.seed);
+  SnapshotSink sink{s, opt, res};
+  Snapshot snap;
+  const double dt_sample = s.run.sample_interval_s;
+
+  if (s.kind == SceneKind::hopper) {
+    if (!opt.pile_in.empty()) {
+      res.fill = load_pile(opt.pile_in, s, sim, rng);
+    } else {
+      res.fill = pour_and_settle(s, sim, rng, pr);
+      if (!opt.out_dir.empty()) save_pile(opt.out_dir + "/pile.bin", s, sim, res.fill, rng);
+    }
+    res.grains = sim.grain_count();
+    if (opt.fill_only) {
+      res.wall_s = elapsed(wall0);
+      res.steps = sim.step() - step0;
+      return res;
+    }
+    sim.set_outlet_open(true);
+    OutletFlowCounter counter(s.hopper.baffle_height_m);
+    const double t_open = sim.time();
+    pr.phase("transient", t_open, t_open + s.run.transient_s, sim.step());
+    sim.snapshot(snap);
+    counter.update(snap);
+    sink.maybe_write(snap);
+    const auto n_transient = std::llround(s.run.transient_s / dt_sample);
+    for (long long k = 0; k < n_transient; ++k) {
+      sim.advance(dt_sample);
+      sim.snapshot(snap);
+      counter.update(snap);
+      sink.maybe_write(snap);
+      pr.update(sim.time(), sim.step());
+    }
+    pr.done("outlet open, transient discarded");
+    const auto wall_m = std::chrono::steady_clock::now();
+    const std::uint64_t step_m = sim.step();
+    const double t_m = sim.time();
+    pr.phase("measure", t_m, t_m + s.run.duration_s, sim.step());
+    const auto n_samples = std::llround(s.run.duration_s / dt_sample);
+    const double m_s = s.small_mass();
+    for (long long k = 0; k < n_samples; ++k) {
+      const double ta = sim.time();
+      sim.advance(dt_sample);
+      sim.snapshot(snap);
+      const double mass = counter.update(snap);
+      res.t_s.push_back(sim.time());
+      res.flow_rate.push_back(mass / m_s / (sim.time() - ta));
+      res.kinetic_energy_j.push_back(sim.kinetic_energy());
+      sink.maybe_write(snap);
+      pr.update(sim.time(), sim.step());
+    }
+    res.measured_wall_s = elapsed(wall_m);
+    res.particle_steps_per_s =
+        res.measured_wall_s > 0 ? double(sim.step() - step_m) * double(sim.grain_count()) / res.measured_wall_s : 0;
+    res.flow = block_average(res.flow_rate, int(s.run.block_count));
+    pr.done(fmt::format("flow rate {:.1f} +- {:.1f} m_S/s ({})", res.flow.mean, res.flow.stderr_,
+                        res.flow.steady ? "steady" : "NOT steady"));
+  } else {
+    res.grains = sim.grain_count();
+    const auto wall_m = std::chrono::steady_clock::now();
+    const std::uint64_t step_m = sim.step();
+    pr.phase("run", sim.time(), sim.time() + s.run.duration_s, sim.step());
+    sim.snapshot(snap);
+    sink.maybe_write(snap);
+    const auto n_samples = std::llround(s.run.duration_s / dt_sample);
+    for (long long k = 0; k < n_samples; ++k) {
+      sim.advance(dt_sample);
+      sim.snapshot(snap);
+      res.t_s.push_back(sim.time());
+      res.kinetic_energy_j.push_back(sim.kinetic_energy());
+      sink.maybe_write(snap);
+      pr.update(sim.time(), sim.step());
+    }
+    res.measured_wall_s = elapsed(wall_m);
+    res.particle_steps_per_s =
+        res.measured_wall_s > 0 ? double(sim.step() - step_m) * double(sim.grain_count()) / res.measured_wall_s : 0;
+    pr.done("done");
+  }
+  res.steps = sim.step() - step0;
+  res.wall_s = elapsed(wall0);
+  return res;
+}
+
+}  // namespace hopper
