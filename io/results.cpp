@@ -53,6 +53,14 @@ nlohmann::json results_json(const Scene& s, const RunResult& r, int threads) {
                                    {"steady", r.flow.steady},      {"kg_per_s", r.flow.mean * s.small_mass()}};
     summary["bulk_packing_fraction"] = r.fill.bulk_packing;
   }
+  const Snapshot& fs = r.final_state;
+  if (s.kind == SceneKind::free && fs.size() <= 100) {  // validation scenes: the grains' end state
+    json g = json::array();
+    for (std::size_t k = 0; k < fs.size(); ++k)
+      g.push_back({{"id", fs.id[k]}, {"x_mm", fs.x[k] * 1e3}, {"y_mm", fs.y[k] * 1e3}, {"vx_m_s", fs.vx[k]},
+                   {"vy_m_s", fs.vy[k]}, {"omega_rad_s", fs.omega[k]}});
+    summary["final_grains"] = g;
+  }
   j["summary"] = summary;
   j["timing"] = {{"steps", r.steps},
                  {"wall_s", r.wall_s},

@@ -266,6 +266,7 @@ RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
         res.measured_wall_s > 0 ? double(sim.step() - step_m) * double(sim.grain_count()) / res.measured_wall_s : 0;
     pr.done("done");
   }
+  sim.snapshot(res.final_state);
   res.steps = sim.step() - step0;
   res.wall_s = elapsed(wall0);
   return res;

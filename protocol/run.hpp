@@ -43,6 +43,7 @@ struct RunResult {
   std::uint64_t steps = 0, recycled = 0;
   double wall_s = 0, measured_wall_s = 0, particle_steps_per_s = 0;
   std::vector<std::string> snapshots;
+  Snapshot final_state;             // the grains at the end of the run
 };
 
 // A hash of what determines the settled pile (everything but the outlet, [run], [output]).

@@ -1,0 +1,35 @@
+// A dense, nearly settled pile built geometrically in milliseconds (benchmarks only):
+// grains are laid row by row on the closed floor, each dropped into the lowest cradle
+// near its left neighbour. Equal sizes give a slightly perturbed triangular lattice;
+// a mixture gives the same lattice disordered by the sizes. Every grain overlaps at
+// most `overlap_m` with anything (the grain it rests on, the floor, a side wall), so
+// the pile starts with small contact forces and no pour or settle is needed.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/dem_engine.hpp"
+#include "engine/scene.hpp"
+#include "engine/simulator.hpp"
+
+namespace hopper::bench {
+
+struct DensePile {
+  std::vector<GrainSpec> grains;  // id order
+  std::int64_t n_small = 0, n_big = 0;
+  std::int64_t dropped = 0;       // planned grains that did not fit below the hopper top
+  double mass_fraction_big = 0;   // realized X_B
+  double top_m = 0;               // highest grain top
+  double packing = 0;             // grain area / (W x (top - Hb))
+};
+
+// The grain count and species order come from the scene (plan_mixture with scene.seed);
+// overlap_m is the largest overlap of the construction (default 1 um, about the overlap
+// a settled 400 mm column of these grains has at its bottom).
+DensePile build_dense_pile(const Scene& s, double overlap_m = 1e-6);
+
+// A DEM engine holding the pile; outlet open or closed. The lists are built.
+std::unique_ptr<DemEngine> make_dense_engine(const Scene& s, const DensePile& pile, int threads, bool outlet_open);
+
+}  // namespace hopper::bench

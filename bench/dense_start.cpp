@@ -1,0 +1,101 @@
+// hopper_bench_run: benchmark-only. Builds the dense pile of dense_pile.hpp for a scene,
+// opens the outlet and advances a fixed number of steps, then prints one JSON object
+// with the timing. With --write-lammps it also writes the same pile and contact law as
+// a LAMMPS input (bench/lammps_compare.sh runs both).
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "dense_pile.hpp"
+#include "engine/material.hpp"
+#include "engine/scene_reader.hpp"
+#include "lammps_input.hpp"
+#include "version.hpp"
+
+using namespace hopper;
+
+int main(int argc, char** argv) {
+  std::string scene_path = "data/scenes/paper.toml", lammps_dir;
+  std::vector<std::string> sets;
+  long steps = 20000;
+  int threads = 1;
+  double overlap_um = 1.0;
+  bool closed = false, no_run = false;
+  CLI::App app{"hopper_bench_run: time our DEM engine on a dense pile built without a pour (benchmark only)"};
+  app.add_option("scene", scene_path, "scene file (TOML); default data/scenes/paper.toml");
+  app.add_option("--set", sets, "override a parameter: section.key=value (repeatable)");
+  app.add_option("--steps", steps, "steps to advance after the outlet opens")->check(CLI::Range(0L, 1000000000L));
+  app.add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 256));
+  app.add_option("--overlap-um", overlap_um, "largest overlap of the construction, micrometres")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_flag("--closed", closed, "keep the outlet closed (a static pile)");
+  app.add_option("--write-lammps", lammps_dir, "also write dense.data and in.dense for LAMMPS into this folder");
+  app.add_flag("--no-run", no_run, "build (and write) only; do not time");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const Scene s = read_scene(scene_path, sets);
+    const auto t0 = std::chrono::steady_clock::now();
+    const bench::DensePile pile = bench::build_dense_pile(s, overlap_um * 1e-6);
+    const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!lammps_dir.empty()) bench::write_lammps(s, pile, !closed, lammps_dir, steps);
+
+    nlohmann::ordered_json j;
+    j["engine"] = "dem";
+    j["version"] = fmt::format("{} ({})", kVersion, kGitDescribe);
+    j["scene"] = s.source;
+    j["threads"] = threads;
+    j["grains"] = pile.grains.size();
+    j["n_small"] = pile.n_small, j["n_big"] = pile.n_big, j["dropped"] = pile.dropped;
+    j["mass_fraction_big"] = pile.mass_fraction_big;
+    j["pile_top_mm"] = pile.top_m * 1e3;
+    j["pile_packing"] = pile.packing;
+    j["pile_build_s"] = build_s;
+    j["outlet_open"] = !closed;
+    j["steps"] = no_run ? 0 : steps;
+    j["dt_s"] = s.time.dt_s;
+    j["skin_m"] = s.neighbor.skin_fraction * s.grains.small_diameter_m;
+    if (!lammps_dir.empty()) {
+      const auto gg = bench::lammps_grain_grain(s);
+      j["lammps"] = {{"dir", lammps_dir},      {"kn_pa", gg.kn},   {"kt_pa", gg.kt},
+                     {"tsuji_alpha", gg.alpha}, {"tsuji_e", gg.e_tsuji}, {"xgammat", gg.xgt}};
+    }
+    if (!no_run) {
+      auto e = bench::make_dense_engine(s, pile, threads, !closed);
+      const auto t1 = std::chrono::steady_clock::now();
+      e->advance(double(steps) * s.time.dt_s);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      const auto& g = e->grains();
+      double ket = 0, ker = 0, m = 0, my = 0;
+      std::size_t contacts = 0;
+      for (std::size_t k = 0; k < g.size(); ++k) {
+        if (!g.active[k]) continue;
+        const double mk = 1.0 / g.inv_mass[k];
+        ket += 0.5 * mk * (g.vx[k] * g.vx[k] + g.vy[k] * g.vy[k]);
+        ker += 0.5 * g.omega[k] * g.omega[k] / g.inv_inertia[k];
+        m += mk, my += mk * g.y[k];
+      }
+      const auto& p = e->pairs();
+      for (std::size_t k = 0; k < p.size(); ++k) contacts += p.fx[k] != 0.0 || p.fy[k] != 0.0;
+      j["wall_s"] = wall;
+      j["particle_steps_per_s"] = wall > 0 ? double(g.size()) * double(e->step()) / wall : 0.0;
+      j["list_builds"] = e->stats().list_builds;
+      j["pairs"] = p.size();
+      j["contacts"] = contacts;
+      j["recycled"] = e->stats().recycled;
+      j["total_mass_kg"] = m;
+      j["ke_trans_j"] = ket, j["ke_rot_j"] = ker, j["y_cm_m"] = m > 0 ? my / m : 0.0;
+    }
+    std::puts(j.dump(2).c_str());
+    return 0;
+  } catch (const SceneError& ex) {
+    std::fprintf(stderr, "%s\n", ex.what());
+    return 2;
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "hopper_bench_run: %s\n", ex.what());
+    return 1;
+  }
+}
