@@ -6,6 +6,7 @@ target_link_libraries(hopper_bench_common PUBLIC hopper_run)
 # Kernels: pair-force pass, neighbour-list build, full step, measurements.
 add_executable(bench_kernels bench_kernels.cpp)
 target_link_libraries(bench_kernels PRIVATE hopper_bench_common hopper_run benchmark::benchmark)
+target_compile_definitions(bench_kernels PRIVATE HOPPER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Whole run: dense pile, outlet open, N steps, JSON timing (bench/whole_run.sh, lammps_compare.sh).
 add_executable(hopper_bench_run dense_start.cpp)

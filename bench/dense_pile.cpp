@@ -21,7 +21,7 @@ DensePile build_dense_pile(const Scene& s, double ov) {
   // its own column and the two beside it.
   const int ncol = std::max(1, int(W / dmax));
   const double colw = W / ncol;
-  std::vector<std::vector<std::uint32_t>> col(std::size_t(ncol));
+  std::vector<std::vector<std::uint32_t>> col(static_cast<std::size_t>(ncol));
   auto col_of = [&](double x) { return std::clamp(int(x / colw), 0, ncol - 1); };
   // Height at which a disk of radius r dropped at x comes to rest (overlap `ov` with
   // whatever stops it, less with everything else).

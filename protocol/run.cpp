@@ -267,6 +267,7 @@ RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
     pr.done("done");
   }
   sim.snapshot(res.final_state);
+  for (auto g : res.final_state.generation) res.recycled += g;
   res.steps = sim.step() - step0;
   res.wall_s = elapsed(wall0);
   return res;
