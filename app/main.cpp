@@ -24,8 +24,11 @@ struct Common {
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = 1;
-  bool quiet = false;
+  bool quiet = false, resume = false;
 };
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_signal(int) { g_stop = 1; }
 
 Scene load(const Common& c) {
   auto ov = c.sets;
@@ -60,9 +63,14 @@ int cmd_run(const Common& c, bool fill_only) {
   opt.pile_in = c.pile;
   opt.fill_only = fill_only;
   opt.progress = !c.quiet;
+  opt.resume = c.resume;
+  opt.stop = &g_stop;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   const RunResult r = run_scene(s, *sim, opt);
   const auto j = results_json(s, r, c.threads);
   write_results(out + (fill_only ? "/fill.json" : "/results.json"), j);
+  std::filesystem::remove(out + "/checkpoint.bin");  // the run is complete
   if (fill_only) {
     fmt::print("{}: {} grains, pile written to {}/pile.bin (bulk packing {:.4f})\n", s.source, r.grains, out,
                r.fill.bulk_packing);
@@ -131,6 +139,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scene: fill (or --pile), open the outlet, measure");
   add_common(run, true);
   run->add_option("--pile", c.pile, "start from a settled pile written by `hopper fill` or an earlier run");
+  run->add_flag("--resume", c.resume, "continue an interrupted run from OUT/checkpoint.bin (bit-identical)");
   auto* fill = app.add_subcommand("fill", "pour and settle; write the pile that runs with any outlet start from");
   add_common(fill, true);
   auto* check = app.add_subcommand("check", "validate a scene and print its derived quantities");
@@ -147,6 +156,9 @@ int main(int argc, char** argv) {
   } catch (const SceneError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;
+  } catch (const Interrupted& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 130;
   } catch (const SimulationError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 3;

@@ -37,7 +37,6 @@ DensePile build_dense_pile(const Scene& s, double ov) {
     return y;
   };
 
-  constexpr int kCandidates = 9;  // trial x positions per grain: the lowest cradle wins
   std::size_t next = 0;
   bool full = false;
   for (int row = 0; next < plan.radius.size() && !full; ++row) {
@@ -49,14 +48,11 @@ DensePile build_dense_pile(const Scene& s, double ov) {
     while (next < plan.radius.size()) {
       const double r = plan.radius[next];
       const double lo = started ? x_prev + r_prev + r - ov : r - ov + offset;
-      const double hi = std::min(lo + 0.5 * ds, W - r + ov);
       if (lo > W - r + ov) break;  // row full: this grain starts the next row
-      double best_x = lo, best_y = rest_y(lo, r);
-      for (int c = 1; c < kCandidates; ++c) {
-        const double x = lo + (hi - lo) * c / (kCandidates - 1);
-        const double y = rest_y(x, r);
-        if (y < best_y) best_x = x, best_y = y;
-      }
+      // Touching its left neighbour (a chain along the row). Searching a little to the
+      // right for a lower cradle was tried: it opens gaps in the rows and the pile gets
+      // looser (packing 0.72 instead of 0.78 for X_B = 0.5, gamma = 1.2).
+      const double best_x = lo, best_y = rest_y(lo, r);
       if (best_y + r > H) {
         full = true;
         break;

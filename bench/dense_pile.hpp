@@ -1,7 +1,9 @@
 // A dense, nearly settled pile built geometrically in milliseconds (benchmarks only):
-// grains are laid row by row on the closed floor, each dropped into the lowest cradle
-// near its left neighbour. Equal sizes give a slightly perturbed triangular lattice;
-// a mixture gives the same lattice disordered by the sizes. Every grain overlaps at
+// grains are laid row by row on the closed floor, each touching its left neighbour and
+// dropped straight down until it meets a grain or the floor. Equal sizes give a slightly
+// perturbed triangular lattice (packing 0.89); a mixture gives the same lattice
+// disordered by the sizes (0.78 for X_B = 0.5, gamma = 1.2), not yet at rest: grains
+// that landed on a single grain roll into a cradle in the first milliseconds. Every grain overlaps at
 // most `overlap_m` with anything (the grain it rests on, the floor, a side wall), so
 // the pile starts with small contact forces and no pour or settle is needed.
 #pragma once

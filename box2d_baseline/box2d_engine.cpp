@@ -101,6 +101,12 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
     }
   }
   v_fall_ = std::sqrt(2 * g * height);
+  const double v_cap = b2_maxTranslation / (double(dt_sub_b2_) * sqrt_s_);
+  if (v_cap < kTranslationCapMargin * v_fall_)
+    refuse("length_scale", fmt::format("{:g} with dt_s = {:g} s and {} substeps: Box2D caps a grain's speed at "
+                                       "{:.3g} m/s (2 units per world step), less than {:g} x the free-fall speed "
+                                       "{:.3g} m/s; use a smaller length_scale or dt_s, or more substeps",
+                                       s_, dt_, substeps_, v_cap, kTranslationCapMargin, v_fall_));
 }
 
 double Box2dEngine::v_max() const {  // the safety.max_speed_m_s rule: 0 means 10 x (free fall + initial speeds)
@@ -179,7 +185,13 @@ void Box2dEngine::add_grains(std::span<const GrainSpec> specs) {
     }
   };
   for (const GrainSpec& g : specs) {
-    if (!(g.radius > 0)) throw std::invalid_argument(fmt::format("box2d: grain {} has radius {:g}", grains_.size(), g.radius));
+    // Debian's libbox2d keeps its asserts: a NaN would abort inside the broad phase,
+    // before check_sanity could name it, so non-finite input is refused here.
+    for (double v : {g.x, g.y, g.vx, g.vy, g.omega, g.radius})
+      if (!std::isfinite(v))
+        throw std::invalid_argument(fmt::format("box2d: new grain {} has a non-finite value", grains_.size()));
+    if (!(g.radius > 0))
+      throw std::invalid_argument(fmt::format("box2d: new grain {} has radius {:g}", grains_.size(), g.radius));
     Overlaps q;
     q.c = b2Vec2(float(g.x * s_), float(g.y * s_));
     q.r = float(g.radius * s_);

@@ -35,11 +35,21 @@ class b2ContactListener;
 
 namespace hopper {
 
-// length_scale values that tests/box2d verified (flow rate independent of s within
-// statistical error, no tunnelling). Outside them the engine refuses the scene.
-inline constexpr double kBox2dMinLengthScale = 1;
-inline constexpr double kBox2dMaxLengthScale = 1e5;
-// Normal impact speed below which Box2D does not bounce, in units of sqrt(g* d_S).
+// length_scale values that tests/box2d verified; outside them the engine refuses
+// the scene. Below 50 the resting overlap b2_linearSlop / (s r) exceeds 10 % of a
+// 1 mm radius and the fixed fat-AABB margin (b2_aabbExtension = 0.1) spans several
+// grains, so the broad phase reports tens of candidate pairs per grain (s = 20: 4x,
+// s = 10: 20x slower). Above 2000 the per-step translation cap (below) bites at the
+// default time step and the broad phase slows again. Fastest near s = 300.
+inline constexpr double kBox2dMinLengthScale = 50;
+inline constexpr double kBox2dMaxLengthScale = 2000;
+// Box2D caps a body's translation per world step at b2_maxTranslation = 2 units,
+// i.e. at 2 substeps / (s dt) m/s physical. The scene is refused unless that cap is
+// at least this many times the free-fall speed over the domain height.
+inline constexpr double kTranslationCapMargin = 2;
+// Normal impact speed below which Box2D does not bounce, in units of sqrt(g* d_S)
+// (0.0195 m/s for the defaults: 13 x the speed gravity adds in a 5e-4 s step, so
+// resting contacts stay quiet).
 inline constexpr double kRestitutionThresholdFroude = 0.25;
 
 class Box2dEngine final : public Simulator {

@@ -69,7 +69,8 @@ struct Scene {
     double max_overlap_fraction, max_speed_m_s, check_interval_s;
   } safety;
   struct Output {
-    double snapshot_interval_s;  // 0: none
+    double snapshot_interval_s;    // 0: none
+    double checkpoint_interval_s;  // simulated time between checkpoints (0: none)
     bool csv, vtp;
   } output;
   struct Box2d {  // the rigid-body baseline (SPEC 7); lengths are multiplied by length_scale inside Box2D

@@ -108,6 +108,8 @@ const std::array kParams = {
 
     REAL("output", "snapshot_interval_s", output.snapshot_interval_s, 0.5, 0, 1e6, 1.0,
          "time between particle snapshots (0: none)"),
+    REAL("output", "checkpoint_interval_s", output.checkpoint_interval_s, 0.5, 0, 1e6, 1.0,
+         "simulated time between checkpoints of a run (0: none); `hopper run --resume` continues from the last"),
     BOOL("output", "csv", output.csv, 1, "write snapshots as CSV"),
     BOOL("output", "vtp", output.vtp, 1, "write snapshots as VTK PolyData (.vtp) for ParaView"),
 

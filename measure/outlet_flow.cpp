@@ -1,5 +1,7 @@
 #include "outlet_flow.hpp"
 
+#include "engine/binary_io.hpp"
+
 namespace hopper {
 
 double OutletFlowCounter::update(const Snapshot& s) {
@@ -24,6 +26,20 @@ double OutletFlowCounter::update(const Snapshot& s) {
     above_[k] = above;
   }
   return mass;
+}
+
+void OutletFlowCounter::save(std::ostream& o) const {
+  bin::put(o, std::uint8_t(first_));
+  bin::put_vec(o, above_);
+  bin::put_vec(o, generation_);
+}
+
+void OutletFlowCounter::load(std::istream& in) {
+  std::uint8_t f = 0;
+  bin::get(in, f);
+  first_ = f != 0;
+  bin::get_vec(in, above_);
+  bin::get_vec(in, generation_);
 }
 
 }  // namespace hopper

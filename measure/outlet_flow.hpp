@@ -5,6 +5,7 @@
 // (validated: run.sample_interval_s). Shared by both engines.
 #pragma once
 #include <cstdint>
+#include <iosfwd>
 #include <vector>
 
 #include "engine/snapshot.hpp"
@@ -16,6 +17,8 @@ class OutletFlowCounter {
   explicit OutletFlowCounter(double baffle_height_m) : hb_(baffle_height_m) {}
   // Returns the net mass (kg) that crossed downwards since the previous snapshot.
   double update(const Snapshot& s);
+  void save(std::ostream& out) const;  // for checkpoints
+  void load(std::istream& in);
 
  private:
   double hb_;

@@ -95,6 +95,24 @@ FillInfo pour_and_settle(const Scene& s, Simulator& sim, Rng& rng, Progress& pr)
   return f;
 }
 
+void put_fill(std::ostream& o, const FillInfo& f) {
+  bin::put(o, f.n_small), bin::put(o, f.n_big), bin::put(o, f.mass_fraction_big), bin::put(o, f.pour_time_s),
+      bin::put(o, f.settle_time_s), bin::put(o, std::uint8_t(f.settled)), bin::put(o, f.ke_per_grain),
+      bin::put(o, f.pile_top_m), bin::put(o, f.bulk_packing);
+  for (double v : f.bulk_region) bin::put(o, v);
+  bin::put_str(o, f.pile_from);
+}
+
+void get_fill(std::istream& in, FillInfo& f) {
+  std::uint8_t settled = 0;
+  bin::get(in, f.n_small), bin::get(in, f.n_big), bin::get(in, f.mass_fraction_big), bin::get(in, f.pour_time_s),
+      bin::get(in, f.settle_time_s), bin::get(in, settled), bin::get(in, f.ke_per_grain), bin::get(in, f.pile_top_m),
+      bin::get(in, f.bulk_packing);
+  for (double& v : f.bulk_region) bin::get(in, v);
+  bin::get_str(in, f.pile_from);
+  f.settled = settled != 0;
+}
+
 void save_pile(const std::string& path, const Scene& s, const Simulator& sim, const FillInfo& f, const Rng& rng) {
   write_atomic(
       path,
@@ -102,10 +120,7 @@ void save_pile(const std::string& path, const Scene& s, const Simulator& sim, co
         o.write(kPileMagic, std::streamsize(std::char_traits<char>::length(kPileMagic)));
         bin::put_str(o, fill_hash(s, sim.engine_name()));
         bin::put_str(o, sim.engine_name());
-        bin::put(o, f.n_small), bin::put(o, f.n_big), bin::put(o, f.mass_fraction_big), bin::put(o, f.pour_time_s),
-            bin::put(o, f.settle_time_s), bin::put(o, std::uint8_t(f.settled)), bin::put(o, f.ke_per_grain),
-            bin::put(o, f.pile_top_m), bin::put(o, f.bulk_packing);
-        for (double v : f.bulk_region) bin::put(o, v);
+        put_fill(o, f);
         bin::put(o, rng.state());
         sim.save_state(o);
       },
@@ -126,12 +141,7 @@ FillInfo load_pile(const std::string& path, const Scene& s, Simulator& sim, Rng&
       throw SceneError(fmt::format("{}: the pile was made from a different scene (fill hash differs: only "
                                    "hopper.outlet_mm, [run] and [output] may change between fill and run)",
                                    path));
-    std::uint8_t settled = 0;
-    bin::get(in, f.n_small), bin::get(in, f.n_big), bin::get(in, f.mass_fraction_big), bin::get(in, f.pour_time_s),
-        bin::get(in, f.settle_time_s), bin::get(in, settled), bin::get(in, f.ke_per_grain), bin::get(in, f.pile_top_m),
-        bin::get(in, f.bulk_packing);
-    for (double& v : f.bulk_region) bin::get(in, v);
-    f.settled = settled != 0;
+    get_fill(in, f);
     std::array<std::uint64_t, 4> st;
     bin::get(in, st);
     rng.set_state(st);
@@ -181,6 +191,72 @@ void require_stable(const Scene& s) {
   fmt::print(stderr, "warning: {}\n", st.message);
 }
 
+namespace {
+
+constexpr const char* kCheckpointMagic = "HOPPER-CHECKPOINT-1";
+
+// Where a run stands: phase 0 is the transient, 1 the measurement; k samples done in it.
+struct Cursor {
+  std::int32_t phase = 0;
+  std::int64_t k = 0;
+  double measured_wall_s = 0;
+  std::uint64_t measured_steps = 0;
+};
+
+void save_checkpoint(const std::string& path, const Scene& s, const Simulator& sim, const RunResult& r,
+                     const OutletFlowCounter& counter, const SnapshotSink& sink, const Cursor& cur, const Rng& rng) {
+  write_atomic(
+      path,
+      [&](std::ostream& o) {
+        o.write(kCheckpointMagic, std::streamsize(std::char_traits<char>::length(kCheckpointMagic)));
+        bin::put_str(o, sha256_hex(canonical_toml(s)));
+        bin::put_str(o, sim.engine_name());
+        put_fill(o, r.fill);
+        bin::put(o, rng.state());
+        bin::put(o, cur);
+        counter.save(o);
+        bin::put(o, sink.next_t), bin::put(o, sink.count);
+        bin::put(o, std::uint64_t(r.snapshots.size()));
+        for (const auto& f : r.snapshots) bin::put_str(o, f);
+        bin::put_vec(o, r.t_s), bin::put_vec(o, r.flow_rate), bin::put_vec(o, r.kinetic_energy_j);
+        sim.save_state(o);
+      },
+      true);
+}
+
+void load_checkpoint(const std::string& path, const Scene& s, Simulator& sim, RunResult& r, OutletFlowCounter& counter,
+                     SnapshotSink& sink, Cursor& cur, Rng& rng) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(fmt::format("{}: no checkpoint to resume from", path));
+  try {
+    bin::expect_magic(in, kCheckpointMagic);
+    std::string hash, engine;
+    bin::get_str(in, hash), bin::get_str(in, engine);
+    if (engine != sim.engine_name())
+      throw SceneError(fmt::format("{}: the checkpoint is of engine '{}', not '{}'", path, engine, sim.engine_name()));
+    if (hash != sha256_hex(canonical_toml(s)))
+      throw SceneError(fmt::format("{}: the checkpoint was written for a different scene (or other --set/--seed)", path));
+    get_fill(in, r.fill);
+    std::array<std::uint64_t, 4> st;
+    bin::get(in, st);
+    rng.set_state(st);
+    bin::get(in, cur);
+    counter.load(in);
+    bin::get(in, sink.next_t), bin::get(in, sink.count);
+    std::uint64_t n = 0;
+    bin::get(in, n);
+    r.snapshots.resize(n);
+    for (auto& f : r.snapshots) bin::get_str(in, f);
+    bin::get_vec(in, r.t_s), bin::get_vec(in, r.flow_rate), bin::get_vec(in, r.kinetic_energy_j);
+    sim.load_state(in);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const SceneError*>(&e)) throw;
+    throw SceneError(fmt::format("{}: {}", path, e.what()));
+  }
+}
+
+}  // namespace
+
 RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   require_stable(s);
   RunResult res;
@@ -188,82 +264,86 @@ RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   Progress pr(opt.progress);
   const auto wall0 = std::chrono::steady_clock::now();
   const std::uint64_t step0 = sim.step();
+  const bool hopper = s.kind == SceneKind::hopper;
   Rng rng(s.seed);
   SnapshotSink sink{s, opt, res};
+  OutletFlowCounter counter(s.hopper.baffle_height_m);
+  Cursor cur;
   Snapshot snap;
-  const double dt_sample = s.run.sample_interval_s;
+  const double dt_sample = s.run.sample_interval_s, m_s = s.small_mass();
+  const std::string ckpt = opt.out_dir.empty() ? "" : opt.out_dir + "/checkpoint.bin";
 
-  if (s.kind == SceneKind::hopper) {
+  if (opt.resume) {
+    if (ckpt.empty()) throw SceneError("--resume needs an output folder");
+    load_checkpoint(ckpt, s, sim, res, counter, sink, cur, rng);
+  } else if (hopper) {
     if (!opt.pile_in.empty()) {
       res.fill = load_pile(opt.pile_in, s, sim, rng);
     } else {
       res.fill = pour_and_settle(s, sim, rng, pr);
       if (!opt.out_dir.empty()) save_pile(opt.out_dir + "/pile.bin", s, sim, res.fill, rng);
     }
-    res.grains = sim.grain_count();
     if (opt.fill_only) {
+      res.grains = sim.grain_count();
       res.wall_s = elapsed(wall0);
       res.steps = sim.step() - step0;
       return res;
     }
     sim.set_outlet_open(true);
-    OutletFlowCounter counter(s.hopper.baffle_height_m);
-    const double t_open = sim.time();
-    pr.phase("transient", t_open, t_open + s.run.transient_s, sim.step());
     sim.snapshot(snap);
     counter.update(snap);
     sink.maybe_write(snap);
-    const auto n_transient = std::llround(s.run.transient_s / dt_sample);
-    for (long long k = 0; k < n_transient; ++k) {
-      sim.advance(dt_sample);
-      sim.snapshot(snap);
-      counter.update(snap);
-      sink.maybe_write(snap);
-      pr.update(sim.time(), sim.step());
-    }
-    pr.done("outlet open, transient discarded");
-    const auto wall_m = std::chrono::steady_clock::now();
-    const std::uint64_t step_m = sim.step();
-    const double t_m = sim.time();
-    pr.phase("measure", t_m, t_m + s.run.duration_s, sim.step());
-    const auto n_samples = std::llround(s.run.duration_s / dt_sample);
-    const double m_s = s.small_mass();
-    for (long long k = 0; k < n_samples; ++k) {
+  } else {
+    cur.phase = 1;  // free scenes have no transient
+    sim.snapshot(snap);
+    sink.maybe_write(snap);
+  }
+  res.grains = sim.grain_count();
+
+  const std::int64_t n_phase[2] = {hopper ? std::llround(s.run.transient_s / dt_sample) : 0,
+                                   std::llround(s.run.duration_s / dt_sample)};
+  const double every = s.output.checkpoint_interval_s;
+  double next_ckpt = sim.time() + every;
+  for (; cur.phase < 2; ++cur.phase, cur.k = 0) {
+    const bool measuring = cur.phase == 1;
+    const double t_end = sim.time() + double(n_phase[cur.phase] - cur.k) * dt_sample;
+    pr.phase(!measuring ? "transient" : hopper ? "measure" : "run", sim.time(), t_end, sim.step());
+    while (cur.k < n_phase[cur.phase]) {
+      const auto w0 = std::chrono::steady_clock::now();
+      const std::uint64_t st0 = sim.step();
       const double ta = sim.time();
       sim.advance(dt_sample);
       sim.snapshot(snap);
-      const double mass = counter.update(snap);
-      res.t_s.push_back(sim.time());
-      res.flow_rate.push_back(mass / m_s / (sim.time() - ta));
-      res.kinetic_energy_j.push_back(sim.kinetic_energy());
+      const double mass = hopper ? counter.update(snap) : 0.0;
+      if (measuring) {
+        res.t_s.push_back(sim.time());
+        if (hopper) res.flow_rate.push_back(mass / m_s / (sim.time() - ta));
+        res.kinetic_energy_j.push_back(sim.kinetic_energy());
+      }
       sink.maybe_write(snap);
+      ++cur.k;
+      if (measuring) cur.measured_wall_s += elapsed(w0), cur.measured_steps += sim.step() - st0;
       pr.update(sim.time(), sim.step());
+      const bool stop = opt.stop && *opt.stop;
+      if (!ckpt.empty() && (stop || (every > 0 && sim.time() >= next_ckpt - 1e-12))) {
+        save_checkpoint(ckpt, s, sim, res, counter, sink, cur, rng);
+        next_ckpt = sim.time() + every;
+      }
+      if (stop)
+        throw Interrupted(fmt::format("interrupted at t = {:.6g} s; checkpoint written to {} (continue with "
+                                      "--resume)",
+                                      sim.time(), ckpt.empty() ? "nowhere (no output folder)" : ckpt));
     }
-    res.measured_wall_s = elapsed(wall_m);
-    res.particle_steps_per_s =
-        res.measured_wall_s > 0 ? double(sim.step() - step_m) * double(sim.grain_count()) / res.measured_wall_s : 0;
+    if (!measuring) pr.done("outlet open, transient discarded");
+  }
+  res.measured_wall_s = cur.measured_wall_s;
+  res.particle_steps_per_s =
+      cur.measured_wall_s > 0 ? double(cur.measured_steps) * double(sim.grain_count()) / cur.measured_wall_s : 0;
+  if (hopper) {
     res.flow = block_average(res.flow_rate, int(s.run.block_count));
     pr.done(fmt::format("flow rate {:.1f} +- {:.1f} m_S/s ({})", res.flow.mean, res.flow.stderr_,
                         res.flow.steady ? "steady" : "NOT steady"));
   } else {
-    res.grains = sim.grain_count();
-    const auto wall_m = std::chrono::steady_clock::now();
-    const std::uint64_t step_m = sim.step();
-    pr.phase("run", sim.time(), sim.time() + s.run.duration_s, sim.step());
-    sim.snapshot(snap);
-    sink.maybe_write(snap);
-    const auto n_samples = std::llround(s.run.duration_s / dt_sample);
-    for (long long k = 0; k < n_samples; ++k) {
-      sim.advance(dt_sample);
-      sim.snapshot(snap);
-      res.t_s.push_back(sim.time());
-      res.kinetic_energy_j.push_back(sim.kinetic_energy());
-      sink.maybe_write(snap);
-      pr.update(sim.time(), sim.step());
-    }
-    res.measured_wall_s = elapsed(wall_m);
-    res.particle_steps_per_s =
-        res.measured_wall_s > 0 ? double(sim.step() - step_m) * double(sim.grain_count()) / res.measured_wall_s : 0;
     pr.done("done");
   }
   sim.snapshot(res.final_state);

@@ -2,6 +2,8 @@
 // settle, save the settled pile, open the outlet, discard a transient, measure.
 // Free scenes (explicit walls and grains) just run for run.duration_s.
 #pragma once
+#include <csignal>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -11,6 +13,11 @@
 
 namespace hopper {
 
+// A run stopped by SIGINT/SIGTERM after writing its checkpoint.
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct RunOptions {
   std::string out_dir;        // "" writes nothing (tests)
   int threads = 1;
@@ -18,6 +25,8 @@ struct RunOptions {
   bool fill_only = false;     // stop after writing the pile
   bool progress = false;      // progress on stderr
   bool write_snapshots = true;
+  bool resume = false;                      // continue from out_dir/checkpoint.bin
+  const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: checkpoint and stop
 };
 
 struct FillInfo {

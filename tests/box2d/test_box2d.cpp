@@ -1,2 +1,465 @@
+// The Box2D baseline (box2d_baseline/, SPEC 7): physics checks in physical units.
+// Scenes come from the defaults table with a small hopper (W = 30 mm, H = 80 mm,
+// Hb = 10 mm) and a few hundred grains poured in by tests/box2d/hopper_fixture.hpp.
 #include <gtest/gtest.h>
-TEST(X, Y) {}
+
+#include <cfloat>
+#include <cmath>
+#include <sstream>
+
+#include "box2d_baseline/box2d_engine.hpp"
+#include "engine/hopper_walls.hpp"
+#include "engine/scene_reader.hpp"
+#include "hopper_fixture.hpp"
+
+namespace {
+using namespace hopper;
+using namespace b2test;
+
+double segment_distance(const Segment& w, double x, double y) {
+  const double dx = w.x1_m - w.x0_m, dy = w.y1_m - w.y0_m;
+  const double t = std::clamp(((x - w.x0_m) * dx + (y - w.y0_m) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+  return std::hypot(x - (w.x0_m + t * dx), y - (w.y0_m + t * dy));
+}
+
+// Flow rate out of the outlet, grains per second: recycled grains per block of `block_s`.
+struct Flow {
+  double mean, sem;
+  std::vector<double> blocks;
+};
+Flow measure_flow(Simulator& e, double duration_s, int blocks) {
+  Snapshot s;
+  e.snapshot(s);
+  auto g0 = total_generation(s);
+  Flow f{0, 0, {}};
+  const double block_s = duration_s / blocks;
+  for (int b = 0; b < blocks; ++b) {
+    e.advance(block_s);
+    e.snapshot(s);
+    const auto g1 = total_generation(s);
+    f.blocks.push_back(double(g1 - g0) / block_s);
+    g0 = g1;
+  }
+  for (double r : f.blocks) f.mean += r / blocks;
+  double var = 0;
+  for (double r : f.blocks) var += (r - f.mean) * (r - f.mean) / (blocks - 1);
+  f.sem = std::sqrt(var / blocks);
+  return f;
+}
+
+// The longest interval with no grain leaving, sampling every `sample_s`.
+double longest_pause(Simulator& e, double duration_s, double sample_s) {
+  Snapshot s;
+  e.snapshot(s);
+  auto g = total_generation(s);
+  double last = e.time(), longest = 0;
+  for (double t = 0; t < duration_s; t += sample_s) {
+    e.advance(sample_s);
+    e.snapshot(s);
+    if (total_generation(s) != g) g = total_generation(s), last = e.time();
+    longest = std::max(longest, e.time() - last);
+  }
+  return longest;
+}
+
+// Box2D integrates gravity with symplectic Euler: v_n = -g n dt, y_n = y0 - g dt^2 n(n+1)/2.
+// That differs from the exact y0 - g t^2/2 by g t dt/2 (first order in dt), and the
+// float state adds rounding of ~1e-7 of the Box2D coordinates per step.
+TEST(Box2dFreeFall, MatchesSymplecticEulerAndParabolaWithinGtDtOver2) {
+  for (double scale : {kBox2dMinLengthScale, 300.0, kBox2dMaxLengthScale}) {
+    Scene s = small_hopper(30, 80, 10, 0, scale);
+    Box2dEngine e(s);
+    const double y0 = 75e-3, x0 = 15e-3, omega0 = 3.0;
+    const GrainSpec g{x0, y0, 0, 0, omega0, s.small_radius(), 0};
+    e.add_grains({&g, 1});
+    const double gs = s.gravity.effective(), dt = s.box2d.dt_s;
+    const double t_end = 0.15;  // falls 34 mm: stays above the floor at 10 mm
+    e.advance(t_end);
+    Snapshot snap;
+    e.snapshot(snap);
+    const double n = double(e.step()), t = e.time();
+    ASSERT_NEAR(t, t_end, 0.5 * dt);
+    const double y_euler = y0 - gs * dt * dt * n * (n + 1) / 2, y_exact = y0 - 0.5 * gs * t * t;
+    EXPECT_NEAR(snap.y[0], y_euler, 1e-5) << "scale " << scale;  // float rounding only
+    EXPECT_NEAR(snap.y[0] - y_exact, -0.5 * gs * t * dt, 1e-5) << "scale " << scale;
+    EXPECT_LE(std::abs(snap.y[0] - y_exact), 0.5 * gs * t * dt + 1e-5);
+    // v += g dt in float: one rounding (<= FLT_EPSILON/2 relative) per step.
+    const double v_tol = n * FLT_EPSILON * gs * t;
+    EXPECT_NEAR(snap.vy[0], -gs * t, v_tol);
+    EXPECT_NEAR(snap.x[0], x0, 1e-9);
+    EXPECT_NEAR(snap.omega[0], omega0, 1e-5);  // no torque in free fall
+    EXPECT_DOUBLE_EQ(snap.fx[0], 0);
+    EXPECT_DOUBLE_EQ(snap.fy[0], 0);
+    const double m = disk_mass(s, s.small_radius()), r = s.small_radius();
+    EXPECT_DOUBLE_EQ(snap.mass[0], m);
+    EXPECT_NEAR(e.kinetic_energy(), 0.5 * m * gs * gs * t * t + 0.25 * m * r * r * omega0 * omega0,
+                2 * n * FLT_EPSILON * e.kinetic_energy());
+  }
+}
+
+// Restitution of a grain dropped on the closed floor: e above Box2D's restitution
+// threshold (set in physical units, so the same at every scale), none below it.
+TEST(Box2dRestitution, BouncesWithEAboveThresholdAndNotBelowAtEveryScale) {
+  for (double scale : {kBox2dMinLengthScale, kBox2dMaxLengthScale}) {
+    Scene s = small_hopper(30, 80, 10, 0, scale);
+    const double gs = s.gravity.effective(), dt = s.box2d.dt_s, r = s.small_radius(), Hb = s.hopper.baffle_height_m;
+    const double v_th = kRestitutionThresholdFroude * std::sqrt(gs * s.grains.small_diameter_m);
+    for (double v_impact : {0.25, 0.5 * v_th}) {
+      Box2dEngine e(s);
+      const double h = v_impact * v_impact / (2 * gs);
+      const GrainSpec g{15e-3, Hb + r + h, 0, 0, 0, r, 0};
+      e.add_grains({&g, 1});
+      Snapshot snap;
+      double v_in = 0, v_out = -1e9;
+      for (int k = 0; k < int(2 * std::sqrt(2 * h / gs) / dt) + 20; ++k) {
+        e.advance(dt);
+        e.snapshot(snap);
+        v_in = std::min(v_in, snap.vy[0]);
+        if (v_in < 0 && snap.vy[0] > v_out) v_out = snap.vy[0];
+      }
+      if (v_impact > v_th) {
+        EXPECT_NEAR(v_out / -v_in, s.material.restitution, 0.02) << "scale " << scale;
+      } else {
+        EXPECT_LT(v_out, 2 * gs * dt) << "scale " << scale << ": bounced below the threshold";
+        EXPECT_NEAR(snap.y[0], Hb + r, 0.02 * r);  // rests on the floor, overlap within Box2D's slop
+      }
+    }
+  }
+}
+
+// Contact forces, converted from Box2D impulses: a grain resting on the floor feels
+// m g* from it; a settled pile's contact forces carry its weight, grain by grain.
+TEST(Box2dForces, RestingGrainsCarryTheirWeightInNewtons) {
+  for (double scale : {kBox2dMinLengthScale, kBox2dMaxLengthScale}) {
+    Scene s = small_hopper(30, 80, 10, 0.5, scale);
+    const double gs = s.gravity.effective();
+    {
+      Box2dEngine e(s);
+      const GrainSpec g{15e-3, s.hopper.baffle_height_m + s.small_radius(), 0, 0, 0, s.small_radius(), 0};
+      e.add_grains({&g, 1});
+      e.advance(0.05);
+      Snapshot snap;
+      e.snapshot(snap);
+      EXPECT_NEAR(snap.fy[0], snap.mass[0] * gs, 1e-4 * snap.mass[0] * gs) << "scale " << scale;
+      EXPECT_NEAR(snap.fx[0], 0, 1e-6 * snap.mass[0] * gs);
+      EXPECT_NEAR(snap.f_sum[0], snap.mass[0] * gs, 1e-4 * snap.mass[0] * gs);
+    }
+    Box2dEngine e(s);
+    pour(e, s, 200, 3);
+    e.advance(0.8);  // until it is static: small avalanches go on for a while
+    Snapshot snap;
+    e.snapshot(snap);
+    double fy = 0, weight = 0, worst = 0, fsum_min = 1e9;
+    for (std::size_t i = 0; i < snap.size(); ++i) {
+      const double w = snap.mass[i] * gs;
+      fy += snap.fy[i], weight += w;
+      worst = std::max(worst, std::abs(snap.fy[i] - w) / w);
+      fsum_min = std::min(fsum_min, snap.f_sum[i] / w);
+    }
+    EXPECT_NEAR(fy / weight, 1.0, 0.01) << "scale " << scale;
+    EXPECT_LT(worst, 0.01) << "scale " << scale << ": a grain is not in equilibrium";
+    EXPECT_GE(fsum_min, 1.0 - 0.01);  // |sum F| <= sum |F|
+    EXPECT_LT(e.kinetic_energy() / double(snap.size()), 1e-6 * s.small_mass() * gs * s.grains.small_diameter_m);
+  }
+}
+
+// A long discharge at the default parameters: no grain ever tunnels through the
+// floor (closed), a baffle or a side wall (open); every crossing of y = Hb is
+// through the outlet, by the grain centre at least r/2 from the baffle tips.
+TEST(Box2dWalls, NoTunnellingOverALongDischarge) {
+  Scene s = small_hopper(30, 80, 12, 0.5);
+  Box2dEngine e(s);
+  pour(e, s, 300, 11);
+  const double Hb = s.hopper.baffle_height_m, W = s.hopper.width_m;
+  const double a = 0.5 * (W - s.hopper.outlet_m), b = 0.5 * (W + s.hopper.outlet_m);
+  Snapshot snap, prev;
+  e.snapshot(snap);
+  for (std::size_t i = 0; i < snap.size(); ++i) ASSERT_GE(snap.y[i] - snap.radius[i], Hb - 0.1 * snap.radius[i]);
+  // Closed, shaken by a second of waiting: still nothing below the floor.
+  e.advance(0.2);
+  e.snapshot(snap);
+  for (std::size_t i = 0; i < snap.size(); ++i) ASSERT_GT(snap.y[i], Hb) << "grain " << i << " below the closed floor";
+
+  e.set_outlet_open(true);
+  const auto walls = scene_walls(s, true);
+  e.snapshot(prev);
+  int crossings = 0;
+  for (int k = 0; k < 3000; ++k) {  // 3 s, a snapshot per millisecond (a grain moves < 1 mm)
+    e.advance(1e-3);
+    e.snapshot(snap);
+    for (std::size_t i = 0; i < snap.size(); ++i) {
+      if (!snap.active[i]) continue;
+      const double r = snap.radius[i];
+      ASSERT_GE(snap.x[i], r * 0.9) << "grain " << i << " t " << snap.time_s;
+      ASSERT_LE(snap.x[i], W - r * 0.9) << "grain " << i << " t " << snap.time_s;
+      for (const auto& w : walls)
+        ASSERT_GT(segment_distance(w, snap.x[i], snap.y[i]), 0.9 * r) << "grain " << i << " inside a wall at t "
+                                                                        << snap.time_s;
+      if (prev.active[i] && prev.generation[i] == snap.generation[i] && (prev.y[i] - Hb) * (snap.y[i] - Hb) < 0) {
+        const double f = (prev.y[i] - Hb) / (prev.y[i] - snap.y[i]);
+        const double xc = prev.x[i] + f * (snap.x[i] - prev.x[i]);
+        EXPECT_GT(xc, a + 0.5 * r) << "grain " << i << " crossed a baffle at t " << snap.time_s;
+        EXPECT_LT(xc, b - 0.5 * r) << "grain " << i << " crossed a baffle at t " << snap.time_s;
+        ++crossings;
+      }
+    }
+    std::swap(prev, snap);
+  }
+  EXPECT_GT(crossings, 300);  // it did flow: ~100 grains/s
+}
+
+// Recycling into a crowded top: the grain count, the mass and the ids are constant,
+// every exit is one recycle (generation + 1), queued grains re-enter later, and no
+// grain is ever put where it overlaps another (checked at every step).
+TEST(Box2dRecycling, KeepsGrainCountAndNeverInsertsOverlapping) {
+  // A hexagonal (stable, dense) monodisperse pile whose top row lies r/2 below the
+  // re-entry line y = H, so recycled grains find no free spot until the top has sunk
+  // by about a diameter: the queue is exercised.
+  Scene s = small_hopper(30, 60, 12, 0);
+  const double r = s.small_radius(), pitch = 2.01 * r, row = pitch * std::sqrt(3.0) / 2;
+  const int rows = 27;
+  s.hopper.height_m = s.hopper.baffle_height_m + r + (rows - 1) * row + 0.5 * r;
+  Box2dEngine e(s);
+  std::vector<GrainSpec> fill;
+  for (int k = 0; k < rows; ++k)
+    for (double x = r + (k % 2) * pitch / 2; x <= s.hopper.width_m - r; x += pitch)
+      fill.push_back({x, s.hopper.baffle_height_m + r + k * row, 0, 0, 0, r, 0});
+  e.add_grains(fill);
+  e.advance(0.1);
+  e.set_outlet_open(true);
+  const std::size_t n = e.grain_count();
+  Snapshot snap, prev;
+  e.snapshot(prev);
+  double mass0 = 0;
+  for (double m : prev.mass) mass0 += m;
+  std::size_t max_queue = 0;
+  for (int k = 0; k < int(1.0 / s.box2d.dt_s); ++k) {
+    e.advance(s.box2d.dt_s);
+    e.snapshot(snap);
+    ASSERT_EQ(snap.size(), n);
+    ASSERT_EQ(e.grain_count(), n);
+    std::size_t active = 0;
+    double mass = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(snap.id[i], i);
+      active += snap.active[i];
+      mass += snap.mass[i];
+      ASSERT_GE(snap.generation[i], prev.generation[i]);
+      ASSERT_LE(snap.generation[i], prev.generation[i] + 1);
+      // A grain that just re-entered overlaps nobody (Box2D's slop aside).
+      if (snap.active[i] && (!prev.active[i] || snap.generation[i] != prev.generation[i])) {
+        ASSERT_GT(snap.y[i], s.hopper.height_m - 2 * s.max_diameter());
+        for (std::size_t j = 0; j < n; ++j) {
+          if (j == i || !snap.active[j]) continue;
+          ASSERT_GT(std::hypot(snap.x[i] - snap.x[j], snap.y[i] - snap.y[j]),
+                      (snap.radius[i] + snap.radius[j]) * (1 - 0.02))
+                << "grain " << i << " re-entered on top of grain " << j << " at t " << snap.time_s;
+        }
+      }
+    }
+    ASSERT_EQ(active + e.queued(), n);
+    ASSERT_NEAR(mass, mass0, 1e-12 * mass0);
+    ASSERT_EQ(total_generation(snap), e.recycled_total());
+    max_queue = std::max(max_queue, e.queued());
+    std::swap(prev, snap);
+  }
+  EXPECT_GT(e.recycled_total(), 100u);
+  EXPECT_GT(max_queue, 0u) << "the queue was never exercised";
+}
+
+// A grain recycled in free fall keeps x and velocity: the teleport adds no impulse
+// (disabling the body destroys its contacts; Box2D finds new ones fresh).
+TEST(Box2dRecycling, TeleportKeepsFreeFallVelocity) {
+  Scene s = small_hopper(30, 80, 12, 0);
+  Box2dEngine e(s);
+  e.set_outlet_open(true);
+  const GrainSpec g{15e-3, 40e-3, 0.01, 0, 0, s.small_radius(), 0};
+  e.add_grains({&g, 1});
+  const double gs = s.gravity.effective();
+  Snapshot snap;
+  std::uint32_t gen = 0;
+  for (int k = 0; k < 400; ++k) {
+    e.advance(1e-3);
+    e.snapshot(snap);
+    EXPECT_NEAR(snap.vy[0], -gs * e.time(), double(e.step()) * FLT_EPSILON * gs * e.time());
+    EXPECT_NEAR(snap.vx[0], 0.01, 1e-6);
+    EXPECT_NEAR(snap.x[0], 15e-3 + 0.01 * e.time(), 1e-6);
+    if (snap.generation[0] != gen) {
+      EXPECT_EQ(snap.generation[0], gen + 1);
+      EXPECT_GT(snap.y[0], s.hopper.height_m - 0.01);  // now at the top
+      gen = snap.generation[0];
+    }
+  }
+  EXPECT_GE(gen, 2u);  // recycled at 0.16 s and again, faster, later
+}
+
+// The flow rate in physical units does not depend on length_scale across the
+// allowed range (same initial pile, converted into each scale). The overlap in a
+// settled pile, Box2D's b2_linearSlop / (s r), stays below 10 % of a radius.
+TEST(Box2dScale, FlowRateIndependentOfLengthScale) {
+  Scene s0 = small_hopper(30, 80, 15, 0.5, 300);
+  Box2dEngine e0(s0);
+  pour(e0, s0, 260, 7);
+  Snapshot pile;
+  e0.snapshot(pile);
+  const auto fill = as_fill(pile);
+  std::vector<std::pair<double, Flow>> flows;
+  for (double scale : {kBox2dMinLengthScale, 300.0, kBox2dMaxLengthScale}) {
+    Scene s = s0;
+    s.box2d.length_scale = scale;
+    Box2dEngine e(s);
+    e.add_grains(fill);
+    e.advance(0.2);
+    Snapshot snap;
+    e.snapshot(snap);
+    double worst = 0;
+    for (std::size_t i = 0; i < snap.size(); ++i)
+      for (std::size_t j = i + 1; j < snap.size(); ++j) {
+        const double ov = snap.radius[i] + snap.radius[j] - std::hypot(snap.x[i] - snap.x[j], snap.y[i] - snap.y[j]);
+        worst = std::max(worst, ov / std::min(snap.radius[i], snap.radius[j]));
+      }
+    EXPECT_LT(worst, 0.1) << "scale " << scale;
+    e.set_outlet_open(true);
+    e.advance(0.3);  // transient
+    flows.emplace_back(scale, measure_flow(e, 1.5, 10));
+  }
+  const Flow& ref = flows[1].second;
+  for (const auto& [scale, f] : flows) {
+    RecordProperty("flow_s" + std::to_string(int(scale)), std::to_string(f.mean));
+    const double sigma = std::hypot(f.sem, ref.sem);
+    EXPECT_LT(std::abs(f.mean - ref.mean), std::max(4 * sigma, 0.03 * ref.mean))
+        << "scale " << scale << ": " << f.mean << " +- " << f.sem << " grains/s vs " << ref.mean << " +- " << ref.sem;
+    EXPECT_LT(std::abs(f.mean - ref.mean), 0.12 * ref.mean) << "scale " << scale;
+    EXPECT_LT(f.sem, 0.1 * f.mean) << "scale " << scale << ": flow not steady";
+  }
+}
+
+TEST(Box2dScale, RefusesScalesOutsideTheTestedRange) {
+  for (double scale : {0.5 * kBox2dMinLengthScale, 2 * kBox2dMaxLengthScale, 10.0, 5000.0}) {
+    Scene s = small_hopper(30, 80, 12, 0.5, scale);
+    try {
+      Box2dEngine e(s);
+      ADD_FAILURE() << "scale " << scale << " accepted";
+    } catch (const SceneError& ex) {
+      EXPECT_NE(std::string(ex.what()).find("box2d.length_scale"), std::string::npos) << ex.what();
+    }
+  }
+  for (double scale : {kBox2dMinLengthScale, kBox2dMaxLengthScale}) {
+    Scene s = small_hopper(30, 80, 12, 0.5, scale);
+    EXPECT_NO_THROW(make_box2d_engine(s));
+  }
+  // Inside the range but with a step so long that Box2D's translation cap would
+  // slow falling grains: refused, naming the cap.
+  Scene s = default_scene();
+  s.box2d.length_scale = kBox2dMaxLengthScale;
+  s.box2d.dt_s = 2e-3;
+  EXPECT_THROW(Box2dEngine{s}, SceneError);
+  s.box2d.substeps = 8;
+  EXPECT_NO_THROW(Box2dEngine{s});
+}
+
+// Clogging (SPEC 6): a small outlet, D/d = 3, jams within a second: a long interval
+// (20 sqrt(d/g*) = 0.5 s) with no grain leaving; a large one, D/d = 10, flows
+// without a pause of even a tenth of that.
+TEST(Box2dClogging, SmallOutletClogsLargeOneDoesNot) {
+  {
+    Scene s = small_hopper(30, 80, 6, 0);  // monodisperse d = 2 mm
+    Box2dEngine e(s);
+    pour(e, s, 200, 21);
+    e.set_outlet_open(true);
+    const double unit = std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
+    e.advance(1.0);
+    EXPECT_GE(longest_pause(e, 0.6, 0.01), 20 * unit);
+  }
+  {
+    Scene s = small_hopper(40, 80, 20, 0);
+    Box2dEngine e(s);
+    pour(e, s, 320, 22);
+    e.set_outlet_open(true);
+    e.advance(0.2);
+    const double unit = std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
+    EXPECT_LT(longest_pause(e, 1.5, 0.01), 2 * unit);
+  }
+}
+
+// save_state/load_state: the loaded engine has the same grains bit for bit (Box2D
+// floats), generations, queue, step and outlet; it then continues close to the
+// original (not identically: Box2D's warm-start impulses cannot be restored).
+TEST(Box2dState, RoundTripRestoresGrainsQueueAndTime) {
+  Scene s = small_hopper(30, 60, 12, 0.5);
+  Box2dEngine e(s);
+  pour(e, s, 150, 31);
+  e.set_outlet_open(true);
+  e.advance(0.4);
+  std::stringstream buf;
+  e.save_state(buf);
+  Box2dEngine f(s);
+  f.load_state(buf);
+  Snapshot a, b;
+  e.snapshot(a);
+  f.snapshot(b);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time_s, b.time_s);
+  EXPECT_TRUE(b.outlet_open);
+  EXPECT_EQ(f.queued(), e.queued());
+  EXPECT_EQ(f.recycled_total(), e.recycled_total());
+  EXPECT_GT(total_generation(a), 0u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.x[i], b.x[i]);
+    EXPECT_EQ(a.y[i], b.y[i]);
+    EXPECT_EQ(a.vx[i], b.vx[i]);
+    EXPECT_EQ(a.vy[i], b.vy[i]);
+    EXPECT_EQ(a.omega[i], b.omega[i]);
+    EXPECT_EQ(a.generation[i], b.generation[i]);
+    EXPECT_EQ(a.active[i], b.active[i]);
+    EXPECT_EQ(a.mass[i], b.mass[i]);
+    EXPECT_EQ(a.species[i], b.species[i]);
+  }
+  EXPECT_DOUBLE_EQ(e.kinetic_energy(), f.kinetic_energy());
+  e.advance(0.002);
+  f.advance(0.002);
+  e.snapshot(a);
+  f.snapshot(b);
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::hypot(a.x[i] - b.x[i], a.y[i] - b.y[i]));
+  EXPECT_LT(worst, 0.05 * s.small_radius());
+
+  std::stringstream bad("NOTSTATE........");
+  EXPECT_THROW(f.load_state(bad), std::runtime_error);
+  Scene other = s;
+  other.box2d.length_scale = 500;
+  Box2dEngine g(other);
+  std::stringstream buf2;
+  e.save_state(buf2);
+  EXPECT_THROW(g.load_state(buf2), std::runtime_error);  // saved at another scale
+}
+
+// Blow-up detection names the step and the grain.
+TEST(Box2dSafety, GrainLeavingSidewaysStopsTheRunNamingStepAndGrain) {
+  Scene s = small_hopper(30, 80, 12, 0);
+  Box2dEngine e(s);
+  // Grain 1 is thrown up past the wall top (H = 80 mm) and over the right wall.
+  std::vector<GrainSpec> g{{10e-3, 50e-3, 0, 0, 0, s.small_radius(), 0},
+                           {20e-3, 78e-3, 0.5, 2.0, 0, s.small_radius(), 0}};
+  e.add_grains(g);
+  try {
+    e.advance(0.2);
+    FAIL() << "no error";
+  } catch (const SimulationError& ex) {
+    const std::string m = ex.what();
+    EXPECT_NE(m.find("grain 1 "), std::string::npos) << m;
+    EXPECT_NE(m.find("step "), std::string::npos) << m;
+    EXPECT_NE(m.find("sideways"), std::string::npos) << m;
+  }
+  // Non-finite input is refused before Box2D sees it (its asserts would abort).
+  Box2dEngine f(s);
+  const GrainSpec nan{15e-3, 50e-3, std::nan(""), 0, 0, s.small_radius(), 0};
+  EXPECT_THROW(f.add_grains({&nan, 1}), std::invalid_argument);
+  // Overlapping insertion is refused.
+  Box2dEngine h(s);
+  std::vector<GrainSpec> two{{15e-3, 50e-3, 0, 0, 0, s.small_radius(), 0}, {15.5e-3, 50e-3, 0, 0, 0, s.small_radius(), 0}};
+  EXPECT_THROW(h.add_grains(two), std::invalid_argument);
+}
+
+}  // namespace

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -157,4 +158,51 @@ TEST(Stability, ExplodingSceneStopsWithDiagnosisAndWritesNoNaN) {
     ss << in.rdbuf();
     EXPECT_EQ(ss.str().find("nan"), std::string::npos) << f.path();
   }
+}
+
+TEST(Hopper, ResumeFromCheckpointsIsBitIdentical) {
+  // Interrupt after every single sample and resume each time: the result equals one whole run.
+  Scene s = test::small_hopper();
+  s.run.transient_s = 0.03, s.run.duration_s = 0.04;
+  const std::string dir = tmpdir("resume"), pile = tmpdir("resume_pile");
+  RunOptions fill;
+  fill.out_dir = pile;
+  fill.fill_only = true;
+  DemEngine f(s);
+  run_scene(s, f, fill);
+
+  RunOptions whole_opt;
+  whole_opt.pile_in = pile + "/pile.bin";
+  DemEngine whole(s);
+  const auto rw = run_scene(s, whole, whole_opt);
+
+  volatile std::sig_atomic_t stop = 1;
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.pile_in = pile + "/pile.bin";
+  opt.stop = &stop;
+  opt.write_snapshots = false;
+  int interruptions = 0;
+  RunResult rr;
+  for (bool first = true;; first = false) {
+    opt.resume = !first;
+    DemEngine e(s);
+    try {
+      rr = run_scene(s, e, opt);
+      EXPECT_EQ(state_bytes(e), state_bytes(whole));
+      break;
+    } catch (const Interrupted&) {
+      ++interruptions;
+      ASSERT_LT(interruptions, 100);
+    }
+  }
+  EXPECT_EQ(interruptions, 7);  // 3 transient + 4 measured samples
+  EXPECT_EQ(rr.flow_rate, rw.flow_rate);
+  EXPECT_EQ(rr.t_s, rw.t_s);
+  // A checkpoint of another scene is refused.
+  Scene other = s;
+  other.run.duration_s = 0.05;
+  opt.resume = true;
+  DemEngine o(other);
+  EXPECT_THROW(run_scene(other, o, opt), SceneError);
 }
