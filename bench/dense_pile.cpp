@@ -4,16 +4,31 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/material.hpp"
 #include "engine/rng.hpp"
 #include "protocol/mixture.hpp"
 
 namespace hopper::bench {
 
-DensePile build_dense_pile(const Scene& s, double ov) {
-  Rng rng(s.seed);
-  const MixturePlan plan = plan_mixture(s, rng);
+namespace {
+// Lays the grains of `plan` given an estimate of the pile top (for the load at depth).
+DensePile lay(const Scene& s, const MixturePlan& plan, Rng rng, double top_est, double load_scale) {
   const double W = s.hopper.width_m, H = s.hopper.height_m, Hb = s.hopper.baffle_height_m;
   const double ds = s.grains.small_diameter_m, dmax = s.max_diameter() * (1 + s.grains.polydispersity);
+  const PairMaterial gg = grain_grain_material(s), gw = grain_wall_material(s);
+
+  // Static overlap of a contact at height y: the vertical stress at that depth (Janssen,
+  // K = 0.5, saturating at lambda = W / (2 K mu_wall); hydrostatic without wall friction),
+  // carried by a grain's width on two contacts at 30 degrees from the vertical, put into
+  // the Hertz law F = (4/3) E* sqrt(R*) delta^{3/2}.
+  const double rho_bulk = 0.8 * s.grains.density_kg_m3, gs = s.gravity.effective(), T = s.hopper.thickness_m;
+  const double lambda = s.material.wall_friction > 0 ? W / (2 * 0.5 * s.material.wall_friction) : 1e300;
+  auto overlap = [&](double y, double d_i, double r_eff, double e_star) {
+    const double h = std::max(0.0, top_est - y);
+    const double sigma = rho_bulk * gs * (lambda < 1e299 ? lambda * (1 - std::exp(-h / lambda)) : h);
+    const double f = load_scale * sigma * d_i * T / std::sqrt(3.0);
+    return std::cbrt(std::pow(f / (4.0 / 3.0 * e_star * std::sqrt(r_eff)), 2.0));
+  };
 
   DensePile p;
   p.grains.reserve(plan.radius.size());
@@ -23,15 +38,17 @@ DensePile build_dense_pile(const Scene& s, double ov) {
   const double colw = W / ncol;
   std::vector<std::vector<std::uint32_t>> col(static_cast<std::size_t>(ncol));
   auto col_of = [&](double x) { return std::clamp(int(x / colw), 0, ncol - 1); };
-  // Height at which a disk of radius r dropped at x comes to rest (overlap `ov` with
-  // whatever stops it, less with everything else).
+  // Height at which a disk of radius r dropped at x comes to rest: it overlaps whatever
+  // stops it by that contact's static overlap, everything else by less.
   auto rest_y = [&](double x, double r) {
-    double y = Hb + r - ov;
+    double y = Hb + r - overlap(Hb + r, 2 * r, r, gw.e_star);
     const int c = col_of(x);
     for (int cc = std::max(0, c - 1); cc <= std::min(ncol - 1, c + 1); ++cc)
       for (std::uint32_t k : col[std::size_t(cc)]) {
         const GrainSpec& b = p.grains[k];
-        const double dx = x - b.x, rr = r + b.radius - ov;
+        const double rr0 = r + b.radius, dx = x - b.x;
+        if (std::abs(dx) >= rr0) continue;
+        const double rr = rr0 - overlap(b.y + rr0, 2 * r, r * b.radius / rr0, gg.e_star);
         if (std::abs(dx) < rr) y = std::max(y, b.y + std::sqrt(rr * rr - dx * dx));
       }
     return y;
@@ -44,24 +61,25 @@ DensePile build_dense_pile(const Scene& s, double ov) {
     // a little jitter so that equal sizes do not make a perfect crystal.
     const double offset = (row % 2 ? 0.5 * ds : 0.0) + rng.uniform(0.0, 0.02 * ds);
     bool started = false;
-    double x_prev = 0, r_prev = 0;
+    double x_prev = 0, y_prev = 0, r_prev = 0;
     while (next < plan.radius.size()) {
       const double r = plan.radius[next];
-      const double lo = started ? x_prev + r_prev + r - ov : r - ov + offset;
-      if (lo > W - r + ov) break;  // row full: this grain starts the next row
       // Touching its left neighbour (a chain along the row). Searching a little to the
       // right for a lower cradle was tried: it opens gaps in the rows and the pile gets
       // looser (packing 0.72 instead of 0.78 for X_B = 0.5, gamma = 1.2).
-      const double best_x = lo, best_y = rest_y(lo, r);
-      if (best_y + r > H) {
+      const double lo = started ? x_prev + r_prev + r - overlap(y_prev, 2 * r, r * r_prev / (r + r_prev), gg.e_star)
+                                : r - overlap(Hb + r, 2 * r, r, gw.e_star) + offset;
+      if (lo > W - r + overlap(y_prev, 2 * r, r, gw.e_star)) break;  // row full: this grain starts the next row
+      const double x = lo, y = rest_y(lo, r);
+      if (y + r > H) {
         full = true;
         break;
       }
       const auto id = std::uint32_t(p.grains.size());
-      p.grains.push_back({best_x, best_y, 0, 0, 0, r, plan.species[next]});
-      col[std::size_t(col_of(best_x))].push_back(id);
+      p.grains.push_back({x, y, 0, 0, 0, r, plan.species[next]});
+      col[std::size_t(col_of(x))].push_back(id);
       (plan.species[next] ? p.n_big : p.n_small)++;
-      started = true, x_prev = best_x, r_prev = r;
+      started = true, x_prev = x, y_prev = y, r_prev = r;
       ++next;
     }
   }
@@ -75,6 +93,15 @@ DensePile build_dense_pile(const Scene& s, double ov) {
   p.mass_fraction_big = mt > 0 ? mb / mt : 0;
   p.packing = p.top_m > Hb ? area / (W * (p.top_m - Hb)) : 0;
   return p;
+}
+}  // namespace
+
+DensePile build_dense_pile(const Scene& s, double load_scale) {
+  Rng rng(s.seed);
+  const MixturePlan plan = plan_mixture(s, rng);
+  // Twice: touching grains give the top, whose depth sets the overlaps of the second pass.
+  const DensePile touching = lay(s, plan, rng, 0.0, 0.0);
+  return lay(s, plan, rng, touching.top_m, load_scale);
 }
 
 std::unique_ptr<DemEngine> make_dense_engine(const Scene& s, const DensePile& pile, int threads, bool outlet_open) {

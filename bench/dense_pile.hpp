@@ -3,9 +3,9 @@
 // dropped straight down until it meets a grain or the floor. Equal sizes give a slightly
 // perturbed triangular lattice (packing 0.89); a mixture gives the same lattice
 // disordered by the sizes (0.78 for X_B = 0.5, gamma = 1.2), not yet at rest: grains
-// that landed on a single grain roll into a cradle in the first milliseconds. Every grain overlaps at
-// most `overlap_m` with anything (the grain it rests on, the floor, a side wall), so
-// the pile starts with small contact forces and no pour or settle is needed.
+// that landed on a single grain roll into a cradle in the first milliseconds. A grain
+// overlaps what it rests on by the static Hertz overlap of the weight above it (a
+// Janssen estimate), and everything else by less, so no pour or settle is needed.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -27,9 +27,9 @@ struct DensePile {
 };
 
 // The grain count and species order come from the scene (plan_mixture with scene.seed);
-// overlap_m is the largest overlap of the construction (default 1 um, about the overlap
-// a settled 400 mm column of these grains has at its bottom).
-DensePile build_dense_pile(const Scene& s, double overlap_m = 1e-6);
+// grains that do not fit below the hopper top are left out (`dropped`). load_scale
+// multiplies the estimated load behind each overlap (0: grains just touch).
+DensePile build_dense_pile(const Scene& s, double load_scale = 1.0);
 
 // A DEM engine holding the pile; outlet open or closed. The lists are built.
 std::unique_ptr<DemEngine> make_dense_engine(const Scene& s, const DensePile& pile, int threads, bool outlet_open);

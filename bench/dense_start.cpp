@@ -17,19 +17,28 @@
 
 using namespace hopper;
 
+namespace {
+std::size_t count_contacts(const DemEngine& e) {  // grain-grain pairs that carried a force in the last pass
+  std::size_t n = 0;
+  const auto& p = e.pairs();
+  for (std::size_t k = 0; k < p.size(); ++k) n += p.fx[k] != 0.0 || p.fy[k] != 0.0;
+  return n;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string scene_path = "data/scenes/paper.toml", lammps_dir;
   std::vector<std::string> sets;
   long steps = 20000;
   int threads = 1;
-  double overlap_um = 1.0;
+  double load_scale = 1.0;
   bool closed = false, no_run = false;
   CLI::App app{"hopper_bench_run: time our DEM engine on a dense pile built without a pour (benchmark only)"};
   app.add_option("scene", scene_path, "scene file (TOML); default data/scenes/paper.toml");
   app.add_option("--set", sets, "override a parameter: section.key=value (repeatable)");
   app.add_option("--steps", steps, "steps to advance after the outlet opens")->check(CLI::Range(0L, 1000000000L));
   app.add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 256));
-  app.add_option("--overlap-um", overlap_um, "largest overlap of the construction, micrometres")
+  app.add_option("--load-scale", load_scale, "scale of the estimated static load behind each initial overlap (0: touching)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_flag("--closed", closed, "keep the outlet closed (a static pile)");
   app.add_option("--write-lammps", lammps_dir, "also write dense.data and in.dense for LAMMPS into this folder");
@@ -39,7 +48,7 @@ int main(int argc, char** argv) {
   try {
     const Scene s = read_scene(scene_path, sets);
     const auto t0 = std::chrono::steady_clock::now();
-    const bench::DensePile pile = bench::build_dense_pile(s, overlap_um * 1e-6);
+    const bench::DensePile pile = bench::build_dense_pile(s, load_scale);
     const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!lammps_dir.empty()) bench::write_lammps(s, pile, !closed, lammps_dir, steps);
 
@@ -65,12 +74,14 @@ int main(int argc, char** argv) {
     }
     if (!no_run) {
       auto e = bench::make_dense_engine(s, pile, threads, !closed);
+      e->compute_forces();  // zero velocities: only to count the initial contacts
+      j["contacts_initial"] = count_contacts(*e);
+      j["max_overlap_initial"] = e->max_overlap_fraction();
       const auto t1 = std::chrono::steady_clock::now();
       e->advance(double(steps) * s.time.dt_s);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
       const auto& g = e->grains();
       double ket = 0, ker = 0, m = 0, my = 0;
-      std::size_t contacts = 0;
       for (std::size_t k = 0; k < g.size(); ++k) {
         if (!g.active[k]) continue;
         const double mk = 1.0 / g.inv_mass[k];
@@ -79,12 +90,11 @@ int main(int argc, char** argv) {
         m += mk, my += mk * g.y[k];
       }
       const auto& p = e->pairs();
-      for (std::size_t k = 0; k < p.size(); ++k) contacts += p.fx[k] != 0.0 || p.fy[k] != 0.0;
       j["wall_s"] = wall;
       j["particle_steps_per_s"] = wall > 0 ? double(g.size()) * double(e->step()) / wall : 0.0;
       j["list_builds"] = e->stats().list_builds;
       j["pairs"] = p.size();
-      j["contacts"] = contacts;
+      j["contacts"] = count_contacts(*e);
       j["recycled"] = e->stats().recycled;
       j["total_mass_kg"] = m;
       j["ke_trans_j"] = ket, j["ke_rot_j"] = ker, j["y_cm_m"] = m > 0 ? my / m : 0.0;

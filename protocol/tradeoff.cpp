@@ -1,0 +1,196 @@
+#include "tradeoff.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "engine/material.hpp"
+#include "engine/scene_reader.hpp"
+#include "engines.hpp"
+#include "io/atomic_file.hpp"
+#include "run.hpp"
+
+namespace hopper {
+namespace {
+
+struct Probe {
+  double restitution = NAN, energy_drift = NAN;
+};
+
+// Two small grains head-on at the scene's impact-speed bound, with the scene's material
+// and time step: the measured restitution, and at e = 1, mu = 0 the relative energy error.
+Probe collision_probe(const Scene& base, const std::string& engine) {
+  Probe p;
+  const double d = base.grains.small_diameter_m, v = impact_speed(base);
+  auto make = [&](double e) {
+    Scene s = base;
+    s.kind = SceneKind::free;
+    s.source = base.source + " (two-grain probe)";
+    s.gravity.g_m_s2 = 0;
+    s.material.restitution = e;
+    s.walls.clear();
+    s.grains_init = {{-0.5 * d - 0.05 * d, 0, 0.5 * v, 0, 0, d}, {0.5 * d + 0.05 * d, 0, -0.5 * v, 0, 0, d}};
+    s.domain = {-20 * d, 20 * d, -20 * d, 20 * d};
+    s.run.duration_s = 0;
+    s.output.snapshot_interval_s = 0;
+    return s;
+  };
+  auto collide = [&](const Scene& s, double& energy_ratio) {
+    auto sim = make_engine(s, engine, 1);
+    Snapshot snap;
+    sim->snapshot(snap);
+    const double e0 = sim->kinetic_energy();
+    const double t_c = stability(s).contact_time_s;
+    sim->advance(0.1 * d / v + 3 * t_c);  // close the gap, collide, separate
+    sim->snapshot(snap);
+    energy_ratio = sim->kinetic_energy() / e0;
+    return (snap.vx[1] - snap.vx[0]) / v;
+  };
+  try {
+    double ratio = 0;
+    p.restitution = collide(make(base.material.restitution), ratio);
+    Scene el = make(1.0);
+    el.material.friction = el.material.wall_friction = 0;
+    collide(el, ratio);
+    p.energy_drift = std::abs(ratio - 1.0);
+  } catch (const std::exception&) {
+  }
+  return p;
+}
+
+}  // namespace
+
+std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base) {
+  const Scene s = read_scene(scene_path, base);
+  const double tr = stability(s).rayleigh_time_s, dt = s.time.dt_s, e = s.material.youngs_modulus_pa;
+  std::vector<TradeSetting> l;
+  // Time steps as fractions of the Rayleigh time, smallest first: the first row is the reference.
+  std::vector<double> fracs = {0.02, 0.05, 0.1, 0.2, 0.4};
+  const double own = dt / tr;
+  fracs.push_back(own);
+  std::sort(fracs.begin(), fracs.end());
+  fracs.erase(std::unique(fracs.begin(), fracs.end(), [](double a, double b) { return std::abs(a - b) < 1e-3 * b; }),
+              fracs.end());
+  for (double f : fracs) {
+    const bool scene_dt = std::abs(f - own) < 1e-3 * own;
+    std::string note = f == fracs.front() ? "reference: smallest time step" : "";
+    if (scene_dt) note += note.empty() ? "the scene as given" : "; the scene as given";
+    if (f > s.time.max_dt_fraction_rayleigh * (1 + 1e-9)) note += "past the limit (allow_unstable)";
+    l.push_back({fmt::format("dt = {:.3g} t_R{}", f, scene_dt ? " (scene)" : ""), "dem",
+                 scene_dt ? std::vector<std::string>{}
+                          : std::vector<std::string>{fmt::format("time.dt_s={:.6g}", f * tr), "time.allow_unstable=true"},
+                 note});
+  }
+  for (double soft : {10.0, 100.0})  // t_R ~ 1/sqrt(E): dt grows with sqrt(soft) at the same fraction
+    l.push_back({fmt::format("E / {:g}, dt x {:.3g}", soft, std::sqrt(soft)), "dem",
+                 {fmt::format("material.youngs_modulus_pa={:.6g}", e / soft),
+                  fmt::format("material.wall_youngs_modulus_pa={:.6g}", s.material.wall_youngs_modulus_pa / soft),
+                  fmt::format("time.dt_s={:.6g}", dt * std::sqrt(soft))},
+                 "softened grains, same dt / t_R"});
+  if (s.kind == SceneKind::hopper) {
+    const double hb = s.hopper.baffle_height_m, hp = s.fill.fill_height_m;
+    for (double f : {0.7, 0.5})
+      l.push_back({fmt::format("fill x {:g}", f), "dem",
+                   {fmt::format("fill.fill_height_mm={:.6g}", 1e3 * (hb + f * (hp - hb)))},
+                   "lower fill: fewer grains"});
+    l.push_back({"Box2D (rigid limit)", "box2d", {}, "rigid bodies, scaled units"});
+  }
+  return l;
+}
+
+std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
+                                   const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
+                                   bool progress) {
+  std::vector<TradeRow> rows;
+  for (std::size_t k = 0; k < ladder.size(); ++k) {
+    TradeRow row;
+    row.setting = ladder[k];
+    auto ov = base;
+    ov.insert(ov.end(), ladder[k].overrides.begin(), ladder[k].overrides.end());
+    if (progress) fmt::print(stderr, "tradeoff [{}/{}] {}\n", k + 1, ladder.size(), ladder[k].name);
+    try {
+      const Scene s = read_scene(scene_path, ov);
+      row.dt_fraction_rayleigh = stability(s).dt_fraction_rayleigh;
+      auto sim = make_engine(s, ladder[k].engine, threads);
+      RunOptions opt;
+      opt.out_dir = fmt::format("{}/run_{:02d}", out_dir, k);
+      opt.threads = threads;
+      opt.write_snapshots = false;
+      const RunResult r = run_scene(s, *sim, opt);
+      row.ok = true;
+      const double measured_sim = s.run.duration_s > 0 ? s.run.duration_s : 1;
+      row.wall_per_sim_s = r.measured_wall_s / measured_sim;
+      row.total_wall_s = r.wall_s;
+      row.flow = r.flow.mean, row.flow_err = r.flow.stderr_, row.packing = r.fill.bulk_packing;
+      const Probe p = collision_probe(s, ladder[k].engine);
+      row.restitution = p.restitution, row.energy_drift = p.energy_drift;
+    } catch (const std::exception& e) {
+      row.error = e.what();
+    }
+    rows.push_back(row);
+  }
+  const TradeRow& ref = rows.front();
+  for (auto& r : rows) {
+    if (!r.ok || !ref.ok) continue;
+    r.flow_dev = r.flow - ref.flow;
+    r.flow_dev_err = std::hypot(r.flow_err, ref.flow_err);
+    r.packing_dev = r.packing - ref.packing;
+  }
+  // Pareto front on (cost, |flow deviation| beyond its error bar): nothing both cheaper and closer.
+  auto excess = [](const TradeRow& r) { return std::max(0.0, std::abs(r.flow_dev) - 2 * r.flow_dev_err); };
+  for (auto& r : rows) {
+    if (!r.ok) continue;
+    r.pareto = true;
+    for (const auto& o : rows)
+      if (&o != &r && o.ok && o.wall_per_sim_s <= r.wall_per_sim_s && excess(o) <= excess(r) &&
+          (o.wall_per_sim_s < r.wall_per_sim_s || excess(o) < excess(r)))
+        r.pareto = false;
+  }
+  return rows;
+}
+
+std::string tradeoff_markdown(const std::vector<TradeRow>& rows) {
+  std::string md =
+      "| setting | engine | dt/t_R | cost (wall s per sim s) | flow (m_S/s) | flow - ref | packing | packing - ref | "
+      "restitution | energy error (e=1) | Pareto |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& r : rows) {
+    if (!r.ok) {
+      md += fmt::format("| {} | {} | {:.3g} | failed: {} | | | | | | | |\n", r.setting.name, r.setting.engine,
+                        r.dt_fraction_rayleigh, r.error.substr(0, 160));
+      continue;
+    }
+    md += fmt::format("| {} | {} | {:.3g} | {:.1f} | {:.1f} +- {:.1f} | {:+.1f} +- {:.1f} | {:.4f} | {:+.4f} | {:.4f} | "
+                      "{:.2e} | {} |\n",
+                      r.setting.name, r.setting.engine, r.dt_fraction_rayleigh, r.wall_per_sim_s, r.flow, r.flow_err,
+                      r.flow_dev, r.flow_dev_err, r.packing, r.packing_dev, r.restitution, r.energy_drift,
+                      r.pareto ? "yes" : "");
+  }
+  return md;
+}
+
+void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& rows) {
+  nlohmann::json j = nlohmann::json::array();
+  std::string csv =
+      "setting,engine,ok,dt_fraction_rayleigh,wall_per_sim_s,total_wall_s,flow,flow_err,flow_dev,flow_dev_err,packing,"
+      "packing_dev,restitution,energy_drift,pareto\n";
+  for (const auto& r : rows) {
+    j.push_back({{"setting", r.setting.name}, {"engine", r.setting.engine}, {"overrides", r.setting.overrides},
+                 {"note", r.setting.note}, {"ok", r.ok}, {"error", r.error},
+                 {"dt_fraction_rayleigh", r.dt_fraction_rayleigh}, {"wall_per_sim_s", r.wall_per_sim_s},
+                 {"total_wall_s", r.total_wall_s}, {"flow_mS_per_s", r.flow}, {"flow_err", r.flow_err},
+                 {"flow_dev", r.flow_dev}, {"flow_dev_err", r.flow_dev_err}, {"packing", r.packing},
+                 {"packing_dev", r.packing_dev}, {"restitution", r.restitution}, {"energy_drift", r.energy_drift},
+                 {"pareto", r.pareto}});
+    csv += fmt::format("\"{}\",{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{}\n",
+                       r.setting.name, r.setting.engine, r.ok, r.dt_fraction_rayleigh, r.wall_per_sim_s,
+                       r.total_wall_s, r.flow, r.flow_err, r.flow_dev, r.flow_dev_err, r.packing, r.packing_dev,
+                       r.restitution, r.energy_drift, r.pareto);
+  }
+  write_atomic_text(out_dir + "/tradeoff.json", j.dump(1) + "\n");
+  write_atomic_text(out_dir + "/tradeoff.csv", csv);
+  write_atomic_text(out_dir + "/tradeoff.md", tradeoff_markdown(rows));
+}
+
+}  // namespace hopper

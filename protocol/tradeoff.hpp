@@ -1,0 +1,42 @@
+// `hopper tradeoff`: the same scene at a ladder of cheaper settings; for each the cost
+// (wall seconds per simulated second of discharge) and the error against the most
+// accurate setting (flow rate and bulk packing with error bars; restitution and energy
+// drift of a two-grain collision at that setting), and the Pareto front (issue 4).
+#pragma once
+#include <string>
+#include <vector>
+
+namespace hopper {
+
+struct TradeSetting {
+  std::string name;
+  std::string engine;                  // dem or box2d
+  std::vector<std::string> overrides;  // --set style
+  std::string note;
+};
+
+struct TradeRow {
+  TradeSetting setting;
+  bool ok = false;
+  std::string error;                   // why it failed (refused, blew up)
+  double wall_per_sim_s = 0;           // cost of the measured phase
+  double total_wall_s = 0;             // fill + transient + measure
+  double flow = 0, flow_err = 0;       // m_S/s
+  double packing = 0;                  // settled bulk packing
+  double flow_dev = 0, flow_dev_err = 0, packing_dev = 0;  // against the reference
+  double restitution = 0, energy_drift = 0;                // two-grain probe
+  double dt_fraction_rayleigh = 0;
+  bool pareto = false;
+};
+
+// The default ladder for a scene (reference first).
+std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base);
+
+std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
+                                   const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
+                                   bool progress);
+
+std::string tradeoff_markdown(const std::vector<TradeRow>& rows);
+void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& rows);
+
+}  // namespace hopper
