@@ -17,8 +17,9 @@
 namespace b2test {
 using namespace hopper;
 
+// length_scale 0 keeps the defaults table's value (so the tests follow the table).
 inline Scene small_hopper(double width_mm, double height_mm, double outlet_mm, double big_mass_fraction,
-                          double length_scale = 100) {
+                          double length_scale = 0) {
   Scene s = default_scene();
   s.source = "box2d-test";
   s.kind = SceneKind::hopper;
@@ -27,7 +28,7 @@ inline Scene small_hopper(double width_mm, double height_mm, double outlet_mm, d
   s.hopper.baffle_height_m = 10e-3;
   s.hopper.outlet_m = outlet_mm * 1e-3;
   s.grains.big_mass_fraction = big_mass_fraction;
-  s.box2d.length_scale = length_scale;
+  if (length_scale > 0) s.box2d.length_scale = length_scale;
   return s;
 }
 

@@ -438,7 +438,8 @@ TEST(Box2dState, RoundTripRestoresGrainsQueueAndTime) {
   std::stringstream bad("NOTSTATE........");
   EXPECT_THROW(f.load_state(bad), std::runtime_error);
   Scene other = s;
-  other.box2d.length_scale = 500;
+  other.box2d.length_scale =
+      s.box2d.length_scale == kBox2dMinLengthScale ? kBox2dMaxLengthScale : kBox2dMinLengthScale;
   Box2dEngine g(other);
   std::stringstream buf2;
   e.save_state(buf2);
