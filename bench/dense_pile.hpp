@@ -1,11 +1,16 @@
-// A dense, nearly settled pile built geometrically in milliseconds (benchmarks only):
-// grains are laid row by row on the closed floor, each touching its left neighbour and
-// dropped straight down until it meets a grain or the floor. Equal sizes give a slightly
-// perturbed triangular lattice (packing 0.89); a mixture gives the same lattice
-// disordered by the sizes (0.78 for X_B = 0.5, gamma = 1.2), not yet at rest: grains
-// that landed on a single grain roll into a cradle in the first milliseconds. A grain
-// overlaps what it rests on by the static Hertz overlap of the weight above it (a
-// Janssen estimate), and everything else by less, so no pour or settle is needed.
+// A dense pile built geometrically in a fraction of a second (benchmarks only), so that
+// no pour or settle is needed. Two layouts:
+//  - deposit (default): sequential deposition with rolling (Visscher-Bolsterli): each
+//    grain falls at a random x and rolls until two grains (or a grain and the floor or a
+//    wall) hold it from both sides. Every grain is supported, grains just touch, and
+//    gravity loads the contacts in the first few hundred steps. Packing about 0.80 for
+//    X_B = 0.5, gamma = 1.2 (the paper's settled pile: 0.83).
+//  - lattice: rows laid on the floor, each grain touching its left neighbour and dropped
+//    straight down; equal sizes give a slightly perturbed triangular lattice (0.89), a
+//    mixture the same lattice disordered by the sizes (0.78). Each grain overlaps what it
+//    rests on by the static Hertz overlap of the weight above it (a Janssen estimate,
+//    times load_scale). For a mixture it is not mechanically stable: grains that landed
+//    on the top of a single grain roll off, and the pile collapses (bench/README.md).
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -28,8 +33,9 @@ struct DensePile {
 
 // The grain count and species order come from the scene (plan_mixture with scene.seed);
 // grains that do not fit below the hopper top are left out (`dropped`). load_scale
-// multiplies the estimated load behind each overlap (0: grains just touch).
-DensePile build_dense_pile(const Scene& s, double load_scale = 1.0);
+// multiplies the estimated load behind each lattice overlap (0: grains just touch).
+enum class DenseLayout { deposit, lattice };
+DensePile build_dense_pile(const Scene& s, DenseLayout layout = DenseLayout::deposit, double load_scale = 1.0);
 
 // A DEM engine holding the pile; outlet open or closed. The lists are built.
 std::unique_ptr<DemEngine> make_dense_engine(const Scene& s, const DensePile& pile, int threads, bool outlet_open);

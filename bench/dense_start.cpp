@@ -32,13 +32,16 @@ int main(int argc, char** argv) {
   long steps = 20000;
   int threads = 1;
   double load_scale = 1.0;
+  std::string layout = "deposit";
   bool closed = false, no_run = false;
   CLI::App app{"hopper_bench_run: time our DEM engine on a dense pile built without a pour (benchmark only)"};
   app.add_option("scene", scene_path, "scene file (TOML); default data/scenes/paper.toml");
   app.add_option("--set", sets, "override a parameter: section.key=value (repeatable)");
   app.add_option("--steps", steps, "steps to advance after the outlet opens")->check(CLI::Range(0L, 1000000000L));
   app.add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 256));
-  app.add_option("--load-scale", load_scale, "scale of the estimated static load behind each initial overlap (0: touching)")
+  app.add_option("--layout", layout, "deposit (default: sequential deposition with rolling) or lattice")
+      ->check(CLI::IsMember({"deposit", "lattice"}));
+  app.add_option("--load-scale", load_scale, "lattice: scale of the estimated static load behind each initial overlap (0: touching)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_flag("--closed", closed, "keep the outlet closed (a static pile)");
   app.add_option("--write-lammps", lammps_dir, "also write dense.data and in.dense for LAMMPS into this folder");
@@ -48,7 +51,8 @@ int main(int argc, char** argv) {
   try {
     const Scene s = read_scene(scene_path, sets);
     const auto t0 = std::chrono::steady_clock::now();
-    const bench::DensePile pile = bench::build_dense_pile(s, load_scale);
+    const bench::DensePile pile = bench::build_dense_pile(
+        s, layout == "lattice" ? bench::DenseLayout::lattice : bench::DenseLayout::deposit, load_scale);
     const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!lammps_dir.empty()) bench::write_lammps(s, pile, !closed, lammps_dir, steps);
 
@@ -60,6 +64,7 @@ int main(int argc, char** argv) {
     j["grains"] = pile.grains.size();
     j["n_small"] = pile.n_small, j["n_big"] = pile.n_big, j["dropped"] = pile.dropped;
     j["mass_fraction_big"] = pile.mass_fraction_big;
+    j["layout"] = layout;
     j["pile_top_mm"] = pile.top_m * 1e3;
     j["pile_packing"] = pile.packing;
     j["pile_build_s"] = build_s;
@@ -69,8 +74,15 @@ int main(int argc, char** argv) {
     j["skin_m"] = s.neighbor.skin_fraction * s.grains.small_diameter_m;
     if (!lammps_dir.empty()) {
       const auto gg = bench::lammps_grain_grain(s);
-      j["lammps"] = {{"dir", lammps_dir},      {"kn_pa", gg.kn},   {"kt_pa", gg.kt},
-                     {"tsuji_alpha", gg.alpha}, {"tsuji_e", gg.e_tsuji}, {"xgammat", gg.xgt}};
+      j["lammps"] = {{"dir", lammps_dir},
+                     {"kn_pa", gg.kn},
+                     {"kt_pa", gg.kt},
+                     {"tsuji_alpha", gg.alpha},
+                     {"tsuji_e", gg.e_tsuji},
+                     {"xgammat", gg.xgt},
+                     {"restitution", s.material.restitution},
+                     {"small_diameter_m", s.grains.small_diameter_m},
+                     {"small_mass_kg", disk_mass(s, s.small_radius())}};
     }
     if (!no_run) {
       auto e = bench::make_dense_engine(s, pile, threads, !closed);

@@ -25,7 +25,7 @@ std::vector<Derived> derived_quantities(const Scene& s) {
   d.push_back({"dt_limit", st.dt_limit_s, "s", "stability limit on time.dt_s"});
   d.push_back({"dt_fraction_rayleigh", st.dt_fraction_rayleigh, "", "time.dt_s / Rayleigh time"});
   d.push_back({"steps_per_contact", st.contact_time_s / s.time.dt_s, "", "time steps in one contact"});
-  double n = double(s.grains_init.size());
+  double n = double(s.grains_init.size()), particle_steps = 0;
   if (s.kind == SceneKind::hopper) {
     Rng rng(s.seed);
     const auto plan = plan_mixture(s, rng);
@@ -41,11 +41,15 @@ std::vector<Derived> derived_quantities(const Scene& s) {
     const double fall = std::sqrt(2 * 0.4 * s.hopper.height_m / gs);
     const double sim_t = 2.0 * fall / 0.4 * 0.5 + s.run.transient_s + s.run.duration_s;
     d.push_back({"estimated_simulated_time", sim_t, "s", "pour + settle (estimate) + transient + measured"});
-    d.push_back({"estimated_particle_steps", n * sim_t / s.time.dt_s, "", "grains x steps, whole protocol"});
+    particle_steps = n * sim_t / s.time.dt_s;
+    d.push_back({"estimated_particle_steps", particle_steps, "", "grains x steps, whole protocol"});
   } else {
-    d.push_back({"estimated_particle_steps", n * s.run.duration_s / s.time.dt_s, "", "grains x steps"});
+    particle_steps = n * s.run.duration_s / s.time.dt_s;
+    d.push_back({"estimated_particle_steps", particle_steps, "", "grains x steps"});
   }
   d.push_back({"grains", n, "", "grains in the scene"});
+  // 3e7 particle-steps/s per thread: the default scene measured on the development machine (README).
+  d.push_back({"estimated_wall_s_1_thread", particle_steps / 3e7, "s", "at 3e7 particle-steps/s"});
   return d;
 }
 

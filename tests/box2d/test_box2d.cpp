@@ -146,7 +146,12 @@ TEST(Box2dForces, RestingGrainsCarryTheirWeightInNewtons) {
     }
     Box2dEngine e(s);
     pour(e, s, 200, 3);
-    e.advance(0.8);  // until it is static: small avalanches go on for a while
+    // Until it is static: small avalanches go on for a while after the pour.
+    const double ke_static = 1e-6 * s.small_mass() * gs * s.grains.small_diameter_m;
+    for (int quiet = 0, k = 0; quiet < 5 && k < 300; ++k) {
+      e.advance(0.01);
+      quiet = e.kinetic_energy() / double(e.grain_count()) < ke_static ? quiet + 1 : 0;
+    }
     Snapshot snap;
     e.snapshot(snap);
     double fy = 0, weight = 0, worst = 0, fsum_min = 1e9;
@@ -159,7 +164,7 @@ TEST(Box2dForces, RestingGrainsCarryTheirWeightInNewtons) {
     EXPECT_NEAR(fy / weight, 1.0, 0.01) << "scale " << scale;
     EXPECT_LT(worst, 0.01) << "scale " << scale << ": a grain is not in equilibrium";
     EXPECT_GE(fsum_min, 1.0 - 0.01);  // |sum F| <= sum |F|
-    EXPECT_LT(e.kinetic_energy() / double(snap.size()), 1e-6 * s.small_mass() * gs * s.grains.small_diameter_m);
+    EXPECT_LT(e.kinetic_energy() / double(snap.size()), ke_static);
   }
 }
 
