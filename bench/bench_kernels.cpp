@@ -86,9 +86,10 @@ BENCHMARK(BM_NeighborBuild)->ArgName("sort")->Arg(0)->Arg(1)->UseRealTime()->Uni
 // sanity checks at their intervals): items_per_second = particle-steps/s.
 void BM_Step(benchmark::State& st) {
   DemEngine& e = engine(int(st.range(0)), st.range(1) != 0);
+  const auto builds0 = e.stats().list_builds;
   for (auto _ : st) e.step_once();
   counters(st, e);
-  st.counters["list_builds"] = double(e.stats().list_builds);
+  st.counters["list_builds"] = double(e.stats().list_builds - builds0);  // rebuilds during the timed steps
 }
 BENCHMARK(BM_Step)
     ->ArgNames({"threads", "open"})

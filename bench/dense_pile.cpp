@@ -218,7 +218,10 @@ std::unique_ptr<DemEngine> make_dense_engine(const Scene& s, const DensePile& pi
   auto e = std::make_unique<DemEngine>(s, threads);
   e->add_grains(pile.grains);
   e->set_outlet_open(outlet_open);
-  e->rebuild_lists(false);
+  // Sorted along the cell grid, as a running engine is (every neighbor.sort_interval_builds
+  // builds) and as LAMMPS sorts its atoms at set-up. (For 9,000 grains the order hardly
+  // matters: everything fits in cache.)
+  e->rebuild_lists(true);
   return e;
 }
 

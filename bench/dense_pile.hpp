@@ -37,7 +37,8 @@ struct DensePile {
 enum class DenseLayout { deposit, lattice };
 DensePile build_dense_pile(const Scene& s, DenseLayout layout = DenseLayout::deposit, double load_scale = 1.0);
 
-// A DEM engine holding the pile; outlet open or closed. The lists are built.
+// A DEM engine holding the pile; outlet open or closed. The lists are built, with the
+// grains sorted along the cell grid.
 std::unique_ptr<DemEngine> make_dense_engine(const Scene& s, const DensePile& pile, int threads, bool outlet_open);
 
 }  // namespace hopper::bench

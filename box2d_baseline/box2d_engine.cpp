@@ -50,8 +50,8 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
   };
   if (!(b.length_scale >= kBox2dMinLengthScale && b.length_scale <= kBox2dMaxLengthScale))
     refuse("length_scale", fmt::format("{:g} is outside the range the Box2D baseline was tested for [{:g}, {:g}] "
-                                       "(below: Box2D's fixed contact slop is too large a fraction of a grain; "
-                                       "above: float precision and the per-step translation cap)",
+                                       "(below: Box2D's fixed contact slop and broad-phase margin are too large for "
+                                       "a grain; above: its per-step translation cap)",
                                        b.length_scale, kBox2dMinLengthScale, kBox2dMaxLengthScale));
   if (!(b.dt_s > 0)) refuse("dt_s", "must be positive");
   for (auto [key, v] : {std::pair<std::string_view, double>{"substeps", b.substeps},
@@ -83,33 +83,33 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
   recycle_every_ = steps_per(scene_.recycle.check_interval_s, dt_);
   sanity_every_ = steps_per(scene_.safety.check_interval_s, dt_);
 
-  // Domain height for the runaway-speed limit, and the sideways limits of grain centres.
-  double height = scene_.hopper.height_m;
+  // Sideways limits of grain centres: the hopper's walls, or a free scene's [domain]
+  // box when it is given (a derived domain has no sideways limit here).
   xmin_ = -std::numeric_limits<double>::infinity();
   xmax_ = std::numeric_limits<double>::infinity();
   if (scene_.kind == SceneKind::hopper) {
     xmin_ = 0, xmax_ = scene_.hopper.width_m;
-  } else {
-    const auto& d = scene_.domain;
-    if (d.xmax_m > d.xmin_m && d.ymax_m > d.ymin_m) {
-      xmin_ = d.xmin_m, xmax_ = d.xmax_m, height = d.ymax_m - d.ymin_m;
-    } else {  // derived domain: the extent of walls and initial grains
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (const auto& w : scene_.walls) lo = std::min({lo, w.y0_m, w.y1_m}), hi = std::max({hi, w.y0_m, w.y1_m});
-      for (const auto& gi : scene_.grains_init) lo = std::min(lo, gi.y_m), hi = std::max(hi, gi.y_m);
-      height = hi > lo ? hi - lo : 1.0;
-    }
+  } else if (scene_.domain.xmax_m > scene_.domain.xmin_m) {
+    xmin_ = scene_.domain.xmin_m, xmax_ = scene_.domain.xmax_m;
   }
-  v_fall_ = std::sqrt(2 * g * height);
+  // The same impact-speed bound as the DEM engine's limits (free fall over the domain).
+  v_fall_ = impact_speed(scene_);
   const double v_cap = b2_maxTranslation / (double(dt_sub_b2_) * sqrt_s_);
   if (v_cap < kTranslationCapMargin * v_fall_)
     refuse("length_scale", fmt::format("{:g} with dt_s = {:g} s and {} substeps: Box2D caps a grain's speed at "
                                        "{:.3g} m/s (2 units per world step), less than {:g} x the free-fall speed "
                                        "{:.3g} m/s; use a smaller length_scale or dt_s, or more substeps",
                                        s_, dt_, substeps_, v_cap, kTranslationCapMargin, v_fall_));
+
+  if (scene_.kind == SceneKind::free) {  // explicit grains, as the DEM engine does
+    std::vector<GrainSpec> init;
+    for (const auto& gi : scene_.grains_init)
+      init.push_back({gi.x_m, gi.y_m, gi.vx_m_s, gi.vy_m_s, gi.omega_rad_s, 0.5 * gi.diameter_m, 0});
+    add_grains(init);
+  }
 }
 
-double Box2dEngine::v_max() const {  // the safety.max_speed_m_s rule: 0 means 10 x (free fall + initial speeds)
+double Box2dEngine::v_max() const {  // safety.max_speed_m_s; 0: 10 x (impact-speed bound + initial speeds)
   return scene_.safety.max_speed_m_s > 0 ? scene_.safety.max_speed_m_s : 10 * (v_fall_ + max_initial_speed_);
 }
 
@@ -217,7 +217,7 @@ void Box2dEngine::add_grains(std::span<const GrainSpec> specs) {
 }
 
 void Box2dEngine::set_outlet_open(bool open) {
-  if (open == outlet_open_) return;
+  if (scene_.kind != SceneKind::hopper || open == outlet_open_) return;
   outlet_open_ = open;
   build_walls();
 }
@@ -238,9 +238,10 @@ void Box2dEngine::advance(double duration_s) {
 
 void Box2dEngine::recycle() {
   const double H = scene_.hopper.height_m, W = scene_.hopper.width_m;
-  // Take out every grain whose centre is below the bottom. Disabling a body destroys
-  // its contacts at once (b2Body::SetEnabled), so nothing of its old neighbourhood
-  // (warm-start impulses, manifolds) follows it to the top.
+  // Take out every grain whose centre is below the bottom; it joins the queue behind
+  // those already waiting (FIFO, then id order: the DEM engine's order). Disabling a
+  // body destroys its contacts at once (b2Body::SetEnabled), so nothing of its old
+  // neighbourhood (warm-start impulses, manifolds) follows it to the top.
   for (std::uint32_t id = 0; id < grains_.size(); ++id) {
     Grain& g = grains_[id];
     if (!g.active) continue;
@@ -249,10 +250,8 @@ void Box2dEngine::recycle() {
     const b2Vec2 v = g.body->GetLinearVelocity();
     g.tx = p.x / s_, g.ty = p.y / s_ + H;
     g.tvx = v.x / sqrt_s_, g.tvy = v.y / sqrt_s_, g.tomega = g.body->GetAngularVelocity() * sqrt_s_;
-    g.body->SetEnabled(false);
+    g.body->SetEnabled(false);  // frozen below the hopper, velocity kept for re-entry
     g.active = false;
-    ++g.generation;  // a recycled grain is a new grain from the moment it leaves
-    ++recycled_total_;
     queue_.push_back(id);
   }
   if (queue_.empty()) return;
@@ -280,6 +279,8 @@ void Box2dEngine::recycle() {
     g.body->SetAngularVelocity(float(g.tomega / sqrt_s_));
     g.body->SetEnabled(true);  // new proxies; contacts are found fresh at the next step
     g.active = true;
+    ++g.generation;  // a new grain from here on (as in the DEM engine: counted when it re-enters)
+    ++recycled_total_;
     near.push_back({*x, g.ty, g.radius});
   }
   queue_.swap(waiting);

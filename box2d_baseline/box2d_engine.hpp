@@ -6,13 +6,15 @@
 // s = scene.box2d.length_scale inside Box2D, and g* is kept numerically (Froude
 // similarity). Then every time scales by sqrt(s) and every velocity by sqrt(s):
 //   x_b2 = s x,  t_b2 = sqrt(s) t,  v_b2 = sqrt(s) v,  omega_b2 = omega / sqrt(s),
-//   a_b2 = a (so gravity is (0, -g*) in both).
+//   a_b2 = a (so gravity is (0, -g*) in both); a physical step dt is a Box2D step
+//   sqrt(s) dt (split into `substeps` world steps).
 // Masses: Box2D density 1 per grain material (mass_b2 = k m with k = s^2/(rho T)),
 // so forces are F = F_b2 / k. Everything the Simulator interface returns is SI.
-// Since the whole problem is Froude-invariant, only Box2D's fixed absolute
-// tolerances break scale invariance (b2_linearSlop = 0.005: the resting overlap,
-// 5/s of a 1 mm radius; b2_aabbExtension; b2_maxTranslation = 2 per step). That is
-// what bounds the usable scale range below (tests/box2d measure it).
+// The problem is Froude-invariant, so only Box2D's fixed absolute tolerances break
+// scale invariance: overlaps below b2_linearSlop = 0.005 units are never corrected
+// (5/s of a 1 mm radius), the fat-AABB margin b2_aabbExtension = 0.1 units sets the
+// broad-phase cost, and b2_maxTranslation = 2 units per world step caps speeds.
+// They bound the usable scale range below (tests/box2d measure it).
 //
 // Restitution threshold. Box2D 2.4.1 makes impacts slower than a per-fixture
 // restitutionThreshold (default 1 Box2D unit/s, i.e. 1/sqrt(s) m/s physical: scale
@@ -20,6 +22,17 @@
 // physical units, kRestitutionThresholdFroude sqrt(g* d_S), the same at every scale.
 // Softer impacts than that do not bounce: unlike the DEM engine, whose restitution
 // is e at every speed.
+//
+// Other differences from the DEM engine: contacts are rigid and not speculative (a
+// contact acts once shapes overlap, so a grain penetrates by up to its approach speed
+// x dt before it is pushed out); the sequential-impulse solver gives one of the many
+// statically admissible force distributions of a pile, after a finite number of
+// iterations, so force chains are not comparable; Box2D's state is single precision.
+//
+// Recycling as in the DEM engine: every recycle.check_interval_s a grain with y < 0
+// is moved to y + H (x and velocity kept, free_spot_x moves it sideways); if no spot
+// is free its body is disabled (active = 0, frozen below the hopper) and it waits in
+// a FIFO queue. Its generation grows by one when it re-enters.
 #pragma once
 #include <cstdint>
 #include <deque>
@@ -36,11 +49,12 @@ class b2ContactListener;
 namespace hopper {
 
 // length_scale values that tests/box2d verified; outside them the engine refuses
-// the scene. Below 50 the resting overlap b2_linearSlop / (s r) exceeds 10 % of a
-// 1 mm radius and the fixed fat-AABB margin (b2_aabbExtension = 0.1) spans several
-// grains, so the broad phase reports tens of candidate pairs per grain (s = 20: 4x,
-// s = 10: 20x slower). Above 2000 the per-step translation cap (below) bites at the
-// default time step and the broad phase slows again. Fastest near s = 300.
+// the scene. Below 50 uncorrected overlaps (b2_linearSlop / (s r)) may exceed 10 %
+// of a 1 mm radius and the fat-AABB margin spans several grains, so the broad phase
+// reports tens of candidate pairs per grain (s = 20: 4x, s = 10: 20x slower; s = 5
+// did not finish a 300-grain pour in 100 s). Above 2000 the per-step translation
+// cap (below) comes within a factor 3 of the free-fall speed of the default hopper
+// at the default dt, and the broad phase slows again. Fastest near s = 300.
 inline constexpr double kBox2dMinLengthScale = 50;
 inline constexpr double kBox2dMaxLengthScale = 2000;
 // Box2D caps a body's translation per world step at b2_maxTranslation = 2 units,
@@ -112,7 +126,7 @@ class Box2dEngine final : public Simulator {
   std::deque<std::uint32_t> queue_;  // ids waiting to re-enter at the top (FIFO)
   std::uint64_t step_ = 0, recycled_total_ = 0;
   std::int64_t recycle_every_, sanity_every_;
-  double v_fall_;                 // free-fall speed over the domain height, m/s
+  double v_fall_;                 // impact_speed(scene): free fall over the domain height, m/s
   double max_initial_speed_ = 0;  // of the grains added, m/s
   double v_max() const;           // runaway-speed limit, m/s (SPEC 4, safety.max_speed_m_s)
   double xmin_, xmax_;            // sideways limits of grain centres (free scenes may have none: +-inf)

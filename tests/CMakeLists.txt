@@ -5,7 +5,9 @@ foreach(kind unit analytic regression)
     add_executable(test_${kind} ${SRC})
     target_link_libraries(test_${kind} PRIVATE hopper_run GTest::gtest_main)
     target_compile_definitions(test_${kind} PRIVATE HOPPER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-    gtest_discover_tests(test_${kind} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+    # Passive OpenMP waits: ctest runs tests side by side, and spinning threads would starve each other.
+    gtest_discover_tests(test_${kind} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
   endif()
 endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/box2d/CMakeLists.txt)

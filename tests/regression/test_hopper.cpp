@@ -58,20 +58,28 @@ TEST(Hopper, FillsSettlesDischargesAndRecycles) {
 TEST(Hopper, SameSeedAndThreadsGiveBitIdenticalState) {
   Scene s = test::small_hopper();
   s.run.transient_s = 0.02, s.run.duration_s = 0.05;
-  DemEngine a(s, 1), b(s, 1), c(s, 2);
+  DemEngine a(s, 1), b(s, 1);
   RunOptions opt;
   const auto ra = run_scene(s, a, opt);
   const auto rb = run_scene(s, b, opt);
-  const auto rc = run_scene(s, c, opt);
   EXPECT_EQ(state_bytes(a), state_bytes(b));
   EXPECT_EQ(ra.flow_rate, rb.flow_rate);
-  // The gather order is fixed per grain, so even the thread count does not change the bits.
-  EXPECT_EQ(state_bytes(a), state_bytes(c));
   Scene s2 = s;
   s2.seed = 2;
   DemEngine d(s2, 1);
   run_scene(s2, d, opt);
   EXPECT_NE(state_bytes(a), state_bytes(d));
+}
+
+TEST(Hopper, ThreadCountDoesNotChangeTheBits) {
+  // The gather order is fixed per grain, so 1 and 2 threads give the same state.
+  Scene s = test::small_hopper();
+  s.fill.fill_height_m = 0.025;  // fewer grains: this test is about the bits, not the flow
+  s.run.transient_s = 0.01, s.run.duration_s = 0.02;
+  DemEngine a(s, 1), c(s, 2);
+  run_scene(s, a, RunOptions{});
+  run_scene(s, c, RunOptions{});
+  EXPECT_EQ(state_bytes(a), state_bytes(c));
 }
 
 TEST(Hopper, RunFromSavedPileEqualsRunInOneGo) {
