@@ -113,9 +113,10 @@ const std::array kParams = {
     BOOL("output", "csv", output.csv, 1, "write snapshots as CSV"),
     BOOL("output", "vtp", output.vtp, 1, "write snapshots as VTK PolyData (.vtp) for ParaView"),
 
-    REAL("box2d", "length_scale", box2d.length_scale, 100, 10, 1000, 1.0,
+    REAL("box2d", "length_scale", box2d.length_scale, 300, 50, 2000, 1.0,
          "Box2D lengths = physical lengths x this (Box2D is tuned for 0.1-10 m bodies); g* kept"),
-    REAL("box2d", "dt_s", box2d.dt_s, 2e-4, 1e-7, 1e-2, 1.0, "Box2D physical time step (before scaling)"),
+    REAL("box2d", "dt_s", box2d.dt_s, 2e-4, 1e-7, 1e-3, 1.0,
+         "Box2D physical time step (before scaling); 5e-4 is 2x faster within ~2 sigma of the flow rate"),
     REAL("box2d", "substeps", box2d.substeps, 1, 1, 100, 1.0, "Box2D world steps per time step"),
     REAL("box2d", "velocity_iterations", box2d.velocity_iterations, 8, 1, 1000, 1.0, "Box2D velocity iterations"),
     REAL("box2d", "position_iterations", box2d.position_iterations, 3, 1, 1000, 1.0, "Box2D position iterations"),

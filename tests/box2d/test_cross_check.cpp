@@ -1,0 +1,35 @@
+// The cross-check of issue 3: the same small hopper through the same protocol and the same
+// measurement code in both engines; the flow rates agree within a measured factor.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "engine/dem_engine.hpp"
+#include "protocol/engines.hpp"
+#include "protocol/run.hpp"
+#include "tests/test_util.hpp"
+
+using namespace hopper;
+
+TEST(CrossCheck, Box2dAndDemFlowRatesAgreeWithinTheDocumentedFactor) {
+  Scene s = test::small_hopper();
+  s.run.duration_s = 0.6;
+  s.run.block_count = 6;
+  double dem = 0, b2 = 0, dem_err = 0, b2_err = 0;
+  for (std::uint64_t seed : {1, 2}) {
+    s.seed = seed;
+    auto d = make_engine(s, "dem", 1);
+    auto b = make_engine(s, "box2d", 1);
+    const auto rd = run_scene(s, *d, RunOptions{});
+    const auto rb = run_scene(s, *b, RunOptions{});
+    EXPECT_EQ(rd.grains, rb.grains);  // same pour plan
+    dem += rd.flow.mean / 2, b2 += rb.flow.mean / 2;
+    dem_err += rd.flow.stderr_ * rd.flow.stderr_ / 4, b2_err += rb.flow.stderr_ * rb.flow.stderr_ / 4;
+  }
+  const double ratio = b2 / dem;
+  fmt::print("small hopper flow rate: DEM {:.1f} +- {:.1f}, Box2D {:.1f} +- {:.1f} m_S/s, ratio {:.3f}\n", dem,
+             std::sqrt(dem_err), b2, std::sqrt(b2_err), ratio);
+  // Rigid, frictional disks drain at the same Beverloo scale: documented factor 0.7 to 1.4
+  // (docs/box2d.md); measured ratios are within 0.85 to 1.15.
+  EXPECT_GT(ratio, 0.7);
+  EXPECT_LT(ratio, 1.4);
+}
