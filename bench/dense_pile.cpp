@@ -30,6 +30,8 @@ void finish(const Scene& s, DensePile& p) {
 // over the new one, or falls again past the equator. Grains end exactly touching.
 DensePile lay_deposit(const Scene& s, const MixturePlan& plan, Rng& rng) {
   const double W = s.hopper.width_m, H = s.hopper.height_m, Hb = s.hopper.baffle_height_m;
+  const double Hp = s.fill.fill_height_m;
+  const bool by_count = s.fill.grain_count > 0;  // else the plan has grains to spare
   const double dmax = s.max_diameter() * (1 + s.grains.polydispersity);
   constexpr double eps = 1e-12;  // m, or rad: round-off guard for "touching"
   constexpr int kFloor = -1;
@@ -115,13 +117,14 @@ DensePile lay_deposit(const Scene& s, const MixturePlan& plan, Rng& rng) {
       }
       a = hit;  // both supports on one side: roll on over the new one
     }
-    if (y + r > H) break;  // the hopper is full
+    if (y + r > H) break;                   // the hopper is full
+    if (!by_count && y > Hp) break;         // the fill height is reached, as the pour stops there
     const auto id = std::uint32_t(p.grains.size());
     p.grains.push_back({x, y, 0, 0, 0, r, plan.species[next]});
     col[std::size_t(col_of(x))].push_back(id);
     (plan.species[next] ? p.n_big : p.n_small)++;
   }
-  p.dropped = std::int64_t(plan.radius.size() - next);
+  p.dropped = by_count ? std::int64_t(plan.radius.size() - next) : 0;
   finish(s, p);
   return p;
 }
@@ -129,6 +132,8 @@ DensePile lay_deposit(const Scene& s, const MixturePlan& plan, Rng& rng) {
 // Lays the grains of `plan` given an estimate of the pile top (for the load at depth).
 DensePile lay_lattice(const Scene& s, const MixturePlan& plan, Rng rng, double top_est, double load_scale) {
   const double W = s.hopper.width_m, H = s.hopper.height_m, Hb = s.hopper.baffle_height_m;
+  const double Hp = s.fill.fill_height_m;
+  const bool by_count = s.fill.grain_count > 0;
   const double ds = s.grains.small_diameter_m, dmax = s.max_diameter() * (1 + s.grains.polydispersity);
   const PairMaterial gg = grain_grain_material(s), gw = grain_wall_material(s);
 
@@ -186,7 +191,7 @@ DensePile lay_lattice(const Scene& s, const MixturePlan& plan, Rng rng, double t
                                 : r - overlap(Hb + r, 2 * r, r, gw.e_star) + offset;
       if (lo > W - r + overlap(y_prev, 2 * r, r, gw.e_star)) break;  // row full: this grain starts the next row
       const double x = lo, y = rest_y(lo, r);
-      if (y + r > H) {
+      if (y + r > H || (!by_count && y > Hp)) {  // the hopper is full, or the fill height reached
         full = true;
         break;
       }
@@ -198,7 +203,7 @@ DensePile lay_lattice(const Scene& s, const MixturePlan& plan, Rng rng, double t
       ++next;
     }
   }
-  p.dropped = std::int64_t(plan.radius.size() - next);
+  p.dropped = by_count ? std::int64_t(plan.radius.size() - next) : 0;
   finish(s, p);
   return p;
 }

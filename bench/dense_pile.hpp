@@ -25,14 +25,16 @@ namespace hopper::bench {
 struct DensePile {
   std::vector<GrainSpec> grains;  // id order
   std::int64_t n_small = 0, n_big = 0;
-  std::int64_t dropped = 0;       // planned grains that did not fit below the hopper top
+  std::int64_t dropped = 0;       // fill.grain_count mode: grains that did not fit below the hopper top
   double mass_fraction_big = 0;   // realized X_B
   double top_m = 0;               // highest grain top
   double packing = 0;             // grain area / (W x (top - Hb))
 };
 
-// The grain count and species order come from the scene (plan_mixture with scene.seed);
-// grains that do not fit below the hopper top are left out (`dropped`). load_scale
+// The species order comes from the scene (plan_mixture with scene.seed). As the pour,
+// the pile stops at the fill height (the first grain that would rest with its centre
+// above fill.fill_height_mm is not placed), or after exactly fill.grain_count grains
+// when that is set; then grains that do not fit below the hopper top are `dropped`. load_scale
 // multiplies the estimated load behind each lattice overlap (0: grains just touch).
 enum class DenseLayout { deposit, lattice };
 DensePile build_dense_pile(const Scene& s, DenseLayout layout = DenseLayout::deposit, double load_scale = 1.0);

@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -18,6 +20,12 @@
 using namespace hopper;
 
 namespace {
+double cpu_seconds() {  // this process's user + system time, all threads
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 std::size_t count_contacts(const DemEngine& e) {  // grain-grain pairs that carried a force in the last pass
   std::size_t n = 0;
   const auto& p = e.pairs();
@@ -90,8 +98,10 @@ int main(int argc, char** argv) {
       j["contacts_initial"] = count_contacts(*e);
       j["max_overlap_initial"] = e->max_overlap_fraction();
       const auto t1 = std::chrono::steady_clock::now();
+      const double c1 = cpu_seconds();
       e->advance(double(steps) * s.time.dt_s);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      const double cpu = cpu_seconds() - c1;
       const auto& g = e->grains();
       double ket = 0, ker = 0, m = 0, my = 0;
       for (std::size_t k = 0; k < g.size(); ++k) {
@@ -104,6 +114,10 @@ int main(int argc, char** argv) {
       const auto& p = e->pairs();
       j["wall_s"] = wall;
       j["particle_steps_per_s"] = wall > 0 ? double(g.size()) * double(e->step()) / wall : 0.0;
+      // CPU time of all threads: on a shared machine, the rate this run would have had
+      // with its cores to itself (for 1 thread; for more it also counts barrier spinning).
+      j["cpu_s"] = cpu;
+      j["particle_steps_per_cpu_s"] = cpu > 0 ? double(g.size()) * double(e->step()) / cpu : 0.0;
       j["list_builds"] = e->stats().list_builds;
       j["pairs"] = p.size();
       j["contacts"] = count_contacts(*e);

@@ -118,6 +118,8 @@ for name in ("Pair", "Neigh", "Comm", "Output", "Modify", "Other"):
     s = re.search(rf"^{name}\s+\|.*\|\s*([0-9.]+)\s*$", log, re.M)  # the %total column
     if s: sections[name] = float(s.group(1))
 lmp_ps = latoms * lsteps / loop / procs
+cpu_use = float(re.search(r"([0-9.]+)% CPU use", log).group(1)) / 100  # of the loop's wall time
+lmp_cps = lmp_ps / cpu_use
 our_ps = [o["particle_steps_per_s"] for o in ours]
 our_mean = sum(our_ps) / len(our_ps)
 o = ours[0]
@@ -140,6 +142,10 @@ for k, (oo, ps) in enumerate(zip(ours, our_ps)):
           f"{oo['list_builds']} neighbour builds, peak RSS {rss(f'{tmp}/time_ours_{k + 1}.txt'):.1f} MB")
 print(f"  ratio ours / LAMMPS: {our_mean / lmp_ps:.2f} (mean of our two runs; {our_ps[0] / lmp_ps:.2f} and "
       f"{our_ps[1] / lmp_ps:.2f})")
+our_cps = [oo["particle_steps_per_cpu_s"] for oo in ours]
+print(f"per CPU-second (what each would do with a core to itself; LAMMPS: {100 * cpu_use:.0f}% CPU use):")
+print(f"  LAMMPS {lmp_cps:.4g}, ours {our_cps[0]:.4g} and {our_cps[1]:.4g}, "
+      f"ratio {sum(our_cps) / len(our_cps) / lmp_cps:.2f}")
 print()
 print("agreement after the run (same start; chaotic divergence grows with the step count):")
 print(f"  total mass, kg        ours {o['total_mass_kg']:.12g}  LAMMPS {mass:.12g}  rel. diff {rel(o['total_mass_kg'], mass):.1e}")

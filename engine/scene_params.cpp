@@ -76,10 +76,10 @@ const std::array kParams = {
     REAL("neighbor", "sort_interval_builds", neighbor.sort_interval_builds, 20, 0, 1e9, 1.0,
          "reorder grains along the cell grid every this many list builds (0: never)"),
 
-    REAL("fill", "fill_height_mm", fill.fill_height_m, 425, 1, 1e5, mm, "Hp: target height of the settled pile top"),
+    REAL("fill", "fill_height_mm", fill.fill_height_m, 425, 1, 1e5, mm, "Hp: height of the pile's free surface (mean column top) where the pour stops"),
     INT("fill", "grain_count", fill.grain_count, 0, 0, 1e8, "number of grains (0: derived from fill_height_mm)"),
-    REAL("fill", "fill_packing_estimate", fill.fill_packing_estimate, 0.84, 0.3, 0.91, 1.0,
-         "packing fraction assumed to turn fill_height_mm into a grain count"),
+    REAL("fill", "fill_packing_estimate", fill.fill_packing_estimate, 0.80, 0.3, 0.91, 1.0,
+         "packing fraction assumed for the first pour; later batches top the pile up to fill_height_mm"),
     REAL("fill", "pour_packing_fraction", fill.pour_packing_fraction, 0.45, 0.01, 0.6, 1.0,
          "packing fraction of each random batch poured in above the pile"),
     REAL("fill", "pour_interval_s", fill.pour_interval_s, 0.02, 1e-5, 100, 1.0,

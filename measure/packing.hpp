@@ -14,4 +14,8 @@ double packing_fraction(const Snapshot& s, const Rect& r);
 // and the free surface (the highest grain top).
 Rect bulk_region(const Snapshot& s, double width, double floor_y, double margin);
 
+// Height of a pile's free surface: the mean over columns of width `bin` across [0, width]
+// of the highest grain top in each column (the single highest grain overstates it).
+double surface_height(const Snapshot& s, double width, double bin);
+
 }  // namespace hopper

@@ -29,10 +29,11 @@ std::vector<Derived> derived_quantities(const Scene& s) {
   if (s.kind == SceneKind::hopper) {
     Rng rng(s.seed);
     const auto plan = plan_mixture(s, rng);
-    n = double(plan.n_small + plan.n_big);
-    d.push_back({"grains_small", double(plan.n_small), "", "small grains poured"});
-    d.push_back({"grains_big", double(plan.n_big), "", "big grains poured"});
-    d.push_back({"mass_fraction_big", plan.mass_fraction_big, "", "realized X_B"});
+    const auto c = count_poured(plan, std::size_t(plan.estimated_count));
+    n = double(plan.estimated_count);
+    d.push_back({"grains_small_estimated", double(c.n_small), "", "small grains to reach the fill height (estimate)"});
+    d.push_back({"grains_big_estimated", double(c.n_big), "", "big grains to reach the fill height (estimate)"});
+    d.push_back({"mass_fraction_big", c.mass_fraction_big, "", "X_B of that pour"});
     d.push_back({"outlet_over_mean_diameter",
                  s.hopper.outlet_m / (s.grains.big_mass_fraction * s.big_diameter() +
                                       (1 - s.grains.big_mass_fraction) * s.grains.small_diameter_m),

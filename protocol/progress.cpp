@@ -15,7 +15,7 @@ void Progress::phase(const std::string& name, double sim_start_s, double sim_tar
   if (enabled_ && !tty_) fmt::print(stderr, "[{}] from t = {:.4g} s\n", name, sim_start_s);
 }
 
-void Progress::update(double sim_s, std::uint64_t step) {
+void Progress::update(double sim_s, std::uint64_t step, const std::string& note) {
   if (!tty_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_ < std::chrono::milliseconds(500)) return;
@@ -28,8 +28,9 @@ void Progress::update(double sim_s, std::uint64_t step) {
     const int s = int(wall * (1 - frac) / frac);
     eta = fmt::format("{}m{:02d}s", s / 60, s % 60);
   }
-  fmt::print(stderr, "\r\033[K[{}] t = {:.4f} s{}  {:.0f} steps/s  ETA {}", phase_, sim_s,
-             target_ > t0_ ? fmt::format(" / {:.4g} s", target_) : std::string(), rate, eta);
+  fmt::print(stderr, "\r\033[K[{}] t = {:.4f} s{}  {:.0f} steps/s  ETA {}{}{}", phase_, sim_s,
+             target_ > t0_ ? fmt::format(" / {:.4g} s", target_) : std::string(), rate, eta, note.empty() ? "" : "  ",
+             note);
   std::fflush(stderr);
 }
 

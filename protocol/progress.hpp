@@ -11,7 +11,7 @@ class Progress {
  public:
   explicit Progress(bool enabled);
   void phase(const std::string& name, double sim_start_s, double sim_target_s, std::uint64_t step);
-  void update(double sim_s, std::uint64_t step);
+  void update(double sim_s, std::uint64_t step, const std::string& note = {});
   void done(const std::string& summary);
 
  private:

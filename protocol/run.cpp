@@ -32,40 +32,64 @@ double elapsed(std::chrono::steady_clock::time_point t0) {
 FillInfo pour_and_settle(const Scene& s, Simulator& sim, Rng& rng, Progress& pr) {
   FillInfo f;
   MixturePlan plan = plan_mixture(s, rng);
-  f.n_small = plan.n_small, f.n_big = plan.n_big, f.mass_fraction_big = plan.mass_fraction_big;
   const double W = s.hopper.width_m, H = s.hopper.height_m, Hb = s.hopper.baffle_height_m;
+  const double Hp = s.fill.fill_height_m, phi = s.fill.fill_packing_estimate;
   const double dmax = s.max_diameter(), gap = 0.05 * s.grains.small_diameter_m;
+  const bool by_count = s.fill.grain_count > 0;
   const double t0 = sim.time();
   pr.phase("pour", t0, 0, sim.step());
+  // Grain area to pour: the estimate for the fill height, corrected once the pile has landed
+  // (the pour stops at the fill height, not at a grain count, unless fill.grain_count is set).
+  double target_area = by_count ? 1e300 : phi * W * (Hp - Hb), poured_area = 0;
   std::size_t next = 0;
   double last_space = -1;
-  while (next < plan.radius.size()) {
+  int corrections = 0;
+  while (true) {
     double top = sim.max_grain_top();
     if (!std::isfinite(top)) top = Hb;
     const double y0 = top + gap, y1 = H - gap, space = y1 - y0;
-    // Pour when a band of 40 % of the hopper (or all that the rest needs) is free above the
-    // pile, or when the pile has stopped sinking and any useful band is free.
-    double rest_area = 0;
-    for (std::size_t k = next; k < plan.radius.size(); ++k) rest_area += M_PI * plan.radius[k] * plan.radius[k];
-    const double need = std::min(0.4 * (H - Hb), rest_area / (s.fill.pour_packing_fraction * W) + 2 * dmax);
     const bool landed = last_space >= 0 && space <= last_space + 0.01 * dmax;
-    if (space >= 4 * dmax && (space >= need || landed)) {
-      auto batch = pour_batch(plan, next, gap, y0, W - gap, y1, s.fill.pour_packing_fraction, rng);
-      sim.add_grains(batch);
-      last_space = -1;
-    } else {
-      last_space = space;
+    last_space = space;
+    const bool more = next < plan.radius.size() && poured_area < target_area;
+    if (!more && landed) {
+      Snapshot snap;
+      sim.snapshot(snap);
+      const double surface = surface_height(snap, W, 2 * dmax);
+      if (by_count || next >= plan.radius.size() || surface >= Hp - 0.5 * s.grains.small_diameter_m ||
+          corrections >= 4)
+        break;
+      target_area = poured_area + phi * W * (Hp - surface);  // top up to the fill height
+      ++corrections;
+      continue;
+    }
+    if (more) {
+      // Pour when a band of 40 % of the hopper (or all the rest needs) is free above the pile,
+      // or when the pile has stopped sinking and at least one layer of grains fits.
+      const double rest = std::min(target_area - poured_area, 1e3 * W * H);
+      const double need = std::min(0.4 * (H - Hb), rest / (s.fill.pour_packing_fraction * W) + 2 * dmax);
+      if ((space >= 4 * dmax && space >= need) || (landed && space >= 1.2 * dmax)) {
+        const std::size_t first = next;
+        auto batch = pour_batch(plan, next, gap, y0, W - gap, y1, s.fill.pour_packing_fraction, rest, rng);
+        for (std::size_t k = first; k < next; ++k) poured_area += M_PI * plan.radius[k] * plan.radius[k];
+        sim.add_grains(batch);
+        last_space = -1;
+      } else if (landed && space < 1.2 * dmax) {
+        throw SimulationError(fmt::format("{}: fill.fill_height_mm: the hopper is full ({} grains, pile top {:.1f} mm) "
+                                          "before the pour ended; lower fill.fill_height_mm or fill.grain_count",
+                                          s.source, next, top * 1e3));
+      }
     }
     sim.advance(s.fill.pour_interval_s);
-    pr.update(sim.time(), sim.step());
+    pr.update(sim.time(), sim.step(), fmt::format("poured {}, free band {:.0f} mm", next, space * 1e3));
     if (sim.time() - t0 > s.fill.max_time_s)
-      throw SimulationError(fmt::format("{}: fill.max_time_s: pouring {} grains did not finish in {:g} s (poured "
-                                        "{}, free band above the pile {:.3g} mm); raise fill.max_time_s or "
-                                        "hopper.height_mm, or lower fill.fill_height_mm",
-                                        s.source, plan.radius.size(), s.fill.max_time_s, next, space * 1e3));
+      throw SimulationError(fmt::format("{}: fill.max_time_s: the pour did not finish in {:g} s ({} grains poured, "
+                                        "free band above the pile {:.3g} mm); raise fill.max_time_s",
+                                        s.source, s.fill.max_time_s, next, space * 1e3));
   }
+  const MixtureCount mc = count_poured(plan, next);
+  f.n_small = mc.n_small, f.n_big = mc.n_big, f.mass_fraction_big = mc.mass_fraction_big;
   f.pour_time_s = sim.time() - t0;
-  pr.done(fmt::format("{} grains poured ({} small, {} big, X_B = {:.4f})", plan.radius.size(), f.n_small, f.n_big,
+  pr.done(fmt::format("{} grains poured ({} small, {} big, X_B = {:.4f})", next, f.n_small, f.n_big,
                       f.mass_fraction_big));
 
   const double unit = s.small_mass() * s.gravity.effective() * s.grains.small_diameter_m;  // m_S g* d_S
@@ -88,8 +112,8 @@ FillInfo pour_and_settle(const Scene& s, Simulator& sim, Rng& rng, Progress& pr)
   const Rect bulk = bulk_region(snap, W, Hb, margin);
   f.bulk_region[0] = bulk.x0, f.bulk_region[1] = bulk.y0, f.bulk_region[2] = bulk.x1, f.bulk_region[3] = bulk.y1;
   f.bulk_packing = bulk.y1 > bulk.y0 ? packing_fraction(snap, bulk) : NAN;
-  f.pile_top_m = bulk.y1 + margin;
-  pr.done(fmt::format("{} after {:.3g} s: KE per grain {:.3g} m_S g* d_S, pile top {:.1f} mm, bulk packing {:.4f}",
+  f.pile_top_m = surface_height(snap, W, 2 * dmax);
+  pr.done(fmt::format("{} after {:.3g} s: KE per grain {:.3g} m_S g* d_S, surface {:.1f} mm, bulk packing {:.4f}",
                       f.settled ? "settled" : "NOT settled (settle.max_time_s reached)", f.settle_time_s,
                       f.ke_per_grain, f.pile_top_m * 1e3, f.bulk_packing));
   return f;
