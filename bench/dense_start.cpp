@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 256));
   app.add_option("--layout", layout, "deposit (default: sequential deposition with rolling) or lattice")
       ->check(CLI::IsMember({"deposit", "lattice"}));
-  app.add_option("--load-scale", load_scale, "lattice: scale of the estimated static load behind each initial overlap (0: touching)")
+  app.add_option("--load-scale", load_scale,
+                 "lattice: scale of the estimated static load behind each initial overlap (0: touching)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_flag("--closed", closed, "keep the outlet closed (a static pile)");
   app.add_option("--write-lammps", lammps_dir, "also write dense.data and in.dense for LAMMPS into this folder");
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
 
   try {
     const Scene s = read_scene(scene_path, sets);
+    if (const auto st = stability(s); !st.ok && !s.time.allow_unstable) throw SceneError(st.message);
     const auto t0 = std::chrono::steady_clock::now();
     const bench::DensePile pile = bench::build_dense_pile(
         s, layout == "lattice" ? bench::DenseLayout::lattice : bench::DenseLayout::deposit, load_scale);

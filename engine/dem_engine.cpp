@@ -75,6 +75,7 @@ void DemEngine::add_grains(std::span<const GrainSpec> add) {
     g_.id[a] = std::uint32_t(a), g_.generation[a] = 0, g_.species[a] = s.species, g_.active[a] = 1, g_.fresh[a] = 1;
   }
   index_of_id_.resize(n);
+  queue_.reserve(n), top_scratch_.reserve(n);  // recycling never allocates later
   need_build_ = true;
 }
 
@@ -342,7 +343,7 @@ double DemEngine::max_overlap_fraction() const {
   double worst = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::uint32_t a = pairs_.i[k], b = pairs_.j[k];
-    const double d = std::hypot(g_.x[a] - g_.x[b], g_.y[a] - g_.y[b]);
+    const double dx = g_.x[a] - g_.x[b], dy = g_.y[a] - g_.y[b], d = std::sqrt(dx * dx + dy * dy);
     worst = std::max(worst, (g_.radius[a] + g_.radius[b] - d) / std::min(g_.radius[a], g_.radius[b]));
   }
   return worst;
@@ -401,7 +402,8 @@ void DemEngine::check_sanity() const {
   for (std::size_t a = 0; a + 1 < walls_list_.start.size(); ++a)
     for (std::uint32_t e = walls_list_.start[a]; e < walls_list_.start[a + 1]; ++e) {
       const Point q = closest_point(walls_[walls_list_.wall[e]], g_.x[a], g_.y[a]);
-      const double ov = (g_.radius[a] - std::hypot(g_.x[a] - q.x, g_.y[a] - q.y)) / g_.radius[a];
+      const double dx = g_.x[a] - q.x, dy = g_.y[a] - q.y;
+      const double ov = (g_.radius[a] - std::sqrt(dx * dx + dy * dy)) / g_.radius[a];
       if (ov > lim)
         blow_up(fmt::format("grain {} overlaps wall {} by {:.3g} of its radius (limit safety.max_overlap_fraction "
                             "= {:g})",
@@ -444,10 +446,10 @@ void DemEngine::snapshot(Snapshot& s) const {
       for (std::uint32_t e = pairs_.gather_start[k]; e < pairs_.gather_start[k + 1]; ++e) {
         const std::uint32_t code = pairs_.gather_entry[e], p = code >> 1;
         const double sg = (code & 1u) ? -1.0 : 1.0;
-        fx += sg * pairs_.fx[p], fy += sg * pairs_.fy[p], fs += std::hypot(pairs_.fx[p], pairs_.fy[p]);
+        fx += sg * pairs_.fx[p], fy += sg * pairs_.fy[p], fs += std::sqrt(pairs_.fx[p] * pairs_.fx[p] + pairs_.fy[p] * pairs_.fy[p]);  // not hypot: 5x slower
       }
       for (std::uint32_t e = walls_list_.start[k]; e < walls_list_.start[k + 1]; ++e)
-        fx += walls_list_.fx[e], fy += walls_list_.fy[e], fs += std::hypot(walls_list_.fx[e], walls_list_.fy[e]);
+        fx += walls_list_.fx[e], fy += walls_list_.fy[e], fs += std::sqrt(walls_list_.fx[e] * walls_list_.fx[e] + walls_list_.fy[e] * walls_list_.fy[e]);
     }
     s.fx[o] = fx, s.fy[o] = fy, s.f_sum[o] = fs;
   }

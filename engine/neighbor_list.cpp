@@ -38,7 +38,9 @@ void NeighborBuilder::sort_by_cell(GrainState& g, const CellGrid& grid) {
   order_.resize(n);
   for (std::size_t k = 0; k < n; ++k) order_[cell_start_[cell_of_[k]]++] = std::uint32_t(k);
   g.for_each_array([&](auto& v) {
-    auto tmp = v;  // once every sort_interval_builds builds: the copy is not in the step loop's budget
+    // Scratch of the array's own type, kept between sorts: no allocation once warm.
+    auto& tmp = scratch<typename std::decay_t<decltype(v)>::value_type>();
+    tmp.assign(v.begin(), v.end());
     for (std::size_t k = 0; k < n; ++k) v[k] = tmp[order_[k]];
   });
 }
@@ -79,7 +81,13 @@ void NeighborBuilder::build(GrainState& g, const std::vector<Segment>& walls, co
   }
 
   // 3. Pairs i < j within r_i + r_j + skin, in order of i (then cell, then j).
-  p.i.clear(), p.j.clear(), p.xi.clear();
+  // Capacities keep 50 % headroom over the last count, so a warm run does not allocate.
+  const std::size_t want = p.i.size() + p.i.size() / 2 + 64;
+  for (auto* v : {&p.i, &p.j}) v->clear(), v->reserve(want);
+  p.xi.clear(), p.xi.reserve(want);
+  for (auto* v : {&p.fx, &p.fy, &p.ft}) v->reserve(want);
+  p.gather_entry.reserve(2 * want);
+  old_hist_.reserve(want);
   for (std::size_t a = 0; a < n; ++a) {
     if (!g.active[a]) continue;
     const int c = int(cell_of_[a]), cx = c % grid.nx, cy = c / grid.nx;
@@ -117,7 +125,10 @@ void NeighborBuilder::build(GrainState& g, const std::vector<Segment>& walls, co
 
   // 5. Wall candidates per grain.
   wl.start.assign(n + 1, 0);
+  const std::size_t wwant = wl.wall.size() + wl.wall.size() / 2 + 64;
   wl.wall.clear(), wl.xi.clear();
+  wl.wall.reserve(wwant), wl.xi.reserve(wwant), wl.fx.reserve(wwant), wl.fy.reserve(wwant);
+  old_wall_.reserve(wwant);
   for (std::size_t a = 0; a < n; ++a) {
     if (g.active[a]) {
       for (std::uint32_t w = 0; w < walls.size(); ++w) {

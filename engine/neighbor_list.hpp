@@ -6,6 +6,7 @@
 // bit-identical for any thread count.
 #pragma once
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "grain_state.hpp"
@@ -48,6 +49,15 @@ class NeighborBuilder {
 
  private:
   void sort_by_cell(GrainState& g, const CellGrid& grid);
+  template <class T>
+  std::vector<T>& scratch() {
+    if constexpr (std::is_same_v<T, double>) return scratch_d_;
+    else if constexpr (std::is_same_v<T, std::uint32_t>) return scratch_u32_;
+    else return scratch_u8_;
+  }
+  std::vector<double> scratch_d_;
+  std::vector<std::uint32_t> scratch_u32_;
+  std::vector<std::uint8_t> scratch_u8_;
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_, order_;
   std::vector<std::pair<std::uint64_t, double>> old_hist_, old_wall_;  // (key, xi), sorted by key
 };

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what the project needs from Debian 12's packages, only what is missing.
 set -euo pipefail
-pkgs=(build-essential cmake ninja-build pkg-config git
+pkgs=(build-essential cmake ninja-build pkg-config git time
       libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
       libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbox2d-dev
       python3 python3-matplotlib python3-numpy)

@@ -1,5 +1,5 @@
 include(GoogleTest)
-foreach(kind unit analytic regression)
+foreach(kind unit analytic regression alloc)
   file(GLOB SRC CONFIGURE_DEPENDS ${kind}/*.cpp)
   if(SRC)
     add_executable(test_${kind} ${SRC})
