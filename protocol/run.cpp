@@ -151,7 +151,7 @@ void save_pile(const std::string& path, const Scene& s, const Simulator& sim, co
       true);
 }
 
-FillInfo load_pile(const std::string& path, const Scene& s, Simulator& sim, Rng& rng) {
+FillInfo load_pile(const std::string& path, const Scene& s, Simulator& sim, Rng& rng, bool any_fill) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(fmt::format("{}: cannot open the pile file", path));
   FillInfo f;
@@ -161,7 +161,7 @@ FillInfo load_pile(const std::string& path, const Scene& s, Simulator& sim, Rng&
     bin::get_str(in, hash), bin::get_str(in, engine);
     if (engine != sim.engine_name())
       throw SceneError(fmt::format("{}: the pile was made by engine '{}', not '{}'", path, engine, sim.engine_name()));
-    if (hash != fill_hash(s, engine))
+    if (!any_fill && hash != fill_hash(s, engine))
       throw SceneError(fmt::format("{}: the pile was made from a different scene (fill hash differs: only "
                                    "hopper.outlet_mm, [run] and [output] may change between fill and run)",
                                    path));
@@ -302,7 +302,7 @@ RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
     load_checkpoint(ckpt, s, sim, res, counter, sink, cur, rng);
   } else if (hopper) {
     if (!opt.pile_in.empty()) {
-      res.fill = load_pile(opt.pile_in, s, sim, rng);
+      res.fill = load_pile(opt.pile_in, s, sim, rng, opt.pile_any_fill);
     } else {
       res.fill = pour_and_settle(s, sim, rng, pr);
       if (!opt.out_dir.empty()) save_pile(opt.out_dir + "/pile.bin", s, sim, res.fill, rng);

@@ -22,6 +22,7 @@ struct RunOptions {
   std::string out_dir;        // "" writes nothing (tests)
   int threads = 1;
   std::string pile_in;        // start from this settled pile instead of pouring
+  bool pile_any_fill = false; // accept a pile of another time step or material (trade studies)
   bool fill_only = false;     // stop after writing the pile
   bool progress = false;      // progress on stderr
   bool write_snapshots = true;

@@ -81,20 +81,26 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
     l.push_back({fmt::format("dt = {:.3g} t_R{}", f, scene_dt ? " (scene)" : ""), "dem",
                  scene_dt ? std::vector<std::string>{}
                           : std::vector<std::string>{fmt::format("time.dt_s={:.6g}", f * tr), "time.allow_unstable=true"},
-                 note});
+                 note, l.size() > 0});
   }
   for (double soft : {10.0, 100.0})  // t_R ~ 1/sqrt(E): dt grows with sqrt(soft) at the same fraction
     l.push_back({fmt::format("E / {:g}, dt x {:.3g}", soft, std::sqrt(soft)), "dem",
                  {fmt::format("material.youngs_modulus_pa={:.6g}", e / soft),
                   fmt::format("material.wall_youngs_modulus_pa={:.6g}", s.material.wall_youngs_modulus_pa / soft),
                   fmt::format("time.dt_s={:.6g}", dt * std::sqrt(soft))},
-                 "softened grains, same dt / t_R"});
+                 "softened grains, same dt / t_R", true});
+  // Model only what the scene needs: what leaving out friction saves, what snapshot files cost.
+  l.push_back({"mu = 0 (no springs, no rotation)", "dem", {"material.friction=0", "material.wall_friction=0"},
+               "another physics: shows the cost of the tangential model", true});
   if (s.kind == SceneKind::hopper) {
     const double hb = s.hopper.baffle_height_m, hp = s.fill.fill_height_m;
     for (double f : {0.7, 0.5})
       l.push_back({fmt::format("fill x {:g}", f), "dem",
                    {fmt::format("fill.fill_height_mm={:.6g}", 1e3 * (hb + f * (hp - hb)))},
                    "lower fill: fewer grains"});
+    l.push_back({"snapshot files every sample", "dem", {fmt::format("output.snapshot_interval_s={:.6g}",
+                                                                     s.run.sample_interval_s)},
+                 "the cost of writing CSV + VTP force maps", true, true});
     l.push_back({"Box2D (rigid limit)", "box2d", {}, "rigid bodies, scaled units"});
   }
   return l;
@@ -117,7 +123,11 @@ std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vec
       RunOptions opt;
       opt.out_dir = fmt::format("{}/run_{:02d}", out_dir, k);
       opt.threads = threads;
-      opt.write_snapshots = false;
+      opt.write_snapshots = ladder[k].snapshots;
+      if (ladder[k].reuse_pile && s.kind == SceneKind::hopper) {
+        opt.pile_in = out_dir + "/run_00/pile.bin";
+        opt.pile_any_fill = true;
+      }
       const RunResult r = run_scene(s, *sim, opt);
       row.ok = true;
       const double measured_sim = s.run.duration_s > 0 ? s.run.duration_s : 1;

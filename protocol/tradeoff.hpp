@@ -13,6 +13,8 @@ struct TradeSetting {
   std::string engine;                  // dem or box2d
   std::vector<std::string> overrides;  // --set style
   std::string note;
+  bool reuse_pile = false;  // start from the reference row's settled pile (same grains)
+  bool snapshots = false;   // write snapshot files (their cost is what the row shows)
 };
 
 struct TradeRow {
