@@ -10,6 +10,9 @@
 #include "engine/scene_reader.hpp"
 #include "engines.hpp"
 #include "io/atomic_file.hpp"
+#include "io/results.hpp"
+
+#include <filesystem>
 #include "run.hpp"
 
 namespace hopper {
@@ -129,6 +132,8 @@ std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vec
         opt.pile_any_fill = true;
       }
       const RunResult r = run_scene(s, *sim, opt);
+      write_results(opt.out_dir + "/results.json", results_json(s, r, threads));
+      std::filesystem::remove(opt.out_dir + "/checkpoint.bin");
       row.ok = true;
       const double measured_sim = s.run.duration_s > 0 ? s.run.duration_s : 1;
       row.wall_per_sim_s = r.measured_wall_s / measured_sim;
