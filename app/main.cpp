@@ -25,7 +25,8 @@ struct Common {
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = 1;
-  bool quiet = false, resume = false;
+  bool quiet = false, resume = false, no_snapshot_row = false;
+  std::vector<double> dt_fractions;
 };
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -92,7 +93,11 @@ int cmd_tradeoff(const Common& c) {
   if (c.seed >= 0) ov.push_back(fmt::format("scene.seed={}", c.seed));
   const Scene s = read_scene(c.scene_path, ov);  // validate before hours of work
   const std::string out = c.out.empty() ? "out/tradeoff_" + std::filesystem::path(s.source).stem().string() : c.out;
-  const auto rows = run_tradeoff(c.scene_path, ov, default_ladder(c.scene_path, ov), out, c.threads, !c.quiet);
+  LadderOptions lo;
+  if (!c.dt_fractions.empty()) lo.dt_fractions = c.dt_fractions;
+  lo.snapshot_row = !c.no_snapshot_row;
+  const auto rows =
+      run_tradeoff(c.scene_path, ov, default_ladder(c.scene_path, ov, lo), out, c.threads, !c.quiet, c.pile);
   write_tradeoff(out, rows);
   fmt::print("{}", tradeoff_markdown(rows));
   fmt::print("written: {}/tradeoff.{{md,csv,json}}; plot: /usr/bin/python3 scripts/plot_tradeoff.py {}\n", out, out);
@@ -159,6 +164,9 @@ int main(int argc, char** argv) {
   add_common(check, false);
   auto* trade = app.add_subcommand("tradeoff", "run the scene at a ladder of cheaper settings: cost vs error, Pareto front");
   add_common(trade, true);
+  trade->add_option("--pile", c.pile, "the reference's settled pile (default: the reference pours its own)");
+  trade->add_option("--dt-fractions", c.dt_fractions, "time steps as fractions of the Rayleigh time (default 0.02 0.05 0.1 0.2 0.4)");
+  trade->add_flag("--no-snapshot-row", c.no_snapshot_row, "leave out the snapshot-cost row (large scenes)");
   bool markdown = false;
   auto* params = app.add_subcommand("params", "print every scene parameter with its default and range");
   params->add_flag("--markdown", markdown, "as the Markdown of docs/scene.md");

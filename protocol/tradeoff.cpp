@@ -65,12 +65,13 @@ Probe collision_probe(const Scene& base, const std::string& engine) {
 
 }  // namespace
 
-std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base) {
+std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base,
+                                         const LadderOptions& lo) {
   const Scene s = read_scene(scene_path, base);
   const double tr = stability(s).rayleigh_time_s, dt = s.time.dt_s, e = s.material.youngs_modulus_pa;
   std::vector<TradeSetting> l;
   // Time steps as fractions of the Rayleigh time, smallest first: the first row is the reference.
-  std::vector<double> fracs = {0.02, 0.05, 0.1, 0.2, 0.4};
+  std::vector<double> fracs = lo.dt_fractions;
   const double own = dt / tr;
   fracs.push_back(own);
   std::sort(fracs.begin(), fracs.end());
@@ -101,7 +102,8 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
       l.push_back({fmt::format("fill x {:g}", f), "dem",
                    {fmt::format("fill.fill_height_mm={:.6g}", 1e3 * (hb + f * (hp - hb)))},
                    "lower fill: fewer grains"});
-    l.push_back({"snapshot files every sample", "dem", {fmt::format("output.snapshot_interval_s={:.6g}",
+    if (lo.snapshot_row)
+      l.push_back({"snapshot files every sample", "dem", {fmt::format("output.snapshot_interval_s={:.6g}",
                                                                      s.run.sample_interval_s)},
                  "the cost of writing CSV + VTP force maps", true, true});
     l.push_back({"Box2D (rigid limit)", "box2d", {}, "rigid bodies, scaled units"});
@@ -111,7 +113,7 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
 
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
                                    const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
-                                   bool progress) {
+                                   bool progress, const std::string& pile) {
   std::vector<TradeRow> rows;
   for (std::size_t k = 0; k < ladder.size(); ++k) {
     TradeRow row;
@@ -127,8 +129,8 @@ std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vec
       opt.out_dir = fmt::format("{}/run_{:02d}", out_dir, k);
       opt.threads = threads;
       opt.write_snapshots = ladder[k].snapshots;
-      if (ladder[k].reuse_pile && s.kind == SceneKind::hopper) {
-        opt.pile_in = out_dir + "/run_00/pile.bin";
+      if (s.kind == SceneKind::hopper && (k == 0 || ladder[k].reuse_pile) && (k > 0 || !pile.empty())) {
+        opt.pile_in = pile.empty() ? out_dir + "/run_00/pile.bin" : pile;
         opt.pile_any_fill = true;
       }
       const RunResult r = run_scene(s, *sim, opt);

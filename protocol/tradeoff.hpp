@@ -31,12 +31,19 @@ struct TradeRow {
   bool pareto = false;
 };
 
-// The default ladder for a scene (reference first).
-std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base);
+struct LadderOptions {
+  std::vector<double> dt_fractions = {0.02, 0.05, 0.1, 0.2, 0.4};  // of the Rayleigh time, plus the scene's own
+  bool snapshot_row = true;
+};
 
+// The default ladder for a scene (reference first: the smallest time step).
+std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base,
+                                         const LadderOptions& lo = {});
+
+// `pile`: the reference's settled pile (else the reference row pours its own).
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
                                    const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
-                                   bool progress);
+                                   bool progress, const std::string& pile = {});
 
 std::string tradeoff_markdown(const std::vector<TradeRow>& rows);
 void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& rows);
