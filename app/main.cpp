@@ -25,7 +25,7 @@ struct Common {
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = 1;
-  bool quiet = false, resume = false, no_snapshot_row = false;
+  bool quiet = false, resume = false, no_snapshot_row = false, recompute = false;
   std::vector<double> dt_fractions;
 };
 
@@ -96,8 +96,9 @@ int cmd_tradeoff(const Common& c) {
   LadderOptions lo;
   if (!c.dt_fractions.empty()) lo.dt_fractions = c.dt_fractions;
   lo.snapshot_row = !c.no_snapshot_row;
-  const auto rows =
-      run_tradeoff(c.scene_path, ov, default_ladder(c.scene_path, ov, lo), out, c.threads, !c.quiet, c.pile);
+  const auto rows = c.recompute ? recompute_tradeoff(c.scene_path, ov, out)
+                                : run_tradeoff(c.scene_path, ov, default_ladder(c.scene_path, ov, lo), out,
+                                               c.threads, !c.quiet, c.pile);
   write_tradeoff(out, rows);
   fmt::print("{}", tradeoff_markdown(rows));
   fmt::print("written: {}/tradeoff.{{md,csv,json}}; plot: /usr/bin/python3 scripts/plot_tradeoff.py {}\n", out, out);
@@ -166,6 +167,7 @@ int main(int argc, char** argv) {
   add_common(trade, true);
   trade->add_option("--pile", c.pile, "the reference's settled pile (default: the reference pours its own)");
   trade->add_option("--dt-fractions", c.dt_fractions, "time steps as fractions of the Rayleigh time (default 0.02 0.05 0.1 0.2 0.4)");
+  trade->add_flag("--recompute", c.recompute, "recompute deviations, Pareto front and probes of OUT/tradeoff.json");
   trade->add_flag("--no-snapshot-row", c.no_snapshot_row, "leave out the snapshot-cost row (large scenes)");
   bool markdown = false;
   auto* params = app.add_subcommand("params", "print every scene parameter with its default and range");

@@ -13,6 +13,7 @@
 #include "io/results.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include "run.hpp"
 
 namespace hopper {
@@ -46,7 +47,9 @@ Probe collision_probe(const Scene& base, const std::string& engine) {
     sim->snapshot(snap);
     const double e0 = sim->kinetic_energy();
     const double t_c = stability(s).contact_time_s;
-    sim->advance(0.1 * d / v + 3 * t_c);  // close the gap, collide, separate
+    // Close the gap, collide, separate: at least 50 of the engine's own steps (Box2D's are long).
+    const double step = engine == "box2d" ? s.box2d.dt_s : s.time.dt_s;
+    sim->advance(std::max(0.1 * d / v + 3 * t_c, 50 * step));
     sim->snapshot(snap);
     energy_ratio = sim->kinetic_energy() / e0;
     return (snap.vx[1] - snap.vx[0]) / v;
@@ -95,7 +98,7 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
                  "softened grains, same dt / t_R", true});
   // Model only what the scene needs: what leaving out friction saves, what snapshot files cost.
   l.push_back({"mu = 0 (no springs, no rotation)", "dem", {"material.friction=0", "material.wall_friction=0"},
-               "another physics: shows the cost of the tangential model", true});
+               "another physics: shows the cost of the tangential model", true, false, true});
   if (s.kind == SceneKind::hopper) {
     const double hb = s.hopper.baffle_height_m, hp = s.fill.fill_height_m;
     for (double f : {0.7, 0.5})
@@ -105,10 +108,60 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
     if (lo.snapshot_row)
       l.push_back({"snapshot files every sample", "dem", {fmt::format("output.snapshot_interval_s={:.6g}",
                                                                      s.run.sample_interval_s)},
-                 "the cost of writing CSV + VTP force maps", true, true});
+                 "the cost of writing CSV + VTP force maps", true, true, true});
     l.push_back({"Box2D (rigid limit)", "box2d", {}, "rigid bodies, scaled units"});
   }
   return l;
+}
+
+void finish_rows(std::vector<TradeRow>& rows) {
+  if (rows.empty()) return;
+  const TradeRow& ref = rows.front();
+  for (auto& r : rows) {
+    if (!r.ok || !ref.ok) continue;
+    r.flow_dev = r.flow - ref.flow;
+    r.flow_dev_err = std::hypot(r.flow_err, ref.flow_err);
+    r.packing_dev = r.packing - ref.packing;
+  }
+  // Pareto front on (cost, |flow - reference|) over the approximations of the scene's model
+  // (rows that change the physics or only add output are shown, not ranked).
+  auto ranked = [](const TradeRow& r) { return r.ok && !r.setting.informational; };
+  for (auto& r : rows) {
+    r.pareto = ranked(r);
+    for (const auto& o : rows)
+      if (r.pareto && &o != &r && ranked(o) && o.wall_per_sim_s <= r.wall_per_sim_s &&
+          std::abs(o.flow_dev) <= std::abs(r.flow_dev) &&
+          (o.wall_per_sim_s < r.wall_per_sim_s || std::abs(o.flow_dev) < std::abs(r.flow_dev)))
+        r.pareto = false;
+  }
+}
+
+std::vector<TradeRow> recompute_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
+                                         const std::string& out_dir) {
+  std::ifstream in(out_dir + "/tradeoff.json");
+  if (!in) throw SceneError(out_dir + "/tradeoff.json: cannot open");
+  const auto j = nlohmann::json::parse(in);
+  const auto ladder = default_ladder(scene_path, base);  // the flags of rows written before they were stored
+  std::vector<TradeRow> rows;
+  for (const auto& e : j) {
+    TradeRow r;
+    r.setting = {e["setting"], e["engine"], e["overrides"].get<std::vector<std::string>>(), e["note"],
+                 false, false, e.value("informational", false)};
+    for (const auto& l : ladder)
+      if (l.name == r.setting.name && !e.contains("informational")) r.setting.informational = l.informational;
+    r.ok = e["ok"], r.error = e["error"], r.dt_fraction_rayleigh = e["dt_fraction_rayleigh"];
+    r.wall_per_sim_s = e["wall_per_sim_s"], r.total_wall_s = e["total_wall_s"];
+    r.flow = e["flow_mS_per_s"], r.flow_err = e["flow_err"], r.packing = e["packing"];
+    if (r.ok) {
+      auto ov = base;
+      ov.insert(ov.end(), r.setting.overrides.begin(), r.setting.overrides.end());
+      const Probe p = collision_probe(read_scene(scene_path, ov), r.setting.engine);
+      r.restitution = p.restitution, r.energy_drift = p.energy_drift;
+    }
+    rows.push_back(r);
+  }
+  finish_rows(rows);
+  return rows;
 }
 
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
@@ -148,23 +201,7 @@ std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vec
     }
     rows.push_back(row);
   }
-  const TradeRow& ref = rows.front();
-  for (auto& r : rows) {
-    if (!r.ok || !ref.ok) continue;
-    r.flow_dev = r.flow - ref.flow;
-    r.flow_dev_err = std::hypot(r.flow_err, ref.flow_err);
-    r.packing_dev = r.packing - ref.packing;
-  }
-  // Pareto front on (cost, |flow deviation| beyond its error bar): nothing both cheaper and closer.
-  auto excess = [](const TradeRow& r) { return std::max(0.0, std::abs(r.flow_dev) - 2 * r.flow_dev_err); };
-  for (auto& r : rows) {
-    if (!r.ok) continue;
-    r.pareto = true;
-    for (const auto& o : rows)
-      if (&o != &r && o.ok && o.wall_per_sim_s <= r.wall_per_sim_s && excess(o) <= excess(r) &&
-          (o.wall_per_sim_s < r.wall_per_sim_s || excess(o) < excess(r)))
-        r.pareto = false;
-  }
+  finish_rows(rows);
   return rows;
 }
 
@@ -182,7 +219,7 @@ std::string tradeoff_markdown(const std::vector<TradeRow>& rows) {
                       "{:.2e} | {} |\n",
                       r.setting.name, r.setting.engine, r.dt_fraction_rayleigh, r.wall_per_sim_s, r.flow, r.flow_err,
                       r.flow_dev, r.flow_dev_err, r.packing, r.packing_dev, r.restitution, r.energy_drift,
-                      r.pareto ? "yes" : "");
+                      r.pareto ? "yes" : r.setting.informational ? "(not ranked)" : "");
   }
   return md;
 }
@@ -191,19 +228,19 @@ void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& row
   nlohmann::json j = nlohmann::json::array();
   std::string csv =
       "setting,engine,ok,dt_fraction_rayleigh,wall_per_sim_s,total_wall_s,flow,flow_err,flow_dev,flow_dev_err,packing,"
-      "packing_dev,restitution,energy_drift,pareto\n";
+      "packing_dev,restitution,energy_drift,pareto,informational\n";
   for (const auto& r : rows) {
     j.push_back({{"setting", r.setting.name}, {"engine", r.setting.engine}, {"overrides", r.setting.overrides},
-                 {"note", r.setting.note}, {"ok", r.ok}, {"error", r.error},
+                 {"note", r.setting.note}, {"informational", r.setting.informational}, {"ok", r.ok}, {"error", r.error},
                  {"dt_fraction_rayleigh", r.dt_fraction_rayleigh}, {"wall_per_sim_s", r.wall_per_sim_s},
                  {"total_wall_s", r.total_wall_s}, {"flow_mS_per_s", r.flow}, {"flow_err", r.flow_err},
                  {"flow_dev", r.flow_dev}, {"flow_dev_err", r.flow_dev_err}, {"packing", r.packing},
                  {"packing_dev", r.packing_dev}, {"restitution", r.restitution}, {"energy_drift", r.energy_drift},
                  {"pareto", r.pareto}});
-    csv += fmt::format("\"{}\",{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{}\n",
+    csv += fmt::format("\"{}\",{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{}\n",
                        r.setting.name, r.setting.engine, r.ok, r.dt_fraction_rayleigh, r.wall_per_sim_s,
                        r.total_wall_s, r.flow, r.flow_err, r.flow_dev, r.flow_dev_err, r.packing, r.packing_dev,
-                       r.restitution, r.energy_drift, r.pareto);
+                       r.restitution, r.energy_drift, r.pareto, r.setting.informational);
   }
   write_atomic_text(out_dir + "/tradeoff.json", j.dump(1) + "\n");
   write_atomic_text(out_dir + "/tradeoff.csv", csv);

@@ -15,6 +15,7 @@ struct TradeSetting {
   std::string note;
   bool reuse_pile = false;  // start from the reference row's settled pile (same grains)
   bool snapshots = false;   // write snapshot files (their cost is what the row shows)
+  bool informational = false;  // another physics or extra output: shown, not ranked
 };
 
 struct TradeRow {
@@ -44,6 +45,11 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
                                    const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
                                    bool progress, const std::string& pile = {});
+
+// Recomputes deviations, the Pareto front and the two-grain probes of a written study.
+std::vector<TradeRow> recompute_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
+                                         const std::string& out_dir);
+void finish_rows(std::vector<TradeRow>& rows);
 
 std::string tradeoff_markdown(const std::vector<TradeRow>& rows);
 void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& rows);

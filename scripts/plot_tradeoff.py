@@ -15,7 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def main(folder: str) -> None:
     with open(f"{folder}/tradeoff.csv", newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["ok"] == "true"]
+        # Rows of another physics or extra output are in the table, not on the trade plot.
+        rows = [r for r in csv.DictReader(f) if r["ok"] == "true" and r.get("informational") != "true"]
     if not rows:
         sys.exit("no successful settings in the table")
     fig, ax = plt.subplots(figsize=(7.5, 5))
@@ -24,7 +25,8 @@ def main(folder: str) -> None:
         pareto = r["pareto"] == "true"
         ax.errorbar(cost, dev, yerr=err, fmt="o" if pareto else "s", color="C3" if pareto else "C0",
                     capsize=3, ms=6)
-        ax.annotate(r["setting"], (cost, dev), textcoords="offset points", xytext=(5, 4), fontsize=8)
+        ax.annotate(r["setting"], (cost, dev), textcoords="offset points", xytext=(4, 6 + 9 * (len(ax.texts) % 3)),
+                    fontsize=7)
     front = sorted((float(r["wall_per_sim_s"]), abs(float(r["flow_dev"]))) for r in rows if r["pareto"] == "true")
     if len(front) > 1:
         ax.plot(*zip(*front), "--", color="C3", lw=1, label="Pareto front")
