@@ -212,7 +212,9 @@ void require_stable(const Scene& s) {
   const auto st = stability(s);
   if (st.ok) return;
   if (!s.time.allow_unstable) throw SceneError(st.message);
-  fmt::print(stderr, "warning: {}\n", st.message);
+  fmt::print(stderr, "warning: {}: time.dt_s = {:g} s exceeds the stability limit {:.4g} s; running anyway "
+                     "(time.allow_unstable = true), blow-up detection on\n",
+             s.source, s.time.dt_s, st.dt_limit_s);
 }
 
 namespace {
