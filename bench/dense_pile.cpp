@@ -11,6 +11,24 @@
 namespace hopper::bench {
 
 namespace {
+
+// Columns of width >= the largest contact distance: a grain dropped at x meets only grains
+// of its own column and the ones beside it.
+struct Columns {
+  int n;
+  double w;
+  std::vector<std::vector<std::uint32_t>> items;
+  Columns(double width, double dmax) : n(std::max(1, int(width / dmax))), w(width / n), items(std::size_t(n)) {}
+  int of(double x) const { return std::clamp(int(x / w), 0, n - 1); }
+  void add(double x, std::uint32_t id) { items[std::size_t(of(x))].push_back(id); }
+  template <class F>
+  void near(double x, int reach, F&& f) const {
+    const int c = of(x);
+    for (int cc = std::max(0, c - reach); cc <= std::min(n - 1, c + reach); ++cc)
+      for (std::uint32_t k : items[std::size_t(cc)]) f(k);
+  }
+};
+
 void finish(const Scene& s, DensePile& p) {
   const double W = s.hopper.width_m, Hb = s.hopper.baffle_height_m;
   double area = 0, mb = 0, mt = 0;
@@ -37,15 +55,8 @@ DensePile lay_deposit(const Scene& s, const MixturePlan& plan, Rng& rng) {
   constexpr int kFloor = -1;
   DensePile p;
   p.grains.reserve(plan.radius.size());
-  const int ncol = std::max(1, int(W / dmax));
-  const double colw = W / ncol;
-  std::vector<std::vector<std::uint32_t>> col(static_cast<std::size_t>(ncol));
-  auto col_of = [&](double x) { return std::clamp(int(x / colw), 0, ncol - 1); };
-  auto near = [&](double x, int reach, auto&& f) {
-    const int c = col_of(x);
-    for (int cc = std::max(0, c - reach); cc <= std::min(ncol - 1, c + reach); ++cc)
-      for (std::uint32_t k : col[std::size_t(cc)]) f(k);
-  };
+  Columns cols(W, dmax);
+  auto near = [&](double x, int reach, auto&& f) { cols.near(x, reach, f); };
 
   std::size_t next = 0;
   for (; next < plan.radius.size(); ++next) {
@@ -121,7 +132,7 @@ DensePile lay_deposit(const Scene& s, const MixturePlan& plan, Rng& rng) {
     if (!by_count && y > Hp) break;         // the fill height is reached, as the pour stops there
     const auto id = std::uint32_t(p.grains.size());
     p.grains.push_back({x, y, 0, 0, 0, r, plan.species[next]});
-    col[std::size_t(col_of(x))].push_back(id);
+    cols.add(x, id);
     (plan.species[next] ? p.n_big : p.n_small)++;
   }
   p.dropped = by_count ? std::int64_t(plan.radius.size() - next) : 0;
@@ -152,25 +163,18 @@ DensePile lay_lattice(const Scene& s, const MixturePlan& plan, Rng rng, double t
 
   DensePile p;
   p.grains.reserve(plan.radius.size());
-  // Columns of width >= the largest contact distance: a drop at x meets only grains of
-  // its own column and the two beside it.
-  const int ncol = std::max(1, int(W / dmax));
-  const double colw = W / ncol;
-  std::vector<std::vector<std::uint32_t>> col(static_cast<std::size_t>(ncol));
-  auto col_of = [&](double x) { return std::clamp(int(x / colw), 0, ncol - 1); };
+  Columns cols(W, dmax);
   // Height at which a disk of radius r dropped at x comes to rest: it overlaps whatever
   // stops it by that contact's static overlap, everything else by less.
   auto rest_y = [&](double x, double r) {
     double y = Hb + r - overlap(Hb + r, 2 * r, r, gw.e_star);
-    const int c = col_of(x);
-    for (int cc = std::max(0, c - 1); cc <= std::min(ncol - 1, c + 1); ++cc)
-      for (std::uint32_t k : col[std::size_t(cc)]) {
-        const GrainSpec& b = p.grains[k];
-        const double rr0 = r + b.radius, dx = x - b.x;
-        if (std::abs(dx) >= rr0) continue;
-        const double rr = rr0 - overlap(b.y + rr0, 2 * r, r * b.radius / rr0, gg.e_star);
-        if (std::abs(dx) < rr) y = std::max(y, b.y + std::sqrt(rr * rr - dx * dx));
-      }
+    cols.near(x, 1, [&](std::uint32_t k) {
+      const GrainSpec& b = p.grains[k];
+      const double rr0 = r + b.radius, dx = x - b.x;
+      if (std::abs(dx) >= rr0) return;
+      const double rr = rr0 - overlap(b.y + rr0, 2 * r, r * b.radius / rr0, gg.e_star);
+      if (std::abs(dx) < rr) y = std::max(y, b.y + std::sqrt(rr * rr - dx * dx));
+    });
     return y;
   };
 
@@ -197,7 +201,7 @@ DensePile lay_lattice(const Scene& s, const MixturePlan& plan, Rng rng, double t
       }
       const auto id = std::uint32_t(p.grains.size());
       p.grains.push_back({x, y, 0, 0, 0, r, plan.species[next]});
-      col[std::size_t(col_of(x))].push_back(id);
+      cols.add(x, id);
       (plan.species[next] ? p.n_big : p.n_small)++;
       started = true, x_prev = x, y_prev = y, r_prev = r;
       ++next;
