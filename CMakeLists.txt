@@ -35,29 +35,36 @@ execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY $
 if(NOT HOPPER_GIT)
   set(HOPPER_GIT "unknown")
 endif()
-configure_file(engine/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
+configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
 
-# engine/: scene, contact law, state, neighbour search, integrator, the DEM engine.
+# core/: what every engine and every measurement shares: the scene (reader, defaults
+# table), the contact law and material, walls, recycling placement, the Simulator
+# interface and the Snapshot.
+file(GLOB CORE_SRC CONFIGURE_DEPENDS core/*.cpp)
+add_library(hopper_core STATIC ${CORE_SRC})
+target_include_directories(hopper_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(hopper_core PUBLIC fmt::fmt tomlplusplus::tomlplusplus Eigen3::Eigen)
+
+# engine/: the DEM engine: grain state, neighbour search, integrator, force passes.
 file(GLOB ENGINE_SRC CONFIGURE_DEPENDS engine/*.cpp)
 add_library(hopper_engine STATIC ${ENGINE_SRC})
-target_include_directories(hopper_engine PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(hopper_engine PUBLIC fmt::fmt tomlplusplus::tomlplusplus Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(hopper_engine PUBLIC hopper_core OpenMP::OpenMP_CXX)
 
 # measure/: measurements from snapshots, shared by both engines.
 file(GLOB MEASURE_SRC CONFIGURE_DEPENDS measure/*.cpp)
 add_library(hopper_measure STATIC ${MEASURE_SRC})
-target_link_libraries(hopper_measure PUBLIC hopper_engine)
+target_link_libraries(hopper_measure PUBLIC hopper_core)
 
 # box2d_baseline/: the same scene as Box2D rigid bodies.
 file(GLOB BOX2D_SRC CONFIGURE_DEPENDS box2d_baseline/*.cpp)
 add_library(hopper_box2d STATIC ${BOX2D_SRC})
-target_link_libraries(hopper_box2d PUBLIC hopper_engine box2d::box2d)
+target_link_libraries(hopper_box2d PUBLIC hopper_core box2d::box2d)
 
 # io/ and protocol/: results, snapshots, piles; the run protocol above any engine.
 file(GLOB RUN_SRC CONFIGURE_DEPENDS io/*.cpp protocol/*.cpp compare/*.cpp)
 list(FILTER RUN_SRC EXCLUDE REGEX ".*_main\\.cpp$")
 add_library(hopper_run STATIC ${RUN_SRC})
-target_link_libraries(hopper_run PUBLIC hopper_measure hopper_box2d nlohmann_json::nlohmann_json)
+target_link_libraries(hopper_run PUBLIC hopper_measure hopper_engine hopper_box2d nlohmann_json::nlohmann_json)
 
 add_executable(hopper app/main.cpp)
 target_link_libraries(hopper PRIVATE hopper_run CLI11::CLI11)

@@ -11,7 +11,7 @@
 #include <memory>
 
 #include "dense_pile.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/scene_reader.hpp"
 #include "measure/outlet_flow.hpp"
 #include "measure/packing.hpp"
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/material.hpp"
-#include "engine/rng.hpp"
+#include "core/material.hpp"
+#include "core/rng.hpp"
 #include "protocol/mixture.hpp"
 
 namespace hopper::bench {

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "engine/dem_engine.hpp"
-#include "engine/scene.hpp"
-#include "engine/simulator.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 
 namespace hopper::bench {
 

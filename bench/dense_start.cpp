@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "dense_pile.hpp"
-#include "engine/material.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/material.hpp"
+#include "core/scene_reader.hpp"
 #include "lammps_input.hpp"
 #include "version.hpp"
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "engine/material.hpp"
+#include "core/material.hpp"
 
 namespace hopper::bench {
 

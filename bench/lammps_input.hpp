@@ -6,7 +6,7 @@
 #include <string>
 
 #include "dense_pile.hpp"
-#include "engine/scene.hpp"
+#include "core/scene.hpp"
 
 namespace hopper::bench {
 

@@ -8,11 +8,11 @@
 #include <limits>
 #include <numbers>
 
-#include "engine/binary_io.hpp"
-#include "engine/hopper_walls.hpp"
-#include "engine/material.hpp"
-#include "engine/recycle.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/binary_io.hpp"
+#include "core/hopper_walls.hpp"
+#include "core/material.hpp"
+#include "core/recycle.hpp"
+#include "core/scene_reader.hpp"
 
 namespace hopper {
 namespace {

@@ -39,8 +39,8 @@
 #include <memory>
 #include <vector>
 
-#include "engine/scene.hpp"
-#include "engine/simulator.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 
 class b2World;
 class b2Body;

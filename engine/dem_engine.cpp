@@ -6,10 +6,10 @@
 #include <cmath>
 #include <limits>
 
-#include "binary_io.hpp"
-#include "hopper_walls.hpp"
-#include "material.hpp"
-#include "segment_geometry.hpp"
+#include "core/binary_io.hpp"
+#include "core/hopper_walls.hpp"
+#include "core/material.hpp"
+#include "core/segment_geometry.hpp"
 
 namespace hopper {
 

@@ -5,12 +5,12 @@
 #include <memory>
 #include <vector>
 
-#include "contact_law.hpp"
+#include "core/contact_law.hpp"
 #include "grain_state.hpp"
 #include "neighbor_list.hpp"
-#include "recycle.hpp"
-#include "scene.hpp"
-#include "simulator.hpp"
+#include "core/recycle.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 
 namespace hopper {
 

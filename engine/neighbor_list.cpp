@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "segment_geometry.hpp"
+#include "core/segment_geometry.hpp"
 
 namespace hopper {
 namespace {

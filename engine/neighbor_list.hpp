@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "grain_state.hpp"
-#include "scene.hpp"
+#include "core/scene.hpp"
 
 namespace hopper {
 

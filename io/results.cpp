@@ -1,7 +1,7 @@
 #include "results.hpp"
 
 #include "atomic_file.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/scene_reader.hpp"
 #include "protocol/derived.hpp"
 #include "sha256.hpp"
 #include "version.hpp"

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "engine/scene.hpp"
+#include "core/scene.hpp"
 #include "protocol/run.hpp"
 
 namespace hopper {

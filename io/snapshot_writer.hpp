@@ -3,7 +3,7 @@
 #pragma once
 #include <string>
 
-#include "engine/snapshot.hpp"
+#include "core/snapshot.hpp"
 
 namespace hopper {
 

@@ -1,6 +1,6 @@
 #include "outlet_flow.hpp"
 
-#include "engine/binary_io.hpp"
+#include "core/binary_io.hpp"
 
 namespace hopper {
 

@@ -8,7 +8,7 @@
 #include <iosfwd>
 #include <vector>
 
-#include "engine/snapshot.hpp"
+#include "core/snapshot.hpp"
 
 namespace hopper {
 

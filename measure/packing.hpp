@@ -1,6 +1,6 @@
 // Packing fraction of a rectangle: the exact area of every grain inside it over its area.
 #pragma once
-#include "engine/snapshot.hpp"
+#include "core/snapshot.hpp"
 
 namespace hopper {
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "engine/material.hpp"
-#include "engine/rng.hpp"
+#include "core/material.hpp"
+#include "core/rng.hpp"
 #include "mixture.hpp"
 
 namespace hopper {

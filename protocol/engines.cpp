@@ -4,7 +4,7 @@
 
 #include "box2d_baseline/box2d_engine.hpp"
 #include "engine/dem_engine.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/scene_reader.hpp"
 
 namespace hopper {
 

@@ -3,8 +3,8 @@
 #include <memory>
 #include <string>
 
-#include "engine/scene.hpp"
-#include "engine/simulator.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 
 namespace hopper {
 

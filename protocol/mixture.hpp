@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/rng.hpp"
-#include "engine/scene.hpp"
-#include "engine/simulator.hpp"
+#include "core/rng.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 
 namespace hopper {
 

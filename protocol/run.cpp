@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/binary_io.hpp"
-#include "engine/material.hpp"
-#include "engine/rng.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/binary_io.hpp"
+#include "core/material.hpp"
+#include "core/rng.hpp"
+#include "core/scene_reader.hpp"
 #include "io/atomic_file.hpp"
 #include "io/sha256.hpp"
 #include "io/snapshot_writer.hpp"

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene.hpp"
-#include "engine/simulator.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 #include "measure/stats.hpp"
 
 namespace hopper {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "engine/material.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/material.hpp"
+#include "core/scene_reader.hpp"
 #include "engines.hpp"
 #include "io/atomic_file.hpp"
 #include "io/results.hpp"

@@ -3,8 +3,8 @@
 #pragma once
 #include <vector>
 
-#include "engine/scene.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/scene.hpp"
+#include "core/scene_reader.hpp"
 
 namespace hopper::test {
 

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "engine/dem_engine.hpp"
-#include "engine/material.hpp"
+#include "core/material.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

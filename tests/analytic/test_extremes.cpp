@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "engine/dem_engine.hpp"
-#include "engine/material.hpp"
+#include "core/material.hpp"
 #include "protocol/run.hpp"
 #include "tests/test_util.hpp"
 

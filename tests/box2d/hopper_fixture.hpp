@@ -9,10 +9,10 @@
 #include <numbers>
 #include <vector>
 
-#include "engine/material.hpp"
-#include "engine/rng.hpp"
-#include "engine/scene.hpp"
-#include "engine/simulator.hpp"
+#include "core/material.hpp"
+#include "core/rng.hpp"
+#include "core/scene.hpp"
+#include "core/simulator.hpp"
 
 namespace b2test {
 using namespace hopper;

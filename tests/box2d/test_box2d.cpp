@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "box2d_baseline/box2d_engine.hpp"
-#include "engine/hopper_walls.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/hopper_walls.hpp"
+#include "core/scene_reader.hpp"
 #include "hopper_fixture.hpp"
 
 namespace {

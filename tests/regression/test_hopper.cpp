@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "engine/dem_engine.hpp"
-#include "engine/material.hpp"
+#include "core/material.hpp"
 #include "protocol/run.hpp"
 #include "tests/test_util.hpp"
 

@@ -3,10 +3,10 @@
 
 #include <cmath>
 
-#include "engine/contact_law.hpp"
-#include "engine/material.hpp"
-#include "engine/rng.hpp"
-#include "engine/scene.hpp"
+#include "core/contact_law.hpp"
+#include "core/material.hpp"
+#include "core/rng.hpp"
+#include "core/scene.hpp"
 
 using namespace hopper;
 

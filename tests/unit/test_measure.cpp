@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "engine/rng.hpp"
+#include "core/rng.hpp"
 #include "io/sha256.hpp"
 #include "measure/disk_area.hpp"
 #include "measure/outlet_flow.hpp"

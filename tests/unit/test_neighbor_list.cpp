@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/dem_engine.hpp"
-#include "engine/rng.hpp"
+#include "core/rng.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

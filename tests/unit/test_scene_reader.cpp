@@ -1,8 +1,8 @@
 // Scene files: defaults, units, and errors that name the file, the key and the limit.
 #include <gtest/gtest.h>
 
-#include "engine/scene_params.hpp"
-#include "engine/scene_reader.hpp"
+#include "core/scene_params.hpp"
+#include "core/scene_reader.hpp"
 
 using namespace hopper;
 
