@@ -50,18 +50,23 @@ file(GLOB ENGINE_SRC CONFIGURE_DEPENDS engine/*.cpp)
 add_library(hopper_engine STATIC ${ENGINE_SRC})
 target_link_libraries(hopper_engine PUBLIC hopper_core OpenMP::OpenMP_CXX)
 
-# measure/: measurements from snapshots, shared by both engines.
+# io/: atomic files, hashes, snapshot writers, the typed results and their JSON.
+file(GLOB IO_SRC CONFIGURE_DEPENDS io/*.cpp)
+add_library(hopper_io STATIC ${IO_SRC})
+target_link_libraries(hopper_io PUBLIC hopper_core nlohmann_json::nlohmann_json)
+
+# measure/: the observers: measurements from snapshots, shared by both engines.
 file(GLOB MEASURE_SRC CONFIGURE_DEPENDS measure/*.cpp)
 add_library(hopper_measure STATIC ${MEASURE_SRC})
-target_link_libraries(hopper_measure PUBLIC hopper_core)
+target_link_libraries(hopper_measure PUBLIC hopper_io)
 
 # box2d_baseline/: the same scene as Box2D rigid bodies.
 file(GLOB BOX2D_SRC CONFIGURE_DEPENDS box2d_baseline/*.cpp)
 add_library(hopper_box2d STATIC ${BOX2D_SRC})
 target_link_libraries(hopper_box2d PUBLIC hopper_core box2d::box2d)
 
-# io/ and protocol/: results, snapshots, piles; the run protocol above any engine.
-file(GLOB RUN_SRC CONFIGURE_DEPENDS io/*.cpp protocol/*.cpp compare/*.cpp)
+# protocol/ and compare/: the run protocol above any engine, sweeps; comparisons.
+file(GLOB RUN_SRC CONFIGURE_DEPENDS protocol/*.cpp compare/*.cpp)
 list(FILTER RUN_SRC EXCLUDE REGEX ".*_main\\.cpp$")
 add_library(hopper_run STATIC ${RUN_SRC})
 target_link_libraries(hopper_run PUBLIC hopper_measure hopper_engine hopper_box2d nlohmann_json::nlohmann_json)

@@ -9,7 +9,7 @@
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
-#include "io/results.hpp"
+#include "io/results_json.hpp"
 #include "protocol/derived.hpp"
 #include "protocol/engines.hpp"
 #include "protocol/run.hpp"
@@ -25,7 +25,8 @@ struct Common {
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = 1;
-  bool quiet = false, resume = false, no_snapshot_row = false, recompute = false;
+  bool quiet = false, resume = false, no_snapshot_row = false, recompute = false, pile_any_fill = false,
+       no_snapshots = false;
   std::vector<double> dt_fractions;
 };
 
@@ -66,24 +67,28 @@ int cmd_run(const Common& c, bool fill_only) {
   opt.fill_only = fill_only;
   opt.progress = !c.quiet;
   opt.resume = c.resume;
+  opt.pile_any_fill = c.pile_any_fill;
+  opt.write_snapshots = !c.no_snapshots;
   opt.stop = &g_stop;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const RunResult r = run_scene(s, *sim, opt);
-  const auto j = results_json(s, r, c.threads);
-  write_results(out + (fill_only ? "/fill.json" : "/results.json"), j);
+  const Results r = run_scene(s, *sim, opt).results;
+  write_results(out + (fill_only ? "/fill.json" : "/results.json"), r);
   std::filesystem::remove(out + "/checkpoint.bin");  // the run is complete
+  const Estimate& f = r.outlet_flow();
   if (fill_only) {
     fmt::print("{}: {} grains, pile written to {}/pile.bin (bulk packing {:.4f})\n", s.source, r.grains, out,
-               r.fill.bulk_packing);
+               r.bulk_packing());
   } else if (s.kind == SceneKind::hopper) {
-    fmt::print("{}: {} grains, outlet flow rate {:.2f} +- {:.2f} m_S/s ({}), bulk packing {:.4f}, {:.3g} "
-               "particle-steps/s; results in {}/results.json\n",
-               s.source, r.grains, r.flow.mean, r.flow.stderr_, r.flow.steady ? "steady" : "NOT steady",
-               r.fill.bulk_packing, r.particle_steps_per_s, out);
+    const std::string flow = r.value("outlet_flow", "clogged") > 0
+                                 ? std::string("CLOGGED (no grain left in the measured time)")
+                                 : fmt::format("outlet flow rate {:.2f} +- {:.2f} m_S/s ({})", f.mean, f.stderr_,
+                                               f.steady ? "steady" : "NOT steady");
+    fmt::print("{}: {} grains, {}, bulk packing {:.4f}, {:.3g} particle-steps/s; results in {}/results.json\n",
+               s.source, r.grains, flow, r.bulk_packing(), r.timing.particle_steps_per_s, out);
   } else {
     fmt::print("{}: {} grains, {} steps, {:.3g} particle-steps/s; results in {}/results.json\n", s.source, r.grains,
-               r.steps, r.particle_steps_per_s, out);
+               r.timing.steps, r.timing.particle_steps_per_s, out);
   }
   return 0;
 }
@@ -96,9 +101,11 @@ int cmd_tradeoff(const Common& c) {
   LadderOptions lo;
   if (!c.dt_fractions.empty()) lo.dt_fractions = c.dt_fractions;
   lo.snapshot_row = !c.no_snapshot_row;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   const auto rows = c.recompute ? recompute_tradeoff(c.scene_path, ov, out)
                                 : run_tradeoff(c.scene_path, ov, default_ladder(c.scene_path, ov, lo), out,
-                                               c.threads, !c.quiet, c.pile);
+                                               c.threads, !c.quiet, c.pile, &g_stop);
   write_tradeoff(out, rows);
   fmt::print("{}", tradeoff_markdown(rows));
   fmt::print("written: {}/tradeoff.{{md,csv,json}}; plot: /usr/bin/python3 scripts/plot_tradeoff.py {}\n", out, out);
@@ -159,6 +166,8 @@ int main(int argc, char** argv) {
   add_common(run, true);
   run->add_option("--pile", c.pile, "start from a settled pile written by `hopper fill` or an earlier run");
   run->add_flag("--resume", c.resume, "continue an interrupted run from OUT/checkpoint.bin (bit-identical)");
+  run->add_flag("--pile-any-fill", c.pile_any_fill, "accept a --pile of another time step or material (trade studies)");
+  run->add_flag("--no-snapshots", c.no_snapshots, "write no snapshot files");
   auto* fill = app.add_subcommand("fill", "pour and settle; write the pile that runs with any outlet start from");
   add_common(fill, true);
   auto* check = app.add_subcommand("check", "validate a scene and print its derived quantities");
@@ -179,7 +188,7 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(c);
     if (*params) return cmd_params(markdown);
     if (*trade) return cmd_tradeoff(c);
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;
   } catch (const Interrupted& e) {

@@ -233,6 +233,7 @@ void Box2dEngine::advance(double duration_s) {
     world_step();
     if (scene_.kind == SceneKind::hopper && std::int64_t(step_ % std::uint64_t(recycle_every_)) == 0) recycle();
     if (std::int64_t(step_ % std::uint64_t(sanity_every_)) == 0) check_sanity();
+    if ((i + 1) % kStopCheckSteps == 0 && stop_requested()) break;
   }
 }
 
@@ -284,6 +285,31 @@ void Box2dEngine::recycle() {
     near.push_back({*x, g.ty, g.radius});
   }
   queue_.swap(waiting);
+}
+
+void Box2dEngine::remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) {
+  const double H = scene_.hopper.height_m;
+  for (const std::uint32_t id : ids) {
+    if (id >= grains_.size() || !grains_[id].active) continue;
+    Grain& g = grains_[id];
+    g.body->SetEnabled(false);  // its contacts go with it
+    g.active = false;
+    if (mode == RemoveMode::reenter) {  // at rest, just below the top (as the DEM engine)
+      g.tx = g.body->GetPosition().x / s_, g.ty = H - g.radius;
+      g.tvx = g.tvy = g.tomega = 0;
+      queue_.push_back(id);
+    }
+  }
+}
+
+void Box2dEngine::kick_grains(std::span<const GrainKick> kicks) {
+  for (const GrainKick& q : kicks) {
+    if (q.id >= grains_.size() || !grains_[q.id].active) continue;
+    b2Body* b = grains_[q.id].body;
+    b->SetLinearVelocity(b2Vec2(float(q.vx * sqrt_s_), float(q.vy * sqrt_s_)));
+    b->SetAngularVelocity(float(q.omega / sqrt_s_));
+    b->SetAwake(true);
+  }
 }
 
 void Box2dEngine::blow_up(std::uint32_t id, const std::string& what) const {

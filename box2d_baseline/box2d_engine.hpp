@@ -76,11 +76,14 @@ class Box2dEngine final : public Simulator {
 
   std::string engine_name() const override { return "box2d"; }
   void add_grains(std::span<const GrainSpec> grains) override;
+  void remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) override;
+  void kick_grains(std::span<const GrainKick> kicks) override;
   void set_outlet_open(bool open) override;
   void advance(double duration_s) override;
   void snapshot(Snapshot& out) const override;
   double time() const override { return double(step_) * dt_; }
   std::uint64_t step() const override { return step_; }
+  double time_step() const override { return dt_; }
   std::size_t grain_count() const override { return grains_.size(); }
   double kinetic_energy() const override;
   double max_grain_top() const override;

@@ -4,12 +4,13 @@
 #include <string>
 #include <vector>
 
+#include "input_error.hpp"
 #include "scene.hpp"
 
 namespace hopper {
 
-struct SceneError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct SceneError : InputError {
+  using InputError::InputError;
 };
 
 // Overrides are "section.key=value" strings (the CLI's --set), applied after the file.

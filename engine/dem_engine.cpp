@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/binary_io.hpp"
+#include "contact_kinematics.hpp"
 #include "core/hopper_walls.hpp"
 #include "core/material.hpp"
 #include "core/segment_geometry.hpp"
@@ -160,13 +160,8 @@ void DemEngine::pair_forces() {
     }
     const double d = std::sqrt(d2), inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d;  // from b to a
-    const double dvx = vx[a] - vx[b], dvy = vy[a] - vy[b];
-    ContactInput c;
-    c.delta_n = rs - d;
-    c.v_n = -(dvx * nx + dvy * ny);
-    c.v_t = Friction ? dvx * ny - dvy * nx + om[a] * r[a] + om[b] * r[b] : 0.0;  // t = (n_y, -n_x)
-    c.r_eff = r[a] * r[b] / rs;
-    c.m_eff = 1.0 / (im[a] + im[b]);
+    const ContactInput c = contact_input<Friction>(rs - d, nx, ny, vx[a] - vx[b], vy[a] - vy[b], om[a] * r[a],
+                                                   om[b] * r[b], r[a] * r[b] / rs, 1.0 / (im[a] + im[b]));
     ContactForce f;
     if constexpr (Friction) {
       f = hertz_mindlin(c, mat, dt, xi[k]);
@@ -177,8 +172,7 @@ void DemEngine::pair_forces() {
       f = hertz_mindlin(c, m0, dt, unused);
       f.f_t = 0;
     }
-    pfx[k] = f.f_n * nx + f.f_t * ny;
-    pfy[k] = f.f_n * ny - f.f_t * nx;
+    force_xy(f.f_n, f.f_t, nx, ny, pfx[k], pfy[k]);
     pft[k] = f.f_t;
   }
 }
@@ -235,17 +229,12 @@ void DemEngine::gather_and_kick(bool kick) {
         continue;
       }
       const double d = std::sqrt(d2), nx = dx / d, ny = dy / d;  // wall is an infinite-mass, flat "grain"
-      ContactInput c;
-      c.delta_n = r[a] - d;
-      c.v_n = -(vx[a] * nx + vy[a] * ny);
-      c.v_t = Friction ? vx[a] * ny - vy[a] * nx + om[a] * r[a] : 0.0;
-      c.r_eff = r[a];
-      c.m_eff = 1.0 / im[a];
+      const ContactInput c =
+          contact_input<Friction>(r[a] - d, nx, ny, vx[a], vy[a], om[a] * r[a], 0.0, r[a], 1.0 / im[a]);
       double unused = 0;
       const ContactForce f = hertz_mindlin(c, mat, dt, Friction ? wxi[e] : unused);
       const double ftw = Friction ? f.f_t : 0.0;
-      wfx[e] = f.f_n * nx + ftw * ny;
-      wfy[e] = f.f_n * ny - ftw * nx;
+      force_xy(f.f_n, ftw, nx, ny, wfx[e], wfy[e]);
       fx += wfx[e];
       fy += wfy[e];
       ft += ftw;
@@ -296,120 +285,11 @@ void DemEngine::step_once() {
 void DemEngine::advance(double duration_s) {
   const auto n = std::llround(duration_s / dt_);
   if (need_build_) rebuild_lists(false);
-  for (long long k = 0; k < n; ++k) step_once();
+  for (long long k = 0; k < n; ++k) {
+    step_once();
+    if ((k + 1) % kStopCheckSteps == 0 && stop_requested()) break;
+  }
   check_sanity();  // what a caller sees after advance() has always been checked
-}
-
-void DemEngine::recycle() {
-  const std::size_t n = g_.size();
-  bool any = !queue_.empty();
-  for (std::size_t k = 0; k < n && !any; ++k) any = g_.active[k] && g_.y[k] < 0;
-  if (!any) return;
-  const double H = scene_.hopper.height_m, W = scene_.hopper.width_m, reach = 2 * scene_.max_diameter();
-  top_scratch_.clear();
-  for (std::size_t k = 0; k < n; ++k)
-    if (g_.active[k] && g_.y[k] > H - 2 * reach) top_scratch_.push_back({g_.x[k], g_.y[k], g_.radius[k]});
-  auto place = [&](std::size_t k) {
-    const double ty = g_.y[k] + H;
-    auto fx = free_spot_x(g_.x[k], ty, g_.radius[k], top_scratch_, 0.0, W);
-    if (!fx) return false;
-    g_.x[k] = *fx, g_.y[k] = ty;
-    g_.generation[k]++, g_.fresh[k] = 1, g_.active[k] = 1;
-    top_scratch_.push_back({g_.x[k], g_.y[k], g_.radius[k]});
-    stats_.recycled++;
-    need_build_ = true;
-    return true;
-  };
-  // The queue first (FIFO), then grains that have just left, in id order.
-  std::size_t kept = 0;
-  for (std::size_t q = 0; q < queue_.size(); ++q) {
-    const std::uint32_t k = index_of_id_[queue_[q]];
-    if (!place(k)) queue_[kept++] = queue_[q];
-  }
-  queue_.resize(kept);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!g_.active[k] || g_.y[k] >= 0) continue;
-    if (!place(k)) {  // wait, frozen below the hopper, velocity kept for re-entry
-      g_.active[k] = 0;
-      g_.fresh[k] = 1;
-      queue_.push_back(g_.id[k]);
-      need_build_ = true;
-    }
-  }
-  stats_.max_queue = std::max<std::uint64_t>(stats_.max_queue, queue_.size());
-}
-
-double DemEngine::max_overlap_fraction() const {
-  double worst = 0;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const std::uint32_t a = pairs_.i[k], b = pairs_.j[k];
-    const double dx = g_.x[a] - g_.x[b], dy = g_.y[a] - g_.y[b], d = std::sqrt(dx * dx + dy * dy);
-    worst = std::max(worst, (g_.radius[a] + g_.radius[b] - d) / std::min(g_.radius[a], g_.radius[b]));
-  }
-  return worst;
-}
-
-void DemEngine::blow_up(const std::string& what, const std::string& cause) const {
-  throw SimulationError(fmt::format("{}: simulation stopped at step {} (t = {:.6g} s): {}. Likely cause: {}",
-                                    scene_.source, step_, time(), what, cause));
-}
-
-void DemEngine::check_sanity() const {
-  const std::size_t n = g_.size();
-  // Only called with a failure: the check itself must not allocate or format.
-  const auto dt_cause = [this] {
-    const auto st = stability(scene_);
-    return fmt::format("the time step is too large for the contact stiffness (time.dt_s = {:g} s, stability limit "
-                       "{:.3g} s){}",
-                       dt_, st.dt_limit_s, st.ok ? "; or grains were placed overlapping" : "");
-  };
-  const double W = scene_.hopper.width_m, dmax = scene_.max_diameter();
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!g_.active[k]) continue;
-    const double v2 = g_.vx[k] * g_.vx[k] + g_.vy[k] * g_.vy[k];
-    if (!std::isfinite(g_.x[k] + g_.y[k] + v2 + g_.omega[k]))
-      blow_up(fmt::format("grain {} has a non-finite position or velocity", g_.id[k]), dt_cause());
-    if (v2 > v_max_ * v_max_)
-      blow_up(fmt::format("grain {} moves at {:.3g} m/s, above the runaway limit {:.3g} m/s (safety.max_speed_m_s)",
-                          g_.id[k], std::sqrt(v2), v_max_),
-              "energy is growing without input: " + dt_cause());
-    if (scene_.kind == SceneKind::hopper) {
-      if (g_.x[k] < -dmax || g_.x[k] > W + dmax)
-        blow_up(fmt::format("grain {} left the hopper sideways at x = {:.4g} mm", g_.id[k], g_.x[k] * 1e3),
-                "it tunnelled through a side wall: " + dt_cause());
-    } else {
-      const double gx0 = grid_.x0, gy0 = grid_.y0, gx1 = gx0 + grid_.nx * grid_.cell,
-                   gy1 = gy0 + grid_.ny * grid_.cell;
-      if (g_.x[k] < gx0 || g_.x[k] > gx1 || g_.y[k] < gy0 || g_.y[k] > gy1)
-        blow_up(fmt::format("grain {} left the domain at ({:.4g}, {:.4g}) mm", g_.id[k], g_.x[k] * 1e3,
-                            g_.y[k] * 1e3),
-                "the [domain] box is too small for this scene, or " + dt_cause());
-    }
-  }
-  const double lim = scene_.safety.max_overlap_fraction;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const std::uint32_t a = pairs_.i[k], b = pairs_.j[k];
-    const double rs = g_.radius[a] + g_.radius[b];
-    const double dx = g_.x[a] - g_.x[b], dy = g_.y[a] - g_.y[b];
-    if (dx * dx + dy * dy >= rs * rs) continue;
-    const double ov = (rs - std::sqrt(dx * dx + dy * dy)) / std::min(g_.radius[a], g_.radius[b]);
-    if (ov > lim)
-      blow_up(fmt::format("grains {} and {} overlap by {:.3g} of the smaller radius (limit "
-                          "safety.max_overlap_fraction = {:g})",
-                          g_.id[a], g_.id[b], ov, lim),
-              dt_cause());
-  }
-  for (std::size_t a = 0; a + 1 < walls_list_.start.size(); ++a)
-    for (std::uint32_t e = walls_list_.start[a]; e < walls_list_.start[a + 1]; ++e) {
-      const Point q = closest_point(walls_[walls_list_.wall[e]], g_.x[a], g_.y[a]);
-      const double dx = g_.x[a] - q.x, dy = g_.y[a] - q.y;
-      const double ov = (g_.radius[a] - std::sqrt(dx * dx + dy * dy)) / g_.radius[a];
-      if (ov > lim)
-        blow_up(fmt::format("grain {} overlaps wall {} by {:.3g} of its radius (limit safety.max_overlap_fraction "
-                            "= {:g})",
-                            g_.id[a], walls_list_.wall[e], ov, lim),
-                dt_cause());
-    }
 }
 
 double DemEngine::kinetic_energy() const {
@@ -453,47 +333,6 @@ void DemEngine::snapshot(Snapshot& s) const {
     }
     s.fx[o] = fx, s.fy[o] = fy, s.f_sum[o] = fs;
   }
-}
-
-namespace {
-constexpr const char* kMagic = "HOPPER-DEM-STATE-1";
-}
-
-void DemEngine::save_state(std::ostream& o) const {
-  o.write(kMagic, std::streamsize(std::char_traits<char>::length(kMagic)));
-  bin::put(o, std::uint64_t(g_.size()));
-  g_.for_each_array([&](const auto& v) { bin::put_vec(o, v); });
-  for (const auto* v : {&pairs_.i, &pairs_.j, &pairs_.gather_start, &pairs_.gather_entry}) bin::put_vec(o, *v);
-  for (const auto* v : {&pairs_.xi, &pairs_.fx, &pairs_.fy, &pairs_.ft}) bin::put_vec(o, *v);
-  bin::put_vec(o, walls_list_.start), bin::put_vec(o, walls_list_.wall);
-  bin::put_vec(o, walls_list_.xi), bin::put_vec(o, walls_list_.fx), bin::put_vec(o, walls_list_.fy);
-  bin::put_vec(o, queue_);
-  bin::put(o, step_), bin::put(o, builds_since_sort_), bin::put(o, std::uint8_t(need_build_)),
-      bin::put(o, std::uint8_t(outlet_open_)), bin::put(o, max_disp2_), bin::put(o, stats_);
-}
-
-void DemEngine::load_state(std::istream& in) {
-  bin::expect_magic(in, kMagic);
-  std::uint64_t n = 0;
-  bin::get(in, n);
-  g_.for_each_array([&](auto& v) { bin::get_vec(in, v); });
-  if (g_.size() != n) throw std::runtime_error("state file is corrupt (grain count)");
-  for (auto* v : {&pairs_.i, &pairs_.j, &pairs_.gather_start, &pairs_.gather_entry}) bin::get_vec(in, *v);
-  for (auto* v : {&pairs_.xi, &pairs_.fx, &pairs_.fy, &pairs_.ft}) bin::get_vec(in, *v);
-  bin::get_vec(in, walls_list_.start), bin::get_vec(in, walls_list_.wall);
-  bin::get_vec(in, walls_list_.xi), bin::get_vec(in, walls_list_.fx), bin::get_vec(in, walls_list_.fy);
-  bin::get_vec(in, queue_);
-  std::uint8_t nb = 0, op = 0;
-  bin::get(in, step_), bin::get(in, builds_since_sort_), bin::get(in, nb), bin::get(in, op), bin::get(in, max_disp2_),
-      bin::get(in, stats_);
-  need_build_ = nb != 0;
-  if ((op != 0) != outlet_open_) {  // walls follow the outlet; the lists saved above already match them
-    outlet_open_ = op != 0;
-    walls_ = scene_walls(scene_, outlet_open_);
-    wall_on_.assign(walls_.size(), 1);
-  }
-  index_of_id_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) index_of_id_[g_.id[k]] = std::uint32_t(k);
 }
 
 }  // namespace hopper

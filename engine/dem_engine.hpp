@@ -1,6 +1,9 @@
 // The soft-sphere DEM engine: Hertz-Mindlin contacts with Cundall-Strack history
 // (contact_law.hpp), velocity Verlet for translation and rotation, Verlet neighbour
 // lists, recycling through the bottom, and blow-up detection (SPEC 3-4).
+// Files: dem_engine.cpp (set-up, the integrator and force passes, snapshots),
+// dem_recycle.cpp (recycling, grain edits), dem_sanity.cpp (blow-up diagnosis),
+// dem_state_io.cpp (the state file), contact_kinematics.hpp (one contact's kinematics).
 #pragma once
 #include <memory>
 #include <vector>
@@ -24,11 +27,14 @@ class DemEngine final : public Simulator {
   DemEngine(const Scene& scene, int threads = 1);
   std::string engine_name() const override { return "dem"; }
   void add_grains(std::span<const GrainSpec> grains) override;
+  void remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) override;
+  void kick_grains(std::span<const GrainKick> kicks) override;
   void set_outlet_open(bool open) override;
   void advance(double duration_s) override;
   void snapshot(Snapshot& out) const override;
   double time() const override { return double(step_) * dt_; }
   std::uint64_t step() const override { return step_; }
+  double time_step() const override { return dt_; }
   std::size_t grain_count() const override { return g_.size(); }
   double kinetic_energy() const override;
   double max_grain_top() const override;

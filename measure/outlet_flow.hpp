@@ -8,7 +8,9 @@
 #include <iosfwd>
 #include <vector>
 
+#include "core/scene.hpp"
 #include "core/snapshot.hpp"
+#include "observer.hpp"
 
 namespace hopper {
 
@@ -17,6 +19,8 @@ class OutletFlowCounter {
   explicit OutletFlowCounter(double baffle_height_m) : hb_(baffle_height_m) {}
   // Returns the net mass (kg) that crossed downwards since the previous snapshot.
   double update(const Snapshot& s);
+  // Grains taken out by an edit (not through the outlet): seen afresh, never counted.
+  void resync(const Snapshot& s, std::span<const std::uint32_t> ids);
   void save(std::ostream& out) const;  // for checkpoints
   void load(std::istream& in);
 
@@ -25,6 +29,28 @@ class OutletFlowCounter {
   bool first_ = true;
   std::vector<std::uint8_t> above_;
   std::vector<std::uint32_t> generation_;
+};
+
+// The observer: counts from the opening on; in measured phases one flow-rate sample per
+// sample interval (m_S/s), block-averaged at the end. A measured window in which no
+// grain left at all is reported as clogged, not as a steady flow of zero.
+class OutletFlow final : public Observer {
+ public:
+  explicit OutletFlow(const Scene& s);
+  std::string name() const override { return "outlet_flow"; }
+  void begin_phase(PhaseKind k, const Snapshot& snap) override;
+  void observe(const Sample& s, Actions& out) override;
+  void on_edit(const Snapshot& after, std::span<const std::uint32_t> ids) override;
+  void save(std::ostream& out) const override;
+  void load(std::istream& in) override;
+  void write(Measurement& out) const override;
+
+ private:
+  OutletFlowCounter counter_;
+  double m_small_;
+  int blocks_;
+  std::vector<double> rate_;  // m_S/s per measured sample
+  double mass_out_kg_ = 0;    // in measured phases
 };
 
 }  // namespace hopper

@@ -1,6 +1,7 @@
 // The protocol of one run (SPEC 5), above any engine: pour into the closed hopper,
-// settle, save the settled pile, open the outlet, discard a transient, measure.
-// Free scenes (explicit walls and grains) just run for run.duration_s.
+// settle, save the settled pile, open the outlet, discard a transient, measure; free
+// scenes (explicit walls and grains) just run. The run is a list of phases
+// (phases.hpp) driven by one loop (run_loop.cpp) that feeds every observer.
 #pragma once
 #include <csignal>
 #include <stdexcept>
@@ -9,11 +10,12 @@
 
 #include "core/scene.hpp"
 #include "core/simulator.hpp"
-#include "measure/stats.hpp"
+#include "io/results_record.hpp"
+#include "state_files.hpp"
 
 namespace hopper {
 
-// A run stopped by SIGINT/SIGTERM after writing its checkpoint.
+// A run stopped by SIGINT/SIGTERM (after writing its checkpoint where one makes sense).
 struct Interrupted : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -30,38 +32,14 @@ struct RunOptions {
   const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: checkpoint and stop
 };
 
-struct FillInfo {
-  std::int64_t n_small = 0, n_big = 0;
-  double mass_fraction_big = 0;     // realized X_B
-  double pour_time_s = 0, settle_time_s = 0;
-  bool settled = false;
-  double ke_per_grain = 0;          // at the end of settling, units of m_S g* d_S
-  double pile_top_m = 0;            // highest grain top of the settled pile
-  double bulk_packing = 0;          // away from walls, floor and free surface
-  double bulk_region[4] = {0, 0, 0, 0};  // x0, y0, x1, y1 of that region, m
-  std::string pile_from;            // the pile file this run started from, if any
+struct RunOutcome {
+  Results results;
+  Snapshot final_state;  // the grains at the end of the run
 };
-
-struct RunResult {
-  std::string engine;
-  std::size_t grains = 0;
-  FillInfo fill;
-  std::vector<double> t_s;          // sample end times
-  std::vector<double> flow_rate;    // outlet flow rate per sample, m_S per second
-  std::vector<double> kinetic_energy_j;
-  BlockEstimate flow;               // block-averaged flow rate over the measured time
-  std::uint64_t steps = 0, recycled = 0;
-  double wall_s = 0, measured_wall_s = 0, particle_steps_per_s = 0;
-  std::vector<std::string> snapshots;
-  Snapshot final_state;             // the grains at the end of the run
-};
-
-// A hash of what determines the settled pile (everything but the outlet, [run], [output]).
-std::string fill_hash(const Scene& s, const std::string& engine);
 
 // Throws SceneError when time.dt_s exceeds the stability limit (unless time.allow_unstable).
 void require_stable(const Scene& s);
 
-RunResult run_scene(const Scene& s, Simulator& sim, const RunOptions& opt);
+RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt);
 
 }  // namespace hopper

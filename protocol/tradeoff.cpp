@@ -10,11 +10,10 @@
 #include "core/scene_reader.hpp"
 #include "engines.hpp"
 #include "io/atomic_file.hpp"
-#include "io/results.hpp"
-
-#include <filesystem>
-#include <fstream>
 #include "run.hpp"
+#include "sweep.hpp"
+
+#include <fstream>
 
 namespace hopper {
 namespace {
@@ -166,40 +165,52 @@ std::vector<TradeRow> recompute_tradeoff(const std::string& scene_path, const st
 
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
                                    const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
-                                   bool progress, const std::string& pile) {
-  std::vector<TradeRow> rows;
+                                   bool progress, const std::string& pile, const volatile std::sig_atomic_t* stop) {
+  // One run at a time: the cost of each row is measured with the other core idle.
+  SweepOptions o;
+  o.scene_path = scene_path, o.base = base, o.out_dir = out_dir, o.jobs = 1, o.threads = threads;
+  o.progress = progress, o.stop = stop;
+  std::vector<SweepRow> sweep;
+  std::vector<TradeRow> rows(ladder.size());
+  std::vector<std::size_t> sweep_row(ladder.size(), SIZE_MAX);
+  std::string ref_pile = pile;
   for (std::size_t k = 0; k < ladder.size(); ++k) {
-    TradeRow row;
-    row.setting = ladder[k];
+    rows[k].setting = ladder[k];
     auto ov = base;
     ov.insert(ov.end(), ladder[k].overrides.begin(), ladder[k].overrides.end());
-    if (progress) fmt::print(stderr, "tradeoff [{}/{}] {}\n", k + 1, ladder.size(), ladder[k].name);
     try {
       const Scene s = read_scene(scene_path, ov);
-      row.dt_fraction_rayleigh = stability(s).dt_fraction_rayleigh;
-      auto sim = make_engine(s, ladder[k].engine, threads);
-      RunOptions opt;
-      opt.out_dir = fmt::format("{}/run_{:02d}", out_dir, k);
-      opt.threads = threads;
-      opt.write_snapshots = ladder[k].snapshots;
-      if (s.kind == SceneKind::hopper && (k == 0 || ladder[k].reuse_pile) && (k > 0 || !pile.empty())) {
-        opt.pile_in = pile.empty() ? out_dir + "/run_00/pile.bin" : pile;
-        opt.pile_any_fill = true;
-      }
-      const RunResult r = run_scene(s, *sim, opt);
-      write_results(opt.out_dir + "/results.json", results_json(s, r, threads));
-      std::filesystem::remove(opt.out_dir + "/checkpoint.bin");
-      row.ok = true;
-      const double measured_sim = s.run.duration_s > 0 ? s.run.duration_s : 1;
-      row.wall_per_sim_s = r.measured_wall_s / measured_sim;
-      row.total_wall_s = r.wall_s;
-      row.flow = r.flow.mean, row.flow_err = r.flow.stderr_, row.packing = r.fill.bulk_packing;
-      const Probe p = collision_probe(s, ladder[k].engine);
-      row.restitution = p.restitution, row.energy_drift = p.energy_drift;
+      rows[k].dt_fraction_rayleigh = stability(s).dt_fraction_rayleigh;
+      require_stable(s);
+      if (ladder[k].engine == "box2d") make_engine(s, "box2d", 1);  // refused settings fail here, not in a process
+      SweepRow r{fmt::format("run_{:02d}", k), ladder[k].engine, ladder[k].overrides, ladder[k].snapshots};
+      if (s.kind == SceneKind::hopper && k == 0 && ref_pile.empty()) ref_pile = shared_pile_path(o, r);
+      if (s.kind == SceneKind::hopper && (k == 0 || ladder[k].reuse_pile)) r.pile = ref_pile, r.pile_any_fill = true;
+      if (k == 0 && pile.empty()) r.pile.clear(), r.pile_any_fill = false;  // the reference makes the shared pile
+      sweep_row[k] = sweep.size();
+      sweep.push_back(r);
     } catch (const std::exception& e) {
-      row.error = e.what();
+      rows[k].error = e.what();
     }
-    rows.push_back(row);
+  }
+  const auto runs = run_sweep(o, sweep);
+  for (std::size_t k = 0; k < ladder.size(); ++k) {
+    if (sweep_row[k] == SIZE_MAX) continue;
+    const SweepRun& run = runs[sweep_row[k]];
+    TradeRow& row = rows[k];
+    if (!run.ok) {
+      row.error = run.error;
+      continue;
+    }
+    const Results& r = run.results;
+    row.ok = true;
+    row.wall_per_sim_s = r.timing.measured_wall_s / (r.timing.measured_sim_s > 0 ? r.timing.measured_sim_s : 1);
+    row.total_wall_s = r.timing.wall_s;
+    row.flow = r.outlet_flow().mean, row.flow_err = r.outlet_flow().stderr_, row.packing = r.bulk_packing();
+    auto ov = base;
+    ov.insert(ov.end(), ladder[k].overrides.begin(), ladder[k].overrides.end());
+    const Probe p = collision_probe(read_scene(scene_path, ov), ladder[k].engine);
+    row.restitution = p.restitution, row.energy_drift = p.energy_drift;
   }
   finish_rows(rows);
   return rows;

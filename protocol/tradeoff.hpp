@@ -3,6 +3,7 @@
 // accurate setting (flow rate and bulk packing with error bars; restitution and energy
 // drift of a two-grain collision at that setting), and the Pareto front (issue 4).
 #pragma once
+#include <csignal>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,7 @@ struct TradeRow {
   bool ok = false;
   std::string error;                   // why it failed (refused, blew up)
   double wall_per_sim_s = 0;           // cost of the measured phase
-  double total_wall_s = 0;             // fill + transient + measure
+  double total_wall_s = 0;             // the run: transient + measure (the pile is made once, shared)
   double flow = 0, flow_err = 0;       // m_S/s
   double packing = 0;                  // settled bulk packing
   double flow_dev = 0, flow_dev_err = 0, packing_dev = 0;  // against the reference
@@ -41,10 +42,12 @@ struct LadderOptions {
 std::vector<TradeSetting> default_ladder(const std::string& scene_path, const std::vector<std::string>& base,
                                          const LadderOptions& lo = {});
 
-// `pile`: the reference's settled pile (else the reference row pours its own).
+// `pile`: the reference's settled pile (else the reference row pours its own). The rows
+// run one at a time through the sweep runner (protocol/sweep.hpp), into OUT/run_NN.
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
                                    const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
-                                   bool progress, const std::string& pile = {});
+                                   bool progress, const std::string& pile = {},
+                                   const volatile std::sig_atomic_t* stop = nullptr);
 
 // Recomputes deviations, the Pareto front and the two-grain probes of a written study.
 std::vector<TradeRow> recompute_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,

@@ -5,6 +5,7 @@
 
 #include "core/scene.hpp"
 #include "core/scene_reader.hpp"
+#include "protocol/run.hpp"
 
 namespace hopper::test {
 
@@ -38,6 +39,12 @@ inline Scene small_hopper() {
   s.output.snapshot_interval_s = 0;
   validate_scene(s);
   return s;
+}
+
+// The outlet flow-rate series of a run (m_S/s per measured sample).
+inline std::vector<double> flow_series(const RunOutcome& r) {
+  const auto m = r.results.measurements.find("outlet_flow");
+  return m == r.results.measurements.end() ? std::vector<double>{} : m->second.series.at("flow_rate").values;
 }
 
 }  // namespace hopper::test

@@ -131,8 +131,8 @@ TEST(Extremes, SizeRatioOneAndThreeHoppersRun) {
     validate_scene(s);
     DemEngine e(s);
     const auto r = run_scene(s, e, RunOptions{});
-    EXPECT_GT(r.flow.mean, 0) << gamma;
-    for (double q : r.flow_rate) EXPECT_TRUE(std::isfinite(q));
+    EXPECT_GT(r.results.outlet_flow().mean, 0) << gamma;
+    for (double q : test::flow_series(r)) EXPECT_TRUE(std::isfinite(q));
     EXPECT_LT(e.max_overlap_fraction(), 0.05) << gamma;
   }
 }

@@ -21,9 +21,9 @@ TEST(CrossCheck, Box2dAndDemFlowRatesAgreeWithinTheDocumentedFactor) {
     auto b = make_engine(s, "box2d", 1);
     const auto rd = run_scene(s, *d, RunOptions{});
     const auto rb = run_scene(s, *b, RunOptions{});
-    EXPECT_EQ(rd.grains, rb.grains);  // same pour plan
-    dem += rd.flow.mean / 2, b2 += rb.flow.mean / 2;
-    dem_err += rd.flow.stderr_ * rd.flow.stderr_ / 4, b2_err += rb.flow.stderr_ * rb.flow.stderr_ / 4;
+    EXPECT_EQ(rd.results.grains, rb.results.grains);  // same pour plan
+    dem += rd.results.outlet_flow().mean / 2, b2 += rb.results.outlet_flow().mean / 2;
+    dem_err += rd.results.outlet_flow().stderr_ * rd.results.outlet_flow().stderr_ / 4, b2_err += rb.results.outlet_flow().stderr_ * rb.results.outlet_flow().stderr_ / 4;
   }
   const double ratio = b2 / dem;
   fmt::print("small hopper flow rate: DEM {:.1f} +- {:.1f}, Box2D {:.1f} +- {:.1f} m_S/s, ratio {:.3f}\n", dem,

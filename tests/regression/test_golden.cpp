@@ -31,11 +31,11 @@ TEST(Golden, SmallHopperSeedOne) {
   Scene s = test::small_hopper();
   s.run.transient_s = 0.05, s.run.duration_s = 0.1;
   DemEngine e(s, 1);
-  const RunResult r = run_scene(s, e, RunOptions{});
+  const RunOutcome r = run_scene(s, e, RunOptions{});
   nlohmann::json now = {{"scene", "tests/test_util.hpp small_hopper(), transient 0.05 s, duration 0.1 s, seed 1"},
-                        {"grains", r.grains},
-                        {"bulk_packing", r.fill.bulk_packing},
-                        {"flow_rate_mS_per_s", r.flow_rate},
+                        {"grains", r.results.grains},
+                        {"bulk_packing", r.results.bulk_packing()},
+                        {"flow_rate_mS_per_s", test::flow_series(r)},
                         {"final_state_sha256", snapshot_digest(r.final_state)}};
   const std::string path = std::string(HOPPER_SOURCE_DIR) + "/data/golden/small_hopper.json";
   if (std::getenv("HOPPER_REGEN_GOLDEN")) {

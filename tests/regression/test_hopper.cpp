@@ -32,11 +32,11 @@ TEST(Hopper, FillsSettlesDischargesAndRecycles) {
   const Scene s = test::small_hopper();
   DemEngine e(s, 1);
   RunOptions opt;
-  const RunResult r = run_scene(s, e, opt);
-  EXPECT_TRUE(r.fill.settled);
-  EXPECT_NEAR(r.fill.mass_fraction_big, s.grains.big_mass_fraction, 0.02);
+  const RunOutcome r = run_scene(s, e, opt);
+  EXPECT_TRUE(r.results.fill.settled);
+  EXPECT_NEAR(r.results.fill.mass_fraction_big, s.grains.big_mass_fraction, 0.02);
   // The whole pour went in and no grain was lost or duplicated by recycling.
-  EXPECT_EQ(e.grain_count(), std::size_t(r.fill.n_small + r.fill.n_big));
+  EXPECT_EQ(e.grain_count(), std::size_t(r.results.fill.n_small + r.results.fill.n_big));
   Snapshot snap;
   e.snapshot(snap);
   std::vector<std::uint8_t> seen(snap.size(), 0);
@@ -46,13 +46,13 @@ TEST(Hopper, FillsSettlesDischargesAndRecycles) {
   // Recycled grains entered without deep overlaps (the blow-up check would also catch them).
   EXPECT_LT(e.max_overlap_fraction(), 0.05);
   // A bidisperse pile: packing between the random-loose and the hexagonal limit.
-  EXPECT_GT(r.fill.bulk_packing, 0.75);
-  EXPECT_LT(r.fill.bulk_packing, 0.9069);
+  EXPECT_GT(r.results.bulk_packing(), 0.75);
+  EXPECT_LT(r.results.bulk_packing(), 0.9069);
   // Flow: positive and steady over the measured window.
-  EXPECT_GT(r.flow.mean, 10 * r.flow.stderr_);
-  EXPECT_GT(r.flow.mean, 0);
-  EXPECT_TRUE(r.flow.steady) << r.flow.first_half << " vs " << r.flow.second_half;
-  for (double q : r.flow_rate) EXPECT_TRUE(std::isfinite(q));
+  EXPECT_GT(r.results.outlet_flow().mean, 10 * r.results.outlet_flow().stderr_);
+  EXPECT_GT(r.results.outlet_flow().mean, 0);
+  EXPECT_TRUE(r.results.outlet_flow().steady) << r.results.outlet_flow().first_half << " vs " << r.results.outlet_flow().second_half;
+  for (double q : test::flow_series(r)) EXPECT_TRUE(std::isfinite(q));
 }
 
 TEST(Hopper, SameSeedAndThreadsGiveBitIdenticalState) {
@@ -63,7 +63,7 @@ TEST(Hopper, SameSeedAndThreadsGiveBitIdenticalState) {
   const auto ra = run_scene(s, a, opt);
   const auto rb = run_scene(s, b, opt);
   EXPECT_EQ(state_bytes(a), state_bytes(b));
-  EXPECT_EQ(ra.flow_rate, rb.flow_rate);
+  EXPECT_EQ(test::flow_series(ra), test::flow_series(rb));
   Scene s2 = s;
   s2.seed = 2;
   DemEngine d(s2, 1);
@@ -99,7 +99,7 @@ TEST(Hopper, RunFromSavedPileEqualsRunInOneGo) {
   from.pile_in = dir + "/pile.bin";
   DemEngine resumed(s);
   const auto rr = run_scene(s, resumed, from);
-  EXPECT_EQ(rw.flow_rate, rr.flow_rate);
+  EXPECT_EQ(test::flow_series(rw), test::flow_series(rr));
   EXPECT_EQ(state_bytes(whole), state_bytes(resumed));
   // Another outlet may start from the same pile; another mixture may not.
   Scene other = s;
@@ -109,7 +109,7 @@ TEST(Hopper, RunFromSavedPileEqualsRunInOneGo) {
   Scene mix = s;
   mix.grains.big_mass_fraction = 0.2;
   DemEngine m(mix);
-  EXPECT_THROW(run_scene(mix, m, from), SceneError);
+  EXPECT_THROW(run_scene(mix, m, from), InputError);
 }
 
 TEST(Stability, TimeStepAboveTheLimitIsRefusedWithTheLimit) {
@@ -134,8 +134,8 @@ TEST(Stability, ElasticAndFullyDampedExtremesRun) {
     s.settle.max_time_s = 0.2;
     DemEngine eng(s);
     const auto r = run_scene(s, eng, RunOptions{});
-    for (double q : r.flow_rate) EXPECT_TRUE(std::isfinite(q));
-    EXPECT_GT(r.flow.mean, 0) << "e = " << e;
+    for (double q : test::flow_series(r)) EXPECT_TRUE(std::isfinite(q));
+    EXPECT_GT(r.results.outlet_flow().mean, 0) << "e = " << e;
   }
 }
 
@@ -169,7 +169,8 @@ TEST(Stability, ExplodingSceneStopsWithDiagnosisAndWritesNoNaN) {
 }
 
 TEST(Hopper, ResumeFromCheckpointsIsBitIdentical) {
-  // Interrupt after every single sample and resume each time: the result equals one whole run.
+  // Interrupt as often as the engine looks at the stop flag (every kStopCheckSteps steps, so
+  // inside samples too) and resume each time: the result equals one whole run.
   Scene s = test::small_hopper();
   s.run.transient_s = 0.03, s.run.duration_s = 0.04;
   const std::string dir = tmpdir("resume"), pile = tmpdir("resume_pile");
@@ -191,7 +192,7 @@ TEST(Hopper, ResumeFromCheckpointsIsBitIdentical) {
   opt.stop = &stop;
   opt.write_snapshots = false;
   int interruptions = 0;
-  RunResult rr;
+  RunOutcome rr;
   for (bool first = true;; first = false) {
     opt.resume = !first;
     DemEngine e(s);
@@ -201,16 +202,18 @@ TEST(Hopper, ResumeFromCheckpointsIsBitIdentical) {
       break;
     } catch (const Interrupted&) {
       ++interruptions;
-      ASSERT_LT(interruptions, 100);
+      ASSERT_LT(interruptions, 2000);
     }
   }
-  EXPECT_EQ(interruptions, 7);  // 3 transient + 4 measured samples
-  EXPECT_EQ(rr.flow_rate, rw.flow_rate);
-  EXPECT_EQ(rr.t_s, rw.t_s);
+  const std::int64_t steps = std::llround(s.run.sample_interval_s / s.time.dt_s);
+  const std::int64_t per_sample = (steps + Simulator::kStopCheckSteps - 1) / Simulator::kStopCheckSteps;
+  EXPECT_EQ(interruptions, 7 * per_sample);  // 3 transient + 4 measured samples, each cut into chunks
+  EXPECT_EQ(test::flow_series(rr), test::flow_series(rw));
+  EXPECT_EQ(rr.results.t_s, rw.results.t_s);
   // A checkpoint of another scene is refused.
   Scene other = s;
   other.run.duration_s = 0.05;
   opt.resume = true;
   DemEngine o(other);
-  EXPECT_THROW(run_scene(other, o, opt), SceneError);
+  EXPECT_THROW(run_scene(other, o, opt), InputError);
 }

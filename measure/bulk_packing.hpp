@@ -1,0 +1,31 @@
+// Bulk packing fraction of the settled pile (SPEC 6): exact disk areas inside a
+// rectangle `margin` away from the side walls, the floor at Hb and the free surface
+// (margin = min(5 d_max, W/4)). Taken once, from the settled pile: at the end of the
+// settle phase, or at the opening when the run starts from a saved pile.
+#pragma once
+#include "core/scene.hpp"
+#include "observer.hpp"
+#include "packing.hpp"
+
+namespace hopper {
+
+class BulkPacking final : public Observer {
+ public:
+  explicit BulkPacking(const Scene& s);
+  std::string name() const override { return "bulk_packing"; }
+  void end_phase(PhaseKind k, const Snapshot& snap) override;
+  void begin_phase(PhaseKind k, const Snapshot& snap) override;
+  void observe(const Sample&, Actions&) override {}
+  void save(std::ostream& out) const override;
+  void load(std::istream& in) override;
+  void write(Measurement& out) const override;
+
+ private:
+  void take(const Snapshot& snap);
+  double width_, floor_, margin_;
+  bool taken_ = false;
+  double packing_ = NAN;
+  Rect region_{0, 0, 0, 0};
+};
+
+}  // namespace hopper

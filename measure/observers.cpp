@@ -1,0 +1,18 @@
+#include "observers.hpp"
+
+#include "bulk_packing.hpp"
+#include "kinetic_energy.hpp"
+#include "outlet_flow.hpp"
+
+namespace hopper {
+
+std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s) {
+  std::vector<std::unique_ptr<Observer>> o;
+  const bool hopper = s.kind == SceneKind::hopper;
+  if (hopper) o.push_back(std::make_unique<OutletFlow>(s));
+  if (hopper) o.push_back(std::make_unique<BulkPacking>(s));
+  o.push_back(std::make_unique<KineticEnergy>());
+  return o;
+}
+
+}  // namespace hopper

@@ -1,0 +1,109 @@
+#include "pour.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "measure/packing.hpp"
+#include "mixture.hpp"
+#include "run.hpp"
+
+namespace hopper {
+namespace {
+[[noreturn]] void throw_interrupted(const char* phase, double t) {
+  throw Interrupted(fmt::format("interrupted during the {} at t = {:.6g} s; a fill is not checkpointed: it "
+                                "restarts from the beginning when run again",
+                                phase, t));
+}
+}  // namespace
+
+void pour(const Scene& s, Simulator& sim, Rng& rng, Progress& pr, FillInfo& f) {
+  MixturePlan plan = plan_mixture(s, rng);
+  const double W = s.hopper.width_m, H = s.hopper.height_m, Hb = s.hopper.baffle_height_m;
+  const double Hp = s.fill.fill_height_m, phi = s.fill.fill_packing_estimate;
+  const double dmax = s.max_diameter(), gap = 0.05 * s.grains.small_diameter_m;
+  const bool by_count = s.fill.grain_count > 0;
+  const double t0 = sim.time();
+  pr.phase("pour", t0, 0, sim.step());
+  // Grain area to pour: the estimate for the fill height, corrected once the pile has landed
+  // (the pour stops at the fill height, not at a grain count, unless fill.grain_count is set).
+  double target_area = by_count ? 1e300 : phi * W * (Hp - Hb), poured_area = 0;
+  std::size_t next = 0;
+  double last_space = -1;
+  int corrections = 0;
+  while (true) {
+    double top = sim.max_grain_top();
+    if (!std::isfinite(top)) top = Hb;
+    const double y0 = top + gap, y1 = H - gap, space = y1 - y0;
+    const bool landed = last_space >= 0 && space <= last_space + 0.01 * dmax;
+    last_space = space;
+    const bool more = next < plan.radius.size() && poured_area < target_area;
+    if (!more && landed) {
+      Snapshot snap;
+      sim.snapshot(snap);
+      const double surface = surface_height(snap, W, 2 * dmax);
+      if (by_count || next >= plan.radius.size() || surface >= Hp - 0.5 * s.grains.small_diameter_m ||
+          corrections >= 4)
+        break;
+      target_area = poured_area + phi * W * (Hp - surface);  // top up to the fill height
+      ++corrections;
+      continue;
+    }
+    if (more) {
+      // Pour when a band of 40 % of the hopper (or all the rest needs) is free above the pile,
+      // or when the pile has stopped sinking and at least one layer of grains fits.
+      const double rest = std::min(target_area - poured_area, 1e3 * W * H);
+      const double need = std::min(0.4 * (H - Hb), rest / (s.fill.pour_packing_fraction * W) + 2 * dmax);
+      if ((space >= 4 * dmax && space >= need) || (landed && space >= 1.2 * dmax)) {
+        const std::size_t first = next;
+        auto batch = pour_batch(plan, next, gap, y0, W - gap, y1, s.fill.pour_packing_fraction, rest, rng);
+        for (std::size_t k = first; k < next; ++k) poured_area += M_PI * plan.radius[k] * plan.radius[k];
+        sim.add_grains(batch);
+        last_space = -1;
+      } else if (landed && space < 1.2 * dmax) {
+        throw SimulationError(fmt::format("{}: fill.fill_height_mm: the hopper is full ({} grains, pile top {:.1f} mm) "
+                                          "before the pour ended; lower fill.fill_height_mm or fill.grain_count",
+                                          s.source, next, top * 1e3));
+      }
+    }
+    sim.advance(s.fill.pour_interval_s);
+    if (sim.stop_requested()) throw_interrupted("pour", sim.time());
+    pr.update(sim.time(), sim.step(), fmt::format("poured {}, free band {:.0f} mm", next, space * 1e3));
+    if (sim.time() - t0 > s.fill.max_time_s)
+      throw SimulationError(fmt::format("{}: fill.max_time_s: the pour did not finish in {:g} s ({} grains poured, "
+                                        "free band above the pile {:.3g} mm); raise fill.max_time_s",
+                                        s.source, s.fill.max_time_s, next, space * 1e3));
+  }
+  const MixtureCount mc = count_poured(plan, next);
+  f.n_small = mc.n_small, f.n_big = mc.n_big, f.mass_fraction_big = mc.mass_fraction_big;
+  f.pour_time_s = sim.time() - t0;
+  pr.done(fmt::format("{} grains poured ({} small, {} big, X_B = {:.4f})", next, f.n_small, f.n_big,
+                      f.mass_fraction_big));
+}
+
+void settle(const Scene& s, Simulator& sim, Progress& pr, FillInfo& f) {
+  const double unit = s.small_mass() * s.gravity.effective() * s.grains.small_diameter_m;  // m_S g* d_S
+  const double t1 = sim.time();
+  pr.phase("settle", t1, 0, sim.step());
+  while (true) {
+    sim.advance(s.settle.check_interval_s);
+    if (sim.stop_requested()) throw_interrupted("settle", sim.time());
+    pr.update(sim.time(), sim.step());
+    f.ke_per_grain = sim.kinetic_energy() / double(sim.grain_count()) / unit;
+    if (f.ke_per_grain < s.settle.ke_threshold) {
+      f.settled = true;
+      break;
+    }
+    if (sim.time() - t1 > s.settle.max_time_s) break;
+  }
+  f.settle_time_s = sim.time() - t1;
+  Snapshot snap;
+  sim.snapshot(snap);
+  f.pile_top_m = surface_height(snap, s.hopper.width_m, 2 * s.max_diameter());
+  pr.done(fmt::format("{} after {:.3g} s: KE per grain {:.3g} m_S g* d_S, surface {:.1f} mm",
+                      f.settled ? "settled" : "NOT settled (settle.max_time_s reached)", f.settle_time_s,
+                      f.ke_per_grain, f.pile_top_m * 1e3));
+}
+
+}  // namespace hopper

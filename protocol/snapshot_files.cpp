@@ -1,0 +1,39 @@
+#include "snapshot_files.hpp"
+
+#include <fmt/format.h>
+
+#include "core/binary_io.hpp"
+#include "io/snapshot_writer.hpp"
+
+namespace hopper {
+
+void SnapshotFiles::begin_phase(PhaseKind k, const Snapshot& snap) {
+  if (k == PhaseKind::open || k == PhaseKind::run) maybe_write(snap);  // the state the flow starts from
+}
+
+void SnapshotFiles::maybe_write(const Snapshot& snap) {
+  if (snap.time_s + 1e-12 < next_t_) return;
+  next_t_ = snap.time_s + s_.output.snapshot_interval_s;
+  const std::string base = fmt::format("{}/snapshots/snap_{:05d}", dir_, count_++);
+  if (s_.output.csv) write_snapshot_csv(base + ".csv", snap), files_.push_back(base + ".csv");
+  if (s_.output.vtp) write_snapshot_vtp(base + ".vtp", snap), files_.push_back(base + ".vtp");
+}
+
+void SnapshotFiles::save(std::ostream& o) const {
+  bin::put(o, next_t_), bin::put(o, count_);
+  bin::put(o, std::uint64_t(files_.size()));
+  for (const auto& f : files_) bin::put_str(o, f);
+}
+
+void SnapshotFiles::load(std::istream& in) {
+  bin::get(in, next_t_), bin::get(in, count_);
+  std::uint64_t n = 0;
+  bin::get(in, n);
+  if (n > 100000000) throw std::runtime_error("checkpoint is corrupt (snapshot list)");
+  files_.resize(n);
+  for (auto& f : files_) bin::get_str(in, f);
+}
+
+void SnapshotFiles::write(Measurement&) const {}  // the files are listed in Results::snapshots
+
+}  // namespace hopper
