@@ -25,6 +25,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# Boost.Math (header-only): the distribution functions of the statistics in measure/ and compare/.
+find_package(Boost REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(GTest REQUIRED)
 find_package(box2d REQUIRED)
@@ -53,7 +55,7 @@ target_link_libraries(hopper_engine PUBLIC hopper_core OpenMP::OpenMP_CXX)
 # measure/: measurements from snapshots, shared by both engines.
 file(GLOB MEASURE_SRC CONFIGURE_DEPENDS measure/*.cpp)
 add_library(hopper_measure STATIC ${MEASURE_SRC})
-target_link_libraries(hopper_measure PUBLIC hopper_core)
+target_link_libraries(hopper_measure PUBLIC hopper_core Boost::boost)
 
 # box2d_baseline/: the same scene as Box2D rigid bodies.
 file(GLOB BOX2D_SRC CONFIGURE_DEPENDS box2d_baseline/*.cpp)
