@@ -115,7 +115,8 @@ TEST(BeverlooFit, NoisyFitIsWithinThreeSigmaOfTruth) {
   EXPECT_GT(fit.p_value, 0.001);
   ASSERT_TRUE(fit.free_exponent.has_value());
   EXPECT_LT(std::abs(fit.free_exponent->n - 1.5), 3 * fit.free_exponent->n_err);
-  // C and k are anticorrelated through (a, b): a larger k needs a larger C.
+  // a and b are anticorrelated, which makes C and k positively correlated: a larger k
+  // shifts the curve to larger D, and a larger C restores the flow.
   EXPECT_GT(fit.cov_c_k, 0);
 }
 
