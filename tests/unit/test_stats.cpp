@@ -118,6 +118,10 @@ TEST(BeverlooFit, NoisyFitIsWithinThreeSigmaOfTruth) {
   // a and b are anticorrelated, which makes C and k positively correlated: a larger k
   // shifts the curve to larger D, and a larger C restores the flow.
   EXPECT_GT(fit.cov_c_k, 0);
+  std::printf("[stats] noisy Beverloo: C = %.4f +- %.4f, k = %.3f +- %.3f, chi2/ndf = %.2f/%d, "
+              "n = %.3f +- %.3f (%d iterations)\n",
+              fit.c, fit.c_err, fit.k, fit.k_err, fit.chi2, fit.ndf, fit.free_exponent->n,
+              fit.free_exponent->n_err, fit.free_exponent->iterations);
 }
 
 TEST(BeverlooFit, PullsOverReplicasHaveUnitWidth) {
@@ -138,6 +142,7 @@ TEST(BeverlooFit, PullsOverReplicasHaveUnitWidth) {
     const PullSummary s = summarize(*pulls);
     EXPECT_NEAR(s.mean, 0, 0.25);
     EXPECT_NEAR(s.sd, 1, 0.15);
+    std::printf("[stats] Beverloo pulls (C, k, n in turn): mean %.3f, sd %.3f\n", s.mean, s.sd);
   }
   EXPECT_GT(uniformity_p(p_values), 0.01);  // chi^2 p-values are uniform for right errors
 }
@@ -213,6 +218,8 @@ TEST(AvalancheStats, MeanIntervalsCoverTheTrueMean) {
   }
   const double cov_t = static_cast<double>(covered_t) / replicas;
   const double cov_exp = static_cast<double>(covered_exp) / replicas;
+  std::printf("[stats] coverage over %d replicas: Student-t %.4f, exponential chi^2 %.4f\n",
+              replicas, cov_t, cov_exp);
   EXPECT_GE(cov_t, 0.92);
   EXPECT_LE(cov_t, 0.98);
   EXPECT_GE(cov_exp, 0.92);
@@ -257,6 +264,8 @@ TEST(AvalancheStats, ExponentialTailRecoversTheScale) {
   const PullSummary s = summarize(pulls);
   EXPECT_NEAR(s.mean, 0, 0.25);
   EXPECT_NEAR(s.sd, 1, 0.15);
+  std::printf("[stats] tail scale %.3f +- %.3f (true %.3f); pulls mean %.3f, sd %.3f\n", t.scale,
+              t.scale_err, true_scale, s.mean, s.sd);
   EXPECT_THROW(fit_exponential_tail(big, 1000000), std::invalid_argument);
 }
 
@@ -314,6 +323,8 @@ TEST(AvalancheStats, MeanSizeLawPullsHaveUnitWidth) {
     const PullSummary s = summarize(*pulls);
     EXPECT_NEAR(s.mean, 0, 0.3);
     EXPECT_NEAR(s.sd, 1, 0.2);
+    std::printf("[stats] <s>(R) pulls (R_c, gamma, a, B in turn): mean %.3f, sd %.3f\n", s.mean,
+                s.sd);
   }
 }
 
