@@ -17,6 +17,7 @@ struct DiskFromCentre {
   double half_r2;
   double half_in2, half_out2;  // r_in^2 / 2, r_out^2 / 2
   double r_in, r_out;
+  bool centre_inside;  // c strictly inside the disk
 };
 
 // The ray from c at angle theta, direction u = (cos, sin), normal w = (-sin, cos). With
@@ -35,10 +36,14 @@ RayChord ray_chord(const DiskFromCentre& g, double theta) {
 }
 
 // At one ray: the primitive G(beta) = r^2 beta / 2 + cross((a, b), q(beta)) / 2 of
-// 1/2 (x dy - y dx) along the rim, at the far (rho_+) and near (rho_-) rim points. beta is
-// the rim angle, written as theta + atan2(e, h) (far) and theta + pi - atan2(e, h) (near) so
-// that it is continuous in theta along each branch (no unwrapping). Off the chord's range
-// (|e| >= r) the point is the tangent point, so both branches meet there.
+// 1/2 (x dy - y dx) along the rim, at the far (rho_+) and near (rho_-) rim points;
+// cross((a, b), -+h u + e w) = e t -+ h e. beta is the rim angle, written as
+// theta + atan2(e, h) (far) and theta + pi - atan2(e, h) (near) so that it is continuous in
+// theta along each branch (no unwrapping). Just past a tangent ray (|e| >= r, h = 0: where a
+// rounded range end may land) the same formula goes on with dG/dtheta = (r^2 + t^2 - e^2) / 2
+// = rho^2 / 2 at the tangent ray, so a step end off by rounding costs only a rounding-sized
+// area, also when the step's other end term is a constant-radius arc (not so if G were held
+// at the tangent point).
 struct RayPoint {
   double theta, g_far, g_near;
 };
@@ -46,10 +51,8 @@ struct RayPoint {
 RayPoint ray_point(const DiskFromCentre& g, double theta) {
   const RayChord c = ray_chord(g, theta);
   const double alpha = std::atan2(c.e, c.h);
-  const double e = c.h > 0 ? c.e : std::copysign(g.r, c.e);  // on the rim at a tangent ray
-  // cross((a, b), +-h u + e w) = e t +- h e
-  return {theta, g.half_r2 * (theta + alpha) + 0.5 * (e * c.t + c.h * c.e),
-          g.half_r2 * (theta + pi - alpha) + 0.5 * (e * c.t - c.h * c.e)};
+  return {theta, g.half_r2 * (theta + alpha) + 0.5 * (c.e * c.t + c.h * c.e),
+          g.half_r2 * (theta + pi - alpha) + 0.5 * (c.e * c.t - c.h * c.e)};
 }
 
 // Which piece of [r_in, r_out] the chord's ends are in (0 below r_in, 1 inside, 2 above r_out)
@@ -77,7 +80,9 @@ Pieces pieces_on_step(const DiskFromCentre& g, double theta_a, double theta_b) {
     }
   }
   auto piece = [](double above_in, double above_out) { return above_in <= 0 ? 0 : (above_out >= 0 ? 2 : 1); };
-  return {true, piece(m[0], m[1]), piece(m[2], m[3])};
+  // With c inside the disk the near end is behind c (rho_- < 0 <= r_in) on every ray; with c
+  // on the rim it is c itself on half the rays, where rounding may put it at +0.
+  return {true, piece(m[0], m[1]), g.centre_inside ? 0 : piece(m[2], m[3])};
 }
 
 // Integrates 1/2 (clamp(rho_+)^2 - clamp(rho_-)^2) dtheta from ray to ray; each step must not
@@ -120,8 +125,8 @@ bool far_from_annulus(double a, double b, double r, double r_in, double r_out) {
 }
 
 Setup make_setup(double a, double b, double r, double r_in, double r_out, double theta_mid) {
-  Setup s{{a, b, r, 0.5 * r * r, 0.5 * r_in * r_in, 0.5 * r_out * r_out, r_in, r_out}, std::hypot(a, b),
-          std::atan2(b, a)};
+  const double d = std::hypot(a, b);
+  Setup s{{a, b, r, 0.5 * r * r, 0.5 * r_in * r_in, 0.5 * r_out * r_out, r_in, r_out, d < r}, d, std::atan2(b, a)};
   if (s.psi < theta_mid - pi) s.psi += 2 * pi;
   if (s.psi >= theta_mid + pi) s.psi -= 2 * pi;
   return s;
@@ -139,21 +144,27 @@ bool angular_range(const Setup& s, double theta0, double theta1, double& lo, dou
   return hi > lo;
 }
 
-// Angles in (lo, hi) where the rim crosses the inner or outer circle, sorted; returns the count.
-int circle_crossings(const Setup& s, double lo, double hi, double theta_mid, double out[4]) {
+// The steps' breakpoints in (lo, hi), sorted; returns the count: the angles where the rim
+// crosses the inner or outer circle and, with c inside or on the disk, the two rays
+// perpendicular to the line of centres. Those are no kinks while c is strictly inside, but
+// with c on the rim they part the rays whose far end is c itself (rho_+ = 0, a tie with
+// r_in = 0 at rounding level) from the others.
+int breakpoints(const Setup& s, double lo, double hi, double theta_mid, double out[6]) {
   int n = 0;
-  if (s.d <= 0) return 0;  // concentric: the rim never crosses a circle of another radius
-  for (const double rho : {s.g.r_in, s.g.r_out}) {
-    if (rho <= 0) continue;
-    // Law of cosines in the triangle (c, disk centre, crossing point).
-    const double k = ((rho - s.g.r) * (rho + s.g.r) + s.d * s.d) / (2 * rho * s.d);
-    if (!(std::abs(k) < 1)) continue;
-    const double gamma = std::acos(k);
-    for (const double sign : {-1.0, 1.0}) {
-      double th = s.psi + sign * gamma;
-      if (th < theta_mid - pi) th += 2 * pi;
-      if (th >= theta_mid + pi) th -= 2 * pi;
-      if (th > lo && th < hi) out[n++] = th;
+  auto add = [&](double th) {
+    if (th < theta_mid - pi) th += 2 * pi;
+    if (th >= theta_mid + pi) th -= 2 * pi;
+    if (th > lo && th < hi) out[n++] = th;
+  };
+  if (s.d <= s.g.r) add(s.psi - 0.5 * pi), add(s.psi + 0.5 * pi);
+  if (s.d > 0) {  // concentric: the rim never crosses a circle of another radius
+    for (const double rho : {s.g.r_in, s.g.r_out}) {
+      if (rho <= 0) continue;
+      // Law of cosines in the triangle (c, disk centre, crossing point).
+      const double k = ((rho - s.g.r) * (rho + s.g.r) + s.d * s.d) / (2 * rho * s.d);
+      if (!(std::abs(k) < 1)) continue;
+      const double gamma = std::acos(k);
+      add(s.psi - gamma), add(s.psi + gamma);
     }
   }
   std::sort(out, out + n);
@@ -172,8 +183,8 @@ double disk_annulus_sector_area(double x, double y, double r, const AnnulusSecto
   bool unclipped;
   if (!angular_range(s, sec.theta0, sec.theta1, lo, hi, unclipped)) return 0.0;
   if (unclipped && s.d - r >= sec.r_in && s.d + r <= sec.r_out) return pi * r * r;  // fully inside
-  double cross[4];
-  const int n = circle_crossings(s, lo, hi, mid, cross);
+  double cross[6];
+  const int n = breakpoints(s, lo, hi, mid, cross);
   Sweep sweep(s.g, lo);
   double area = 0.0;
   for (int i = 0; i < n; ++i) area += sweep.advance(cross[i]);
@@ -196,8 +207,8 @@ double disk_annulus_sector_areas(double x, double y, double r, double cx, double
   auto upper_edge = [&](int k) { return k + 1 == n_sectors ? pi : (k + 1) * width; };
   const int k_lo = std::clamp(static_cast<int>(lo / width), 0, n_sectors - 1);
   const int k_hi = std::clamp(static_cast<int>(hi / width), 0, n_sectors - 1);
-  double cross[4];
-  const int n = circle_crossings(s, lo, hi, 0.5 * pi, cross);
+  double cross[6];
+  const int n = breakpoints(s, lo, hi, 0.5 * pi, cross);
   Sweep sweep(s.g, lo);
   double total = 0.0;
   int j = 0;

@@ -13,13 +13,18 @@ double quadrant_area(double X, double Y, double r) {
   if (X <= -r || Y <= -r) return 0.0;
   X = std::min(X, r);
   const double r2 = r * r;
+  // The half chord from (r - x)(r + x), and the angle as atan2 of it: asin(x / r) would turn
+  // the rounding of x / r near |x| = r into an error of order r^2 sqrt(eps) (a cell edge just
+  // inside a grain's extreme gave 8e-10 r^2).
+  auto half_chord = [&](double x) { return std::sqrt(std::max((r - x) * (r + x), 0.0)); };
   auto P = [&](double x) {  // integral_0^x sqrt(r^2 - t^2) dt
     x = std::clamp(x, -r, r);
-    return 0.5 * (x * std::sqrt(std::max(r2 - x * x, 0.0)) + r2 * std::asin(x / r));
+    const double s = half_chord(x);
+    return 0.5 * (x * s + r2 * std::atan2(x, s));
   };
   auto chord = [&](double a, double b) { return b > a ? 2.0 * (P(b) - P(a)) : 0.0; };  // full height 2s
   if (Y >= r) return chord(-r, X);
-  const double xs = std::sqrt(r2 - Y * Y);  // where the line y = Y meets the circle
+  const double xs = half_chord(Y);  // where the line y = Y meets the circle
   // On |x| < xs the height is Y + s(x); outside it is 2 s(x) if Y > 0, else 0.
   auto lower = [&](double a, double b) {  // integral of (Y + s) over [a, b] within [-xs, xs]
     a = std::max(a, -xs), b = std::min(b, xs);

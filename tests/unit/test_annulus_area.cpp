@@ -96,7 +96,7 @@ std::vector<double> clip_breaks(std::vector<double> b, const Disk& k) {
   return out;
 }
 
-double oracle_sector_area(const Disk& k, const AnnulusSector& s, int order = 64) {
+double oracle_sector_area(const Disk& k, const AnnulusSector& s, int order = 128) {
   const double c0 = std::cos(s.theta0), s0 = std::sin(s.theta0), c1 = std::cos(s.theta1), s1 = std::sin(s.theta1);
   auto length = [&](double x) {
     const double dx = x - k.x, X = x - s.cx;
@@ -124,7 +124,7 @@ double oracle_sector_area(const Disk& k, const AnnulusSector& s, int order = 64)
   return integrate(length, clip_breaks(b, k), order);
 }
 
-double oracle_rect_area(const Disk& k, double x0, double y0, double x1, double y1, int order = 64) {
+double oracle_rect_area(const Disk& k, double x0, double y0, double x1, double y1, int order = 128) {
   auto length = [&](double x) {
     if (x < x0 || x > x1) return 0.0;
     const double half = std::sqrt(std::max(0.0, k.r * k.r - (x - k.x) * (x - k.x)));
@@ -162,8 +162,8 @@ TEST(AnnulusAreaOracle, ReproducesClosedFormsAndConverges) {
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < 200; ++i) {
     const Disk k{0.3 + 1.5 * u(rng), -0.2 + 1.5 * u(rng), 0.2 + 0.6 * (u(rng) + 1)};
-    EXPECT_NEAR(oracle_sector_area(k, s, 64), oracle_sector_area(k, s, 128), 1e-13) << i;
-    EXPECT_NEAR(oracle_sector_area(k, w, 64), oracle_sector_area(k, w, 128), 1e-13) << i;
+    EXPECT_NEAR(oracle_sector_area(k, s, 128), oracle_sector_area(k, s, 256), 1e-14) << i;
+    EXPECT_NEAR(oracle_sector_area(k, w, 128), oracle_sector_area(k, w, 256), 1e-14) << i;
   }
 }
 
@@ -194,7 +194,7 @@ RandomCase random_case(std::mt19937_64& rng) {
 TEST(AnnulusArea, MatchesOracleOnRandomPlacements) {
   std::mt19937_64 rng(20240611);
   int overlapping = 0;
-  for (int i = 0; i < 3000; ++i) {
+  for (int i = 0; i < 4000; ++i) {
     const auto [k, s] = random_case(rng);
     const double want = oracle_sector_area(k, s);
     overlapping += want > 0;
@@ -361,6 +361,26 @@ TEST(AnnulusArea, DegenerateRegionsAndRimThroughTheCentre) {
   }
 }
 
+// Found by a 100k-case stress run of degenerate placements (each once gave a wrong area).
+TEST(AnnulusArea, CoincidentBreakpointsUnderRounding) {
+  // c on the rim (2e-16 r inside it) with r_in = 0: rays whose far end is c itself (rho_+ = 0,
+  // a tie with r_in at rounding level) must not decide the far end on the other rays.
+  const Disk on_rim{-1.1427658001071206, -0.34726214758353435, 1.4753210081400476};
+  const AnnulusSector half_disk{0.26917774577198439, 0.080508235109921777, 0.0, 1.4151159430616436, 0.0, pi};
+  EXPECT_NEAR(sector_area(on_rim, half_disk), oracle_sector_area(on_rim, half_disk), 1e-12);
+  double total = 0;
+  sector_areas(on_rim, half_disk, 5, &total);
+  EXPECT_NEAR(total, oracle_sector_area(on_rim, half_disk), 1e-12);
+  // The rim orthogonal to the inner circle, the crossing on the tangent ray that lies on the
+  // baseline: a sliver of 6.3e-14 (8e-11 r^2), once off by 1.1e-12 r^2 because the rounded
+  // range end sat 6e-16 rad outside the tangent ray.
+  const Disk sliver{-2.0670671953008899, 0.7271405029415865, 0.028006938449759509};
+  const AnnulusSector s{-0.34521182794969796, 0.7551474359539736, 1.7218553672627515, 1.878712776527057, 0, pi};
+  const double want = 6.3262075917437317e-14;  // mpmath, 40 digits
+  EXPECT_NEAR(oracle_sector_area(sliver, s), want, 1e-20);
+  EXPECT_NEAR(sector_area(sliver, s), want, 1e-13 * sliver.r * sliver.r);
+}
+
 // ---- grid cells (measure/disk_area) ---------------------------------------------------------
 
 TEST(DiskRectArea, MatchesOracle) {
@@ -377,6 +397,24 @@ TEST(DiskRectArea, MatchesOracle) {
     if (i % 10 == 5) x0 = k.x - k.r * std::sqrt(0.5), y0 = k.y - k.r * std::sqrt(0.5);  // a corner on the rim
     const double want = oracle_rect_area(k, x0, y0, x1, y1);
     EXPECT_NEAR(disk_rect_area(k.x, k.y, k.r, x0, y0, x1, y1), want, tolerance(want, k.r)) << "case " << i;
+  }
+}
+
+// A cell edge just inside a grain's leftmost/rightmost/lowest/highest point: the area is a
+// thin circular segment, known in closed form from the exact gap g = r - (edge distance).
+// (asin(x / r) in the primitive once made this 8e-10 r^2 wrong for g = 1e-15 r.)
+TEST(DiskRectArea, EdgeJustInsideAnExtremeIsExact) {
+  for (const double r : {1.0, 0.7, 0.3, 1.3e-3}) {
+    for (const double f : {1e-15, 1e-12, 1e-10, 1e-7, 1e-4, 0.3}) {
+      const double cx = 0.37, cy = -0.21, edge = r * (1 - f), g = r - edge;
+      const double want = 2 * r * r * std::asin(std::sqrt(g / (2 * r))) - (r - g) * std::sqrt(g * (2 * r - g));
+      const double big = 10 * r;
+      for (const double got : {disk_rect_area(cx, cy, r, cx + edge, cy - big, cx + big, cy + big),
+                               disk_rect_area(cx, cy, r, cx - big, cy - big, cx - edge, cy + big),
+                               disk_rect_area(cx, cy, r, cx - big, cy + edge, cx + big, cy + big),
+                               disk_rect_area(cx, cy, r, cx - big, cy - big, cx + big, cy - edge)})
+        EXPECT_NEAR(got, want, tolerance(want, r)) << "r " << r << " gap/r " << f;
+    }
   }
 }
 
