@@ -111,7 +111,7 @@ class Sweep {
   RayPoint prev_;
 };
 
-// The disk's set-up for one region, or nothing when the disk cannot reach the half annulus.
+// The disk relative to c, with its polar position.
 struct Setup {
   DiskFromCentre g;
   double d, psi;  // polar position of the disk centre about c; psi within pi of the range's middle
@@ -174,14 +174,15 @@ int breakpoints(const Setup& s, double lo, double hi, double theta_mid, double o
 }  // namespace
 
 double disk_annulus_sector_area(double x, double y, double r, const AnnulusSector& sec) {
-  if (!(r > 0) || !(sec.r_out > sec.r_in) || !(sec.theta1 > sec.theta0)) return 0.0;
+  const double theta0 = std::max(sec.theta0, 0.0), theta1 = std::min(sec.theta1, pi);  // upper half plane
+  if (!(r > 0) || !(sec.r_out > sec.r_in) || !(theta1 > theta0)) return 0.0;
   const double a = x - sec.cx, b = y - sec.cy;
   if (far_from_annulus(a, b, r, sec.r_in, sec.r_out)) return 0.0;
-  const double mid = 0.5 * (sec.theta0 + sec.theta1);
+  const double mid = 0.5 * (theta0 + theta1);
   const Setup s = make_setup(a, b, r, sec.r_in, sec.r_out, mid);
   double lo, hi;
   bool unclipped;
-  if (!angular_range(s, sec.theta0, sec.theta1, lo, hi, unclipped)) return 0.0;
+  if (!angular_range(s, theta0, theta1, lo, hi, unclipped)) return 0.0;
   if (unclipped && s.d - r >= sec.r_in && s.d + r <= sec.r_out) return pi * r * r;  // fully inside
   double cross[6];
   const int n = breakpoints(s, lo, hi, mid, cross);
@@ -204,21 +205,20 @@ double disk_annulus_sector_areas(double x, double y, double r, double cx, double
   bool unclipped;
   if (!angular_range(s, 0.0, pi, lo, hi, unclipped)) return 0.0;
   const double width = pi / n_sectors;
-  auto upper_edge = [&](int k) { return k + 1 == n_sectors ? pi : (k + 1) * width; };
-  const int k_lo = std::clamp(static_cast<int>(lo / width), 0, n_sectors - 1);
-  const int k_hi = std::clamp(static_cast<int>(hi / width), 0, n_sectors - 1);
   double cross[6];
   const int n = breakpoints(s, lo, hi, 0.5 * pi, cross);
   Sweep sweep(s.g, lo);
   double total = 0.0;
   int j = 0;
-  for (int k = k_lo; k <= k_hi; ++k) {
-    const double edge = std::min(hi, upper_edge(k));
+  // From the sector holding lo until hi is reached (the last sector takes what rounding leaves).
+  for (int k = std::clamp(static_cast<int>(lo / width), 0, n_sectors - 1); k < n_sectors; ++k) {
+    const double edge = k + 1 == n_sectors ? hi : std::min(hi, (k + 1) * width);
     double area = 0.0;
     for (; j < n && cross[j] < edge; ++j) area += sweep.advance(cross[j]);
     area += sweep.advance(edge);
     out[k] = std::max(area, 0.0);
     total += out[k];
+    if (edge >= hi) break;
   }
   return total;
 }

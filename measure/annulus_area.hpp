@@ -22,7 +22,7 @@ struct AnnulusSector {
 };
 
 // Area of the disk (x, y, r) inside the annulus sector s (0 when r <= 0, r_out <= r_in
-// or theta1 <= theta0).
+// or theta1 <= theta0; angles outside [0, pi] are clipped to it).
 double disk_annulus_sector_area(double x, double y, double r, const AnnulusSector& s);
 
 // Area of the disk (x, y, r) inside each of the n_sectors equal sectors of the half annulus
