@@ -14,8 +14,23 @@ expect() {  # expect CODE PATTERN -- command...
   out=$("$@" 2>&1)
   rc=$?
   [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
-  echo "$out" | grep -q -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
+  echo "$out" | grep -qF -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
   ok
+}
+cli_error() {  # cli_error PATTERN -- command...: exit 2, "error: ..." naming PATTERN, then one hint line to --help
+  local pat=$1
+  shift 2
+  out=$("$@" 2>&1)
+  rc=$?
+  [ "$rc" = 2 ] || { bad "exit $rc (wanted 2): $*"; echo "$out" | tail -3; return; }
+  [ "$(echo "$out" | wc -l)" = 2 ] || { bad "not exactly 2 lines from: $*"; echo "$out" | head -5; return; }
+  echo "$out" | head -1 | grep -q "^error: " && echo "$out" | head -1 | grep -qF -- "$pat" ||
+    { bad "first line lacks 'error: ... $pat' in: $*"; echo "$out"; return; }
+  echo "$out" | tail -1 | grep -q -- "--help" || { bad "no hint to --help from: $*"; echo "$out"; return; }
+  ok
+}
+nothing_at() {  # nothing_at PATH WHAT: a refused command left nothing behind
+  [ ! -e "$1" ] && ok || bad "$2 left $1 behind"
 }
 
 expect 0 "valid (hopper scene)" -- "$hopper" check data/scenes/default.toml
@@ -33,5 +48,103 @@ ls "$tmp/two/snapshots/"*.vtp >/dev/null 2>&1 && ok || bad "no .vtp snapshots"
 ls "$tmp/two/snapshots/"*.csv >/dev/null 2>&1 && ok || bad "no .csv snapshots"
 grep -q '"sha256"' "$tmp/two/results.json" && grep -q '"seed"' "$tmp/two/results.json" && ok || bad "results lack hash/seed"
 "$hopper" params --markdown | diff -q - docs/scene.md >/dev/null && ok || bad "docs/scene.md is stale: hopper params --markdown > docs/scene.md"
+
+# --- Bad input is refused with exit 2, a message naming the option or key and what is allowed ---
+d=data/scenes/default.toml two=data/scenes/two_grains.toml
+# 1. CLI11's own parse errors become one clear line plus a hint, exit 2; help and version stay 0.
+cli_error "--seed: 'abc' is not an integer in [0, 9007199254740992]" -- "$hopper" check $d --seed abc
+cli_error "--seed: '1.5' is not an integer in [0, 9007199254740992]" -- "$hopper" run $two --seed 1.5 --out "$tmp/o"
+cli_error "--threads: 0 is outside [1, 256]" -- "$hopper" run $two --threads 0 --out "$tmp/o"
+cli_error "--threads: -1 is outside [1, 256]" -- "$hopper" fill $d --threads -1 --out "$tmp/o"
+cli_error "--threads: 100000 is outside [1, 256]" -- "$hopper" tradeoff $d --threads 100000 --out "$tmp/o"
+cli_error "--threads: 'two' is not an integer in [1, 256]" -- "$hopper" run $two --threads two --out "$tmp/o"
+cli_error "--bogus: unknown option" -- "$hopper" check $d --bogus
+cli_error "hopper check --help" -- "$hopper" check $d --bogus
+cli_error "scene: missing (the scene file to check)" -- "$hopper" check
+cli_error "scene: missing" -- "$hopper" run --out "$tmp/o"
+cli_error "--seed: needs a value" -- "$hopper" check $d --seed
+cli_error "a command is required" -- "$hopper"
+cli_error "'frobnicate' is not a command (one of run, fill, check, tradeoff, params)" -- "$hopper" frobnicate
+cli_error "--markdwn: unknown option" -- "$hopper" params --markdwn
+cli_error "--dt-fractions: 'fast' is not a number > 0" -- "$hopper" tradeoff $d --dt-fractions fast --out "$tmp/o"
+expect 0 "Usage" -- "$hopper" --help
+expect 0 "Usage" -- "$hopper" run --help
+expect 0 "hopper 0." -- "$hopper" --version
+# 2. A negative seed is refused with scene.seed's range, not replaced by the scene's seed.
+cli_error "--seed: -5 is outside [0, 9007199254740992]" -- "$hopper" run $two --seed -5 --out "$tmp/o"
+cli_error "--seed: 9007199254740993 is outside [0, 9007199254740992]" -- "$hopper" check $d --seed 9007199254740993
+"$hopper" run $two --seed 0 --quiet --out "$tmp/seed0" >/dev/null 2>&1
+grep -q '"seed": 0' "$tmp/seed0/results.json" && ok || bad "--seed 0 was not recorded as seed 0"
+# 3. A scene that is a directory, missing or unreadable is refused; an empty one runs the defaults, with a note.
+mkdir "$tmp/scenedir"
+expect 2 "$tmp/scenedir: is a directory, not a scene file" -- "$hopper" check "$tmp/scenedir"
+expect 2 "$tmp/nope.toml: no such file" -- "$hopper" check "$tmp/nope.toml"
+expect 2 "/proc/self/mem: cannot read" -- "$hopper" check /proc/self/mem
+: > "$tmp/empty.toml"
+expect 0 "note: $tmp/empty.toml sets no parameters: running the defaults (the paper scene)" -- "$hopper" check "$tmp/empty.toml"
+[ "$("$hopper" check $d 2>&1 >/dev/null)" = "" ] && ok || bad "a scene that sets parameters got a note"
+# 4. extends: a missing target names the resolved path; a cycle is refused.
+printf 'extends = "missing.toml"\n' > "$tmp/ext.toml"
+expect 2 "$tmp/ext.toml: extends = \"missing.toml\": file not found (resolved to $tmp/missing.toml)" -- "$hopper" check "$tmp/ext.toml"
+printf 'extends = "cb.toml"\n' > "$tmp/ca.toml"
+printf 'extends = "ca.toml"\n' > "$tmp/cb.toml"
+expect 2 "extends = \"ca.toml\": circular" -- timeout 10 "$hopper" check "$tmp/ca.toml"
+# 5. grains_csv rows are read strictly.
+csv_scene() {  # csv_scene NAME ROWS...: a free scene whose grains come from NAME.csv
+  printf 'x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm\n' > "$tmp/$1.csv"
+  shift_name=$1; shift
+  printf '%s\n' "$@" >> "$tmp/$shift_name.csv"
+  printf '[scene]\nkind = "free"\ngrains_csv = "%s.csv"\n[gravity]\ng_m_s2 = 0\n' "$shift_name" > "$tmp/$shift_name.toml"
+}
+csv_scene extra "0,0,0,0,0,2" "5,0,0,0,0,2,7"
+expect 2 "$tmp/extra.csv:3: expected 6 columns (x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm), found 7" -- "$hopper" check "$tmp/extra.toml"
+csv_scene short "0,0,0,0,2"
+expect 2 "$tmp/short.csv:2: expected 6 columns" -- "$hopper" check "$tmp/short.toml"
+csv_scene junk "0,0,0,2abc,0,2"
+expect 2 "$tmp/junk.csv:2: column vy_m_s: '2abc' is not a number" -- "$hopper" check "$tmp/junk.toml"
+csv_scene nan "0,nan,0,0,0,2"
+expect 2 "$tmp/nan.csv:2: column y_mm: 'nan' is not a finite number" -- "$hopper" check "$tmp/nan.toml"
+csv_scene inf "0,0,0,0,inf,2"
+expect 2 "$tmp/inf.csv:2: column omega_rad_s: 'inf' is not a finite number" -- "$hopper" check "$tmp/inf.toml"
+csv_scene hole "0,0,0,0,0,2" "" "5,0,0,0,0,2"
+expect 2 "$tmp/hole.csv:3: empty row" -- "$hopper" check "$tmp/hole.toml"
+csv_scene fine "0,0,0,0,0,2" "5,0,0,0,0,2" ""
+expect 0 "valid (free scene)" -- "$hopper" check "$tmp/fine.toml"
+# 6. Nothing is written by a refused command: every check runs before the output folder is made.
+expect_nothing() {  # expect_nothing OUT PATTERN -- command...: exit 2 naming PATTERN, OUT not created
+  local o=$1 pat=$2
+  shift 3
+  expect 2 "$pat" -- timeout 20 "$@"
+  nothing_at "$o" "$*"
+}
+expect_nothing "$tmp/o1" "--engine: 'bullet' is not one of dem, box2d" -- "$hopper" run $two --engine bullet --out "$tmp/o1"
+expect_nothing "$tmp/o2" "--engine: 'bullet' is not one of dem, box2d" -- "$hopper" fill $d --engine bullet --out "$tmp/o2"
+expect_nothing "$tmp/o3" "box2d.dt_s" -- "$hopper" run $two --engine box2d --out "$tmp/o3"
+expect_nothing "$tmp/o4" "--pile $tmp/nopile.bin: no such file" -- "$hopper" run $d --pile "$tmp/nopile.bin" --out "$tmp/o4"
+expect_nothing "$tmp/o5" "--pile $tmp/scenedir: is a directory, not a pile file" -- "$hopper" run $d --pile "$tmp/scenedir" --out "$tmp/o5"
+echo "not a pile" > "$tmp/garbage.bin"
+expect_nothing "$tmp/o6" "$tmp/garbage.bin" -- "$hopper" run $d --pile "$tmp/garbage.bin" --out "$tmp/o6"
+expect_nothing "$tmp/o7" "--pile: a free scene starts from its grains" -- "$hopper" run $two --pile "$tmp/garbage.bin" --out "$tmp/o7"
+expect_nothing "$tmp/o8" "--resume: $tmp/o8/checkpoint.bin: no checkpoint to resume from" -- "$hopper" run $two --resume --out "$tmp/o8"
+expect_nothing "$tmp/o9" "scene.kind: fill needs a hopper scene" -- "$hopper" fill $two --out "$tmp/o9"
+expect_nothing "$tmp/o10" "exceeds the stability limit" -- "$hopper" fill "$tmp/dt.toml" --out "$tmp/o10"
+expect_nothing "$tmp/o11" "unknown key" -- "$hopper" tradeoff $d --set hopper.nope=1 --out "$tmp/o11"
+expect_nothing "$tmp/o12" "--pile $tmp/nopile.bin: no such file" -- "$hopper" tradeoff $d --pile "$tmp/nopile.bin" --out "$tmp/o12"
+expect_nothing "$tmp/o13" "$tmp/o13/tradeoff.json: cannot open" -- "$hopper" tradeoff $d --recompute --out "$tmp/o13"
+# An --out that cannot be a folder is refused at once, before any work (timeout: a fill takes minutes).
+: > "$tmp/afile"
+expect_nothing "$tmp/afile/sub" "--out $tmp/afile: exists and is not a directory" -- "$hopper" run $d --out "$tmp/afile"
+expect_nothing "$tmp/afile/sub" "--out $tmp/afile/sub: $tmp/afile is not a directory" -- "$hopper" fill $d --out "$tmp/afile/sub"
+expect_nothing "$tmp/afile/sub" "--out $tmp/afile/sub: $tmp/afile is not a directory" -- "$hopper" tradeoff $d --out "$tmp/afile/sub"
+expect 2 "--out /proc/hopper_test/sub: cannot create" -- timeout 20 "$hopper" fill $d --out /proc/hopper_test/sub
+expect 2 "--out /sys/hopper_test: cannot create" -- timeout 20 "$hopper" run $d --out /sys/hopper_test
+# A read-only mount, made in a private mount namespace (vanishes with it); skipped where not allowed.
+mkdir "$tmp/ro"
+if unshare -rm sh -c "mount --bind '$tmp/ro' '$tmp/ro' && mount -o remount,bind,ro '$tmp/ro'" 2>/dev/null; then
+  expect 2 "--out $tmp/ro/sub: cannot create" -- unshare -rm sh -c \
+    "mount --bind '$tmp/ro' '$tmp/ro' && mount -o remount,bind,ro '$tmp/ro' && exec timeout 20 '$hopper' fill $d --out '$tmp/ro/sub'"
+else
+  echo "skipped: read-only mount (unshare -rm not allowed here)"
+fi
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

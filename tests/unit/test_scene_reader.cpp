@@ -1,6 +1,10 @@
 // Scene files: defaults, units, and errors that name the file, the key and the limit.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
 
@@ -15,6 +19,34 @@ std::string error_of(const std::string& toml, const std::vector<std::string>& ov
   }
   return "";
 }
+
+// A fresh folder per test for scene files that refer to each other by relative path.
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+    path = std::filesystem::temp_directory_path() / (std::string("hopper_") + info->name() + "_" +
+                                                     std::to_string(::getpid()));
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path / name) << text;
+    return (path / name).string();
+  }
+};
+
+std::string read_error(const std::string& path) {
+  try {
+    read_scene(path);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+constexpr const char* kCsvHeader = "x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm\n";
+constexpr const char* kCsvScene = "[scene]\nkind = \"free\"\ngrains_csv = \"g.csv\"\n[gravity]\ng_m_s2 = 0\n";
 }  // namespace
 
 TEST(SceneReader, EmptyFileGivesTheDefaultsTable) {
@@ -65,4 +97,94 @@ TEST(SceneReader, ShippedScenesAreValid) {
   for (const char* f : {"data/scenes/default.toml", "data/scenes/paper.toml"}) {
     EXPECT_NO_THROW(read_scene(std::string(HOPPER_SOURCE_DIR) + "/" + f)) << f;
   }
+}
+
+TEST(SceneReader, SceneFileMustBeAReadableFile) {
+  TempDir t;
+  const auto dir = t.path.string();
+  EXPECT_EQ(read_error(dir), dir + ": is a directory, not a scene file");
+  EXPECT_EQ(read_error(dir + "/nope.toml"), dir + "/nope.toml: no such file");
+  // Root reads any file, so "unreadable" is a file whose read fails: /proc/self/mem at offset 0.
+  EXPECT_NE(read_error("/proc/self/mem").find("/proc/self/mem: cannot read"), std::string::npos);
+}
+
+TEST(SceneReader, EmptySceneFileRunsTheDefaultsWithANote) {
+  TempDir t;
+  const auto empty = t.write("empty.toml", "# only a comment\n");
+  testing::internal::CaptureStderr();
+  const Scene s = read_scene(empty);
+  const std::string note = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(note, "note: " + empty + " sets no parameters: running the defaults (the paper scene)\n");
+  EXPECT_EQ(canonical_toml(s), canonical_toml(parse_scene("", empty)));
+  const auto set = t.write("set.toml", "[hopper]\noutlet_mm = 20\n");
+  testing::internal::CaptureStderr();
+  read_scene(set);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+TEST(SceneReader, ExtendsAppliesTheBaseFirst) {
+  TempDir t;
+  t.write("base.toml", "[hopper]\nwidth_mm = 80\noutlet_mm = 25\n");
+  const Scene s = read_scene(t.write("top.toml", "extends = \"base.toml\"\n[hopper]\noutlet_mm = 20\n"));
+  EXPECT_DOUBLE_EQ(s.hopper.width_m, 0.08);
+  EXPECT_DOUBLE_EQ(s.hopper.outlet_m, 0.02);
+}
+
+TEST(SceneReader, ExtendsNamesAMissingTargetAndRefusesCycles) {
+  TempDir t;
+  const auto top = t.write("top.toml", "extends = \"sub/missing.toml\"\n");
+  EXPECT_EQ(read_error(top), top + ": extends = \"sub/missing.toml\": file not found (resolved to " +
+                                 (t.path / "sub/missing.toml").string() + ")");
+  std::filesystem::create_directories(t.path / "d");
+  const auto dir = t.write("dir.toml", "extends = \"d\"\n");
+  EXPECT_NE(read_error(dir).find("extends = \"d\": is a directory, not a scene file"), std::string::npos);
+  const auto a = t.write("a.toml", "extends = \"b.toml\"\n");
+  const auto b = t.write("b.toml", "extends = \"./a.toml\"\n");
+  EXPECT_EQ(read_error(a), b + ": extends = \"./a.toml\": circular (" + a + " -> " + b + " -> " + a + ")");
+  const auto self = t.write("self.toml", "extends = \"self.toml\"\n");
+  EXPECT_NE(read_error(self).find("circular"), std::string::npos);
+  const auto broken = t.write("broken.toml", "[hopper\n");
+  const auto uses = t.write("uses.toml", "extends = \"broken.toml\"\n");
+  EXPECT_NE(read_error(uses).find(broken + ":1:"), std::string::npos) << read_error(uses);
+}
+
+TEST(SceneReader, GrainsCsvIsReadInSiUnits) {
+  TempDir t;
+  t.write("g.csv", std::string(kCsvHeader) + "1.5,-2,0.25,0,3,2\r\n10, 0 ,0,0,0,+2.4\n\n");
+  const Scene s = read_scene(t.write("s.toml", kCsvScene));
+  ASSERT_EQ(s.grains_init.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.grains_init[0].x_m, 1.5e-3);
+  EXPECT_DOUBLE_EQ(s.grains_init[0].y_m, -2e-3);
+  EXPECT_DOUBLE_EQ(s.grains_init[0].vx_m_s, 0.25);
+  EXPECT_DOUBLE_EQ(s.grains_init[0].omega_rad_s, 3);
+  EXPECT_DOUBLE_EQ(s.grains_init[1].diameter_m, 2.4e-3);
+}
+
+TEST(SceneReader, GrainsCsvRefusesMalformedRows) {
+  TempDir t;
+  const auto scene = t.write("s.toml", kCsvScene);
+  const std::string csv = (t.path / "g.csv").string();
+  const std::string six = "x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm";
+  const std::pair<std::string, std::string> cases[] = {
+      {"0,0,0,0,0,2,7\n", csv + ":2: expected 6 columns (" + six + "), found 7"},
+      {"0,0,0,0,2\n", csv + ":2: expected 6 columns (" + six + "), found 5"},
+      {"0,0,0,2abc,0,2\n", csv + ":2: column vy_m_s: '2abc' is not a number"},
+      {"0,,0,0,0,2\n", csv + ":2: column y_mm: '' is not a number"},
+      {"0,nan,0,0,0,2\n", csv + ":2: column y_mm: 'nan' is not a finite number"},
+      {"0,0,0,0,-inf,2\n", csv + ":2: column omega_rad_s: '-inf' is not a finite number"},
+      {"0,0,0,0,0,1e999\n", csv + ":2: column diameter_mm: '1e999' is not a finite number"},
+      {"0,0,0,0,0,0\n", csv + ":2: column diameter_mm: 0 must be > 0"},
+      {"0,0,0,0,0,2\n\n5,0,0,0,0,2\n", csv + ":3: empty row"},
+  };
+  for (const auto& [rows, want] : cases) {
+    t.write("g.csv", kCsvHeader + rows);
+    const auto got = read_error(scene);
+    EXPECT_EQ(got.substr(0, want.size()), want) << rows;
+    EXPECT_NE(got.find("scene.grains_csv of " + scene), std::string::npos) << got;
+  }
+  t.write("g.csv", six + ",extra\n0,0,0,0,0,2\n");
+  EXPECT_NE(read_error(scene).find(csv + ":1: the header must be '" + six + "'"), std::string::npos)
+      << read_error(scene);
+  std::filesystem::remove(csv);
+  EXPECT_NE(read_error(scene).find(csv + ": no such file"), std::string::npos) << read_error(scene);
 }
