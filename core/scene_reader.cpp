@@ -2,9 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -21,6 +27,7 @@ namespace {
 std::string range_text(const ParamSpec& p) {
   if (p.kind == ParamKind::choice) return fmt::format("one of {}", p.choices);
   if (p.kind == ParamKind::boolean) return "true or false";
+  if (p.kind == ParamKind::integer) return fmt::format("allowed range [{:.0f}, {:.0f}]", p.lo, p.hi);
   return fmt::format("allowed range [{:g}, {:g}]", p.lo, p.hi);
 }
 
@@ -98,48 +105,137 @@ GrainInit grain_from_table(const toml::table& t, const std::string& file, const 
   return g;
 }
 
+// The whole of a file, or why it cannot be read. `noun` names what the file should
+// be ("scene file"), for "is a directory, not a scene file".
+struct FileText {
+  std::string text, error;
+  bool missing = false;
+};
+
+FileText slurp(const std::filesystem::path& path, std::string_view noun) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (st.type() == std::filesystem::file_type::not_found) return {"", "no such file", true};
+  if (st.type() == std::filesystem::file_type::directory)
+    return {"", fmt::format("is a directory, not a {}", noun)};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return {"", fmt::format("cannot open: {}", std::strerror(errno))};
+  FileText out;
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.text.append(buf, n);
+  if (std::ferror(f)) out.error = fmt::format("cannot read: {}", std::strerror(errno));
+  std::fclose(f);
+  return out;
+}
+
+toml::table parse_toml(const std::string& text, const std::string& name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(fmt::format("{}:{}:{}: TOML parse error: {}", name, e.source().begin.line,
+                                 e.source().begin.column, std::string(e.description())));
+  }
+}
+
+// std::from_chars, not strtod: it rejects leading blanks, hex and locale forms, and
+// reports where the number stopped, so "2abc" is an error rather than 2.
+std::optional<double> parse_double(std::string_view field) {
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  double v = 0;
+  const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
+  if (field.empty() || end != field.data() + field.size()) return std::nullopt;
+  if (ec == std::errc::result_out_of_range) return INFINITY;  // 1e999: as non-finite as inf
+  if (ec != std::errc()) return std::nullopt;
+  return v;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// Strict: exactly the header, exactly 6 finite numbers a row, no empty row between rows
+// (trailing empty lines are fine). A lenient reader would turn a typo into a grain.
 std::vector<GrainInit> read_grains_csv(const std::string& path, const std::string& file) {
-  std::ifstream in(path);
-  if (!in) fail(file, "scene.grains_csv", fmt::format("cannot open '{}'", path));
+  const auto where = [&](int line, const std::string& what) {
+    return SceneError(fmt::format("{}:{}: {} (scene.grains_csv of {})", path, line, what, file));
+  };
+  const FileText ft = slurp(path, "CSV file");
+  if (!ft.error.empty()) throw SceneError(fmt::format("{}: {} (scene.grains_csv of {})", path, ft.error, file));
+  constexpr std::array<std::string_view, 6> kColumns = {"x_mm", "y_mm", "vx_m_s", "vy_m_s", "omega_rad_s",
+                                                        "diameter_mm"};
+  const std::string header = "x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm";
+  std::istringstream in(ft.text);
   std::string line;
   std::getline(in, line);
-  const std::string expected = "x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm";
-  if (line.rfind(expected, 0) != 0)
-    fail(file, "scene.grains_csv", fmt::format("'{}': first line must be the header '{}'", path, expected));
+  if (trim(line) != header) throw where(1, fmt::format("the header must be '{}', found '{}'", header, trim(line)));
   std::vector<GrainInit> out;
-  int row = 1;
+  int row = 1, empty_row = 0;
   while (std::getline(in, line)) {
     ++row;
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    double v[6];
-    char comma;
-    for (int c = 0; c < 6; ++c) {
-      if (!(ss >> v[c]) || !std::isfinite(v[c]))
-        fail(file, "scene.grains_csv", fmt::format("'{}' line {}: column {} is not a number", path, row, c + 1));
-      if (c < 5 && !(ss >> comma && comma == ','))
-        fail(file, "scene.grains_csv", fmt::format("'{}' line {}: expected 6 comma-separated numbers", path, row));
+    if (trim(line).empty()) {
+      if (!empty_row) empty_row = row;
+      continue;
     }
-    if (v[5] <= 0) fail(file, "scene.grains_csv", fmt::format("'{}' line {}: diameter_mm must be > 0", path, row));
+    if (empty_row) throw where(empty_row, "empty row");
+    std::vector<std::string_view> fields;
+    std::string_view rest = line;
+    for (auto comma = rest.find(','); ; comma = rest.find(',')) {
+      fields.push_back(trim(rest.substr(0, comma)));
+      if (comma == std::string_view::npos) break;
+      rest.remove_prefix(comma + 1);
+    }
+    if (fields.size() != kColumns.size())
+      throw where(row, fmt::format("expected {} columns ({}), found {}", kColumns.size(), header, fields.size()));
+    double v[6];
+    for (std::size_t c = 0; c < kColumns.size(); ++c) {
+      const auto x = parse_double(fields[c]);
+      if (!x) throw where(row, fmt::format("column {}: '{}' is not a number", kColumns[c], fields[c]));
+      if (!std::isfinite(*x)) throw where(row, fmt::format("column {}: '{}' is not a finite number", kColumns[c], fields[c]));
+      v[c] = *x;
+    }
+    if (v[5] <= 0) throw where(row, fmt::format("column diameter_mm: {:g} must be > 0", v[5]));
     out.push_back({v[0] * 1e-3, v[1] * 1e-3, v[2], v[3], v[4], v[5] * 1e-3});
   }
   return out;
 }
 
+// `chain` holds the files being applied, outermost first: display names and the
+// canonical paths that detect a cycle however a file is spelled ("./a.toml", "a.toml").
+struct ExtendsChain {
+  std::vector<std::string> names, keys;
+};
+
+std::string file_key(const std::filesystem::path& p) {
+  std::error_code ec;
+  auto k = std::filesystem::weakly_canonical(p, ec);
+  return ec ? std::filesystem::absolute(p).lexically_normal().string() : k.string();
+}
+
 void apply_table(Scene& s, const toml::table& root, const std::string& file, const std::filesystem::path& dir,
-                 std::set<std::string>& seen_extends) {
+                 ExtendsChain& chain) {
   if (auto ext = root.get("extends")) {
     if (!ext->is_string()) fail(file, "extends", "expected a file name");
-    auto base = (dir / ext->value<std::string>().value()).lexically_normal();
-    if (!seen_extends.insert(base.string()).second) fail(file, "extends", "circular extends");
-    toml::table bt;
-    try {
-      bt = toml::parse_file(base.string());
-    } catch (const toml::parse_error& e) {
-      fail(base.string(), "extends", fmt::format("parse error at line {}: {}", e.source().begin.line,
-                                                 std::string(e.description())));
-    }
-    apply_table(s, bt, base.string(), base.parent_path(), seen_extends);
+    const std::string target = ext->value<std::string>().value();
+    const auto base = (dir / target).lexically_normal();
+    const std::string said = fmt::format("extends = \"{}\"", target);
+    const std::string key = file_key(base);
+    for (std::size_t i = 0; i < chain.keys.size(); ++i)
+      if (chain.keys[i] == key) {
+        std::string loop;
+        for (std::size_t j = i; j < chain.names.size(); ++j) loop += chain.names[j] + " -> ";
+        fail(file, said, fmt::format("circular ({}{})", loop, base.string()));
+      }
+    const FileText ft = slurp(base, "scene file");
+    if (!ft.error.empty())
+      fail(file, said, fmt::format("{} (resolved to {})", ft.missing ? "file not found" : ft.error,
+                                   std::filesystem::absolute(base).lexically_normal().string()));
+    const toml::table bt = parse_toml(ft.text, base.string());
+    chain.names.push_back(base.string()), chain.keys.push_back(key);
+    apply_table(s, bt, base.string(), base.parent_path(), chain);
+    chain.names.pop_back(), chain.keys.pop_back();
   }
   for (auto&& [sec, node] : root) {
     const std::string section(sec.str());
@@ -211,31 +307,41 @@ void apply_override(Scene& s, const std::string& ov) {
   apply_value(s, *p, *t.get("v"), "--set");
 }
 
-}  // namespace
-
-Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(fmt::format("{}:{}:{}: TOML parse error: {}", name, e.source().begin.line,
-                                 e.source().begin.column, std::string(e.description())));
-  }
+Scene scene_from_table(const toml::table& root, const std::string& name,
+                       const std::vector<std::string>& overrides) {
   Scene s = default_scene();
   s.source = name;
-  std::set<std::string> seen{name};
-  apply_table(s, root, name, std::filesystem::path(name).parent_path(), seen);
+  ExtendsChain chain{{name}, {file_key(name)}};
+  apply_table(s, root, name, std::filesystem::path(name).parent_path(), chain);
   for (const auto& ov : overrides) apply_override(s, ov);
   validate_scene(s);
   return s;
 }
 
+// An empty file is a valid scene (the defaults table is the paper scene), but a user who
+// meant to write one should hear that nothing was set. Once per file: a trade study
+// reads its scene once per row.
+void note_sets_nothing(const std::string& path) {
+  static std::mutex m;
+  static std::set<std::string> noted;
+  const std::lock_guard lock(m);
+  if (noted.insert(path).second)
+    fmt::print(stderr, "note: {} sets no parameters: running the defaults (the paper scene)\n", path);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+  return scene_from_table(parse_toml(text, name), name, overrides);
+}
+
 Scene read_scene(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), path, overrides);
+  const FileText ft = slurp(path, "scene file");
+  if (!ft.error.empty()) throw SceneError(fmt::format("{}: {}", path, ft.error));
+  const toml::table root = parse_toml(ft.text, path);
+  Scene s = scene_from_table(root, path, overrides);
+  if (root.empty()) note_sets_nothing(path);
+  return s;
 }
 
 void validate_scene(const Scene& s) {
