@@ -5,7 +5,10 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
+#include "app/cli_errors.hpp"
+#include "app/input_checks.hpp"
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
@@ -23,7 +26,7 @@ namespace {
 struct Common {
   std::string scene_path, out, pile, engine = "dem";
   std::vector<std::string> sets;
-  std::int64_t seed = -1;
+  std::optional<std::int64_t> seed;  // unset: the scene's own scene.seed
   int threads = 1;
   bool quiet = false, resume = false, no_snapshot_row = false, recompute = false;
   std::vector<double> dt_fractions;
@@ -32,10 +35,20 @@ struct Common {
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int) { g_stop = 1; }
 
-Scene load(const Common& c) {
+std::vector<std::string> overrides(const Common& c) {
   auto ov = c.sets;
-  if (c.seed >= 0) ov.push_back(fmt::format("scene.seed={}", c.seed));
-  return read_scene(c.scene_path, ov);
+  if (c.seed) ov.push_back(fmt::format("scene.seed={}", *c.seed));
+  return ov;
+}
+
+Scene load(const Common& c) { return read_scene(c.scene_path, overrides(c)); }
+
+// An input file named on the command line must be readable before any work starts.
+void require_readable(const std::string& option, const std::string& path, std::string_view noun,
+                      std::string_view missing = "no such file") {
+  auto why = unreadable_reason(path, noun);
+  if (why == "no such file") why = missing;
+  if (!why.empty()) throw SceneError(fmt::format("{} {}: {}", option, path, why));
 }
 
 int cmd_check(const Common& c) {
@@ -56,9 +69,13 @@ int cmd_run(const Common& c, bool fill_only) {
   const Scene s = load(c);
   require_stable(s);
   if (fill_only && s.kind != SceneKind::hopper) throw SceneError(s.source + ": scene.kind: fill needs a hopper scene");
+  if (!c.pile.empty() && s.kind != SceneKind::hopper)
+    throw SceneError("--pile: a free scene starts from its grains ([[grain]] or scene.grains_csv), not from a pile");
+  if (!c.pile.empty()) require_readable("--pile", c.pile, "pile file");
   const std::string out = c.out.empty() ? "out/" + std::filesystem::path(s.source).stem().string() : c.out;
-  std::filesystem::create_directories(out);
+  if (c.resume) require_readable("--resume:", out + "/checkpoint.bin", "checkpoint", "no checkpoint to resume from");
   auto sim = make_engine(s, c.engine, c.threads);
+  const OutputFolder folder(out);  // last: every refusal above leaves no folder behind
   RunOptions opt;
   opt.out_dir = out;
   opt.threads = c.threads;
@@ -89,10 +106,12 @@ int cmd_run(const Common& c, bool fill_only) {
 }
 
 int cmd_tradeoff(const Common& c) {
-  auto ov = c.sets;
-  if (c.seed >= 0) ov.push_back(fmt::format("scene.seed={}", c.seed));
+  const auto ov = overrides(c);
   const Scene s = read_scene(c.scene_path, ov);  // validate before hours of work
+  if (!c.pile.empty()) require_readable("--pile", c.pile, "pile file");
   const std::string out = c.out.empty() ? "out/tradeoff_" + std::filesystem::path(s.source).stem().string() : c.out;
+  if (c.recompute) require_readable("--recompute:", out + "/tradeoff.json", "trade study", "no trade study to recompute");
+  const OutputFolder folder(out);
   LadderOptions lo;
   if (!c.dt_fractions.empty()) lo.dt_fractions = c.dt_fractions;
   lo.snapshot_row = !c.no_snapshot_row;
@@ -143,15 +162,19 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", fmt::format("hopper {} ({})", kVersion, kGitDescribe));
   app.require_subcommand(1);
   Common c;
+  // --seed takes scene.seed's range, so the command line and the scene file agree.
+  const ParamSpec& seed = *find_param("scene", "seed");
   auto add_common = [&](CLI::App* sub, bool runs) {
-    sub->add_option("scene", c.scene_path, "scene file (TOML)")->required();
+    sub->add_option("scene", c.scene_path, "the scene file (TOML) to " + sub->get_name())->required();
     sub->add_option("--set", c.sets, "override a parameter: section.key=value (repeatable)");
-    sub->add_option("--seed", c.seed, "random seed (overrides scene.seed)");
+    sub->add_option_function<std::int64_t>(
+           "--seed", [&](const std::int64_t& v) { c.seed = v; }, "random seed (overrides scene.seed)")
+        ->check(cli::integer_in(std::int64_t(seed.lo), std::int64_t(seed.hi)));
     if (runs) {
       sub->add_option("--out", c.out, "output folder (default out/<scene name>)");
       sub->add_option("--threads", c.threads, "OpenMP threads (results are identical for any count)")
-          ->check(CLI::Range(1, 256));
-      sub->add_option("--engine", c.engine, "dem (default) or box2d");
+          ->check(cli::integer_in(1, 256));
+      sub->add_option("--engine", c.engine, "dem (default) or box2d")->check(cli::one_of({"dem", "box2d"}));
       sub->add_flag("--quiet", c.quiet, "no progress output");
     }
   };
@@ -166,13 +189,18 @@ int main(int argc, char** argv) {
   auto* trade = app.add_subcommand("tradeoff", "run the scene at a ladder of cheaper settings: cost vs error, Pareto front");
   add_common(trade, true);
   trade->add_option("--pile", c.pile, "the reference's settled pile (default: the reference pours its own)");
-  trade->add_option("--dt-fractions", c.dt_fractions, "time steps as fractions of the Rayleigh time (default 0.02 0.05 0.1 0.2 0.4)");
+  trade->add_option("--dt-fractions", c.dt_fractions, "time steps as fractions of the Rayleigh time (default 0.02 0.05 0.1 0.2 0.4)")
+      ->check(cli::positive_number());
   trade->add_flag("--recompute", c.recompute, "recompute deviations, Pareto front and probes of OUT/tradeoff.json");
   trade->add_flag("--no-snapshot-row", c.no_snapshot_row, "leave out the snapshot-cost row (large scenes)");
   bool markdown = false;
   auto* params = app.add_subcommand("params", "print every scene parameter with its default and range");
   params->add_flag("--markdown", markdown, "as the Markdown of docs/scene.md");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli::report_parse_error(app, e, argc, argv);
+  }
   try {
     if (*run) return cmd_run(c, false);
     if (*fill) return cmd_run(c, true);

@@ -59,8 +59,8 @@ cli_error "--threads: -1 is outside [1, 256]" -- "$hopper" fill $d --threads -1 
 cli_error "--threads: 100000 is outside [1, 256]" -- "$hopper" tradeoff $d --threads 100000 --out "$tmp/o"
 cli_error "--threads: 'two' is not an integer in [1, 256]" -- "$hopper" run $two --threads two --out "$tmp/o"
 cli_error "--bogus: unknown option" -- "$hopper" check $d --bogus
-cli_error "hopper check --help" -- "$hopper" check $d --bogus
-cli_error "scene: missing (the scene file to check)" -- "$hopper" check
+expect 2 "run 'hopper check --help' for the options" -- "$hopper" check $d --bogus
+cli_error "scene: missing (the scene file (TOML) to check)" -- "$hopper" check
 cli_error "scene: missing" -- "$hopper" run --out "$tmp/o"
 cli_error "--seed: needs a value" -- "$hopper" check $d --seed
 cli_error "a command is required" -- "$hopper"
@@ -130,7 +130,7 @@ expect_nothing "$tmp/o9" "scene.kind: fill needs a hopper scene" -- "$hopper" fi
 expect_nothing "$tmp/o10" "exceeds the stability limit" -- "$hopper" fill "$tmp/dt.toml" --out "$tmp/o10"
 expect_nothing "$tmp/o11" "unknown key" -- "$hopper" tradeoff $d --set hopper.nope=1 --out "$tmp/o11"
 expect_nothing "$tmp/o12" "--pile $tmp/nopile.bin: no such file" -- "$hopper" tradeoff $d --pile "$tmp/nopile.bin" --out "$tmp/o12"
-expect_nothing "$tmp/o13" "$tmp/o13/tradeoff.json: cannot open" -- "$hopper" tradeoff $d --recompute --out "$tmp/o13"
+expect_nothing "$tmp/o13" "--recompute: $tmp/o13/tradeoff.json: no trade study to recompute" -- "$hopper" tradeoff $d --recompute --out "$tmp/o13"
 # An --out that cannot be a folder is refused at once, before any work (timeout: a fill takes minutes).
 : > "$tmp/afile"
 expect_nothing "$tmp/afile/sub" "--out $tmp/afile: exists and is not a directory" -- "$hopper" run $d --out "$tmp/afile"
