@@ -60,6 +60,8 @@ std::string message(const CLI::App& app, const CLI::App& at, const CLI::ParseErr
     if (&at == &app) {
       if (argc > 1 && argv[1][0] != '-')
         return fmt::format("'{}' is not a command (one of {})", argv[1], command_list(app));
+      if (argc > 1)
+        return fmt::format("{}: unknown option (the command comes first: one of {})", argv[1], command_list(app));
       return fmt::format("a command is required (one of {})", command_list(app));
     }
     const auto is = what.find(" is required");
@@ -70,8 +72,11 @@ std::string message(const CLI::App& app, const CLI::App& at, const CLI::ParseErr
       return name + ": missing";
     }
   }
-  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && what.find(" missing") != std::string_view::npos)
-    return fmt::format("{}: needs a value", what.substr(0, what.find(':')));
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e)) {
+    const std::string_view name = what.substr(0, what.find(':'));
+    if (what.find(" missing") != std::string_view::npos) return fmt::format("{}: needs a value", name);
+    if (what.find("At Most 1 ") != std::string_view::npos) return fmt::format("{}: given more than once", name);
+  }
   return std::string(what);
 }
 
