@@ -66,6 +66,9 @@ cli_error "--seed: needs a value" -- "$hopper" check $d --seed
 cli_error "a command is required" -- "$hopper"
 cli_error "'frobnicate' is not a command (one of run, fill, check, tradeoff, params)" -- "$hopper" frobnicate
 cli_error "--markdwn: unknown option" -- "$hopper" params --markdwn
+cli_error "--bogus: unknown option (the command comes first" -- "$hopper" --bogus
+cli_error "'extra': unexpected argument" -- "$hopper" run $two extra
+cli_error "--threads: given more than once" -- "$hopper" run $two --threads 1 --threads 2 --out "$tmp/o"
 cli_error "--dt-fractions: 'fast' is not a number > 0" -- "$hopper" tradeoff $d --dt-fractions fast --out "$tmp/o"
 expect 0 "Usage" -- "$hopper" --help
 expect 0 "Usage" -- "$hopper" run --help
