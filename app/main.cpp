@@ -44,6 +44,8 @@ std::vector<std::string> overrides(const Common& c) {
 Scene load(const Common& c) { return read_scene(c.scene_path, overrides(c)); }
 
 // An input file named on the command line must be readable before any work starts.
+// `what` opens the message: "--pile" for "--pile X: no such file", "--resume:" for a file
+// the option implies ("--resume: OUT/checkpoint.bin: no checkpoint to resume from").
 void require_readable(const std::string& option, const std::string& path, std::string_view noun,
                       std::string_view missing = "no such file") {
   auto why = unreadable_reason(path, noun);

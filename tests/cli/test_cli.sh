@@ -83,6 +83,10 @@ mkdir "$tmp/scenedir"
 expect 2 "$tmp/scenedir: is a directory, not a scene file" -- "$hopper" check "$tmp/scenedir"
 expect 2 "$tmp/nope.toml: no such file" -- "$hopper" check "$tmp/nope.toml"
 expect 2 "/proc/self/mem: cannot read" -- "$hopper" check /proc/self/mem
+if [ "$(id -u)" != 0 ]; then  # root reads a mode-000 file; /proc/self/mem above is unreadable even to root
+  printf '[hopper]\n' > "$tmp/locked.toml" && chmod 000 "$tmp/locked.toml"
+  expect 2 "$tmp/locked.toml: cannot open: Permission denied" -- "$hopper" check "$tmp/locked.toml"
+fi
 : > "$tmp/empty.toml"
 expect 0 "note: $tmp/empty.toml sets no parameters: running the defaults (the paper scene)" -- "$hopper" check "$tmp/empty.toml"
 [ "$("$hopper" check $d 2>&1 >/dev/null)" = "" ] && ok || bad "a scene that sets parameters got a note"
