@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "app/python_tool.hpp"
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
@@ -172,7 +173,20 @@ int main(int argc, char** argv) {
   bool markdown = false;
   auto* params = app.add_subcommand("params", "print every scene parameter with its default and range");
   params->add_flag("--markdown", markdown, "as the Markdown of docs/scene.md");
+  // `hopper movie`: drawn by scripts/hopperplot/movie.py, which checks the values itself.
+  std::vector<std::string> movie_runs, movie_flags;
+  auto* movie = app.add_subcommand("movie", "draw a run (or two side by side) as an MP4/GIF movie of its snapshots");
+  movie->add_option("runs", movie_runs, "RUN_DIR [RUN_DIR2] written by `hopper run --out`")->required()->expected(1, 2);
+  for (auto [flag, doc] : {std::pair{"--out", "movie file, .mp4 or .gif (default RUN_DIR/movie.mp4)"},
+                           {"--color", "species (default), speed or force"},
+                           {"--fps", "frames per second, 1 to 120"}, {"--dpi", "resolution"}})
+    movie->add_option_function<std::string>(
+        flag, [&movie_flags, flag](const std::string& v) { movie_flags.insert(movie_flags.end(), {flag, v}); }, doc);
   CLI11_PARSE(app, argc, argv);
+  if (*movie) {
+    movie_runs.insert(movie_runs.end(), movie_flags.begin(), movie_flags.end());
+    return run_python_tool("hopperplot.movie", movie_runs);
+  }
   try {
     if (*run) return cmd_run(c, false);
     if (*fill) return cmd_run(c, true);

@@ -2,6 +2,8 @@
 // A Scene is produced only by scene_reader (TOML -> validated Scene) or by
 // default_scene(); engines and measurements never see unvalidated input.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -72,6 +74,20 @@ struct Scene {
     double snapshot_interval_s;    // 0: none
     double checkpoint_interval_s;  // simulated time between checkpoints (0: none)
     bool csv, vtp;
+    // A window of denser snapshots (movies of an event), in time since the outlet opened;
+    // from = to = 0: off.
+    double dense_snapshot_from_s, dense_snapshot_to_s, dense_snapshot_interval_s;
+    bool dense_window_on() const { return dense_snapshot_to_s > dense_snapshot_from_s; }
+    // The next snapshot time after one at `since_open_s` (both in time since the outlet
+    // opened): the dense interval inside the window, the ordinary one elsewhere, and never
+    // stepping over the window's start. Infinity: no more snapshots.
+    double next_snapshot_s(double since_open_s) const {
+      const bool dense = dense_window_on();
+      if (dense && since_open_s + 1e-12 >= dense_snapshot_from_s && since_open_s + 1e-12 < dense_snapshot_to_s)
+        return since_open_s + dense_snapshot_interval_s;
+      const double next = snapshot_interval_s > 0 ? since_open_s + snapshot_interval_s : HUGE_VAL;
+      return dense && since_open_s < dense_snapshot_from_s ? std::min(next, dense_snapshot_from_s) : next;
+    }
   } output;
   struct Box2d {  // the rigid-body baseline (SPEC 7); lengths are multiplied by length_scale inside Box2D
     double length_scale, dt_s, substeps, velocity_iterations, position_iterations;

@@ -112,6 +112,12 @@ const std::array kParams = {
          "simulated time between checkpoints of a run (0: none); `hopper run --resume` continues from the last"),
     BOOL("output", "csv", output.csv, 1, "write snapshots as CSV"),
     BOOL("output", "vtp", output.vtp, 1, "write snapshots as VTK PolyData (.vtp) for ParaView"),
+    REAL("output", "dense_snapshot_from_s", output.dense_snapshot_from_s, 0, 0, 1e6, 1.0,
+         "start of a window of denser snapshots, in time since the outlet opened (from = to: no window)"),
+    REAL("output", "dense_snapshot_to_s", output.dense_snapshot_to_s, 0, 0, 1e6, 1.0,
+         "end of the dense-snapshot window, in time since the outlet opened"),
+    REAL("output", "dense_snapshot_interval_s", output.dense_snapshot_interval_s, 0.005, 1e-9, 1e6, 1.0,
+         "time between snapshots inside the dense window (they fall on samples: at most one per run.sample_interval_s)"),
 
     REAL("box2d", "length_scale", box2d.length_scale, 300, 50, 2000, 1.0,
          "Box2D lengths = physical lengths x this (Box2D is tuned for 0.1-10 m bodies); g* kept"),

@@ -294,6 +294,8 @@ void validate_scene(const Scene& s) {
   }
   if (s.output.snapshot_interval_s > 0 && s.output.snapshot_interval_s < s.time.dt_s)
     fail(f, "output.snapshot_interval_s", "must be 0 (none) or at least one time step");
+  if (s.output.dense_snapshot_to_s > 0 && s.output.dense_snapshot_to_s <= s.output.dense_snapshot_from_s)
+    fail(f, "output.dense_snapshot_to_s", "must be after output.dense_snapshot_from_s (or both 0: no window)");
   if (s.run.sample_interval_s < s.time.dt_s)
     fail(f, "run.sample_interval_s", fmt::format("must be at least time.dt_s = {:g}", s.time.dt_s));
 }

@@ -184,10 +184,13 @@ struct SnapshotSink {
   RunResult& res;
   double next_t = 0;
   int count = 0;
+  double open_t = -1;  // the first call's time: the outlet opening (hopper) or the start (free)
   void maybe_write(const Snapshot& snap) {
-    if (opt.out_dir.empty() || !opt.write_snapshots || s.output.snapshot_interval_s <= 0) return;
+    if (opt.out_dir.empty() || !opt.write_snapshots) return;
+    if (s.output.snapshot_interval_s <= 0 && !s.output.dense_window_on()) return;
+    if (open_t < 0) open_t = snap.time_s;
     if (snap.time_s + 1e-12 < next_t) return;
-    next_t = snap.time_s + s.output.snapshot_interval_s;
+    next_t = open_t + s.output.next_snapshot_s(snap.time_s - open_t);
     const std::string base = fmt::format("{}/snapshots/snap_{:05d}", opt.out_dir, count++);
     if (s.output.csv) write_snapshot_csv(base + ".csv", snap), res.snapshots.push_back(base + ".csv");
     if (s.output.vtp) write_snapshot_vtp(base + ".vtp", snap), res.snapshots.push_back(base + ".vtp");
@@ -219,7 +222,7 @@ void require_stable(const Scene& s) {
 
 namespace {
 
-constexpr const char* kCheckpointMagic = "HOPPER-CHECKPOINT-1";
+constexpr const char* kCheckpointMagic = "HOPPER-CHECKPOINT-2";
 
 // Where a run stands: phase 0 is the transient, 1 the measurement; k samples done in it.
 struct Cursor {
@@ -241,7 +244,7 @@ void save_checkpoint(const std::string& path, const Scene& s, const Simulator& s
         bin::put(o, rng.state());
         bin::put(o, cur);
         counter.save(o);
-        bin::put(o, sink.next_t), bin::put(o, sink.count);
+        bin::put(o, sink.next_t), bin::put(o, sink.count), bin::put(o, sink.open_t);
         bin::put(o, std::uint64_t(r.snapshots.size()));
         for (const auto& f : r.snapshots) bin::put_str(o, f);
         bin::put_vec(o, r.t_s), bin::put_vec(o, r.flow_rate), bin::put_vec(o, r.kinetic_energy_j);
@@ -268,7 +271,7 @@ void load_checkpoint(const std::string& path, const Scene& s, Simulator& sim, Ru
     rng.set_state(st);
     bin::get(in, cur);
     counter.load(in);
-    bin::get(in, sink.next_t), bin::get(in, sink.count);
+    bin::get(in, sink.next_t), bin::get(in, sink.count), bin::get(in, sink.open_t);
     std::uint64_t n = 0;
     bin::get(in, n);
     r.snapshots.resize(n);

@@ -1,0 +1,260 @@
+"""A movie of a hopper run's snapshots, or of two runs side by side (issue 13).
+
+Usage (also `hopper movie ...`):
+    PYTHONPATH=scripts python3 -m hopperplot.movie RUN_DIR [RUN_DIR2]
+        [--out FILE.mp4|FILE.gif] [--color species|speed|force] [--fps N] [--dpi N]
+
+Each frame draws the grains as disks to scale, the walls, the baffles with the outlet
+gap and the key area, with the time since the outlet opened and the outlet flow rate of
+the last sample at or before the frame (m_S/s, from results.json's series). Two runs are
+drawn at the same scale on the same clock: time since their outlet opened (the DEM and
+Box2D pours take different times), frames at the snapshot times both runs have, within
+half a sample. Clogging arches in results.json (`clogging.arches`, see
+style.read_arches) are outlined while they stand.
+
+MP4 through ffmpeg (matplotlib's FFMpegWriter); a GIF (PillowWriter) when --out ends in
+.gif or when ffmpeg is missing. The file is written beside its final name and renamed,
+so an interrupted encoding leaves nothing half-written. Bad input: exit code 2, one line
+naming the file and what is wrong, nothing written.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib import animation  # noqa: E402
+from matplotlib.colors import Normalize  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+from . import style  # noqa: E402
+from .style import MM, PlotInputError  # noqa: E402
+
+COLORS = ("species", "speed", "force")
+FPS_RANGE = (1, 120)
+DPI_RANGE = (20, 600)
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="hopper movie", description=__doc__.split("\n")[0])
+    p.add_argument("runs", nargs="+", metavar="RUN_DIR", help="one or two directories of `hopper run --out`")
+    p.add_argument("--out", help="movie file, .mp4 or .gif (default RUN_DIR/movie.mp4, .gif without ffmpeg)")
+    p.add_argument("--color", default="species", help="species (default), speed or force")
+    p.add_argument("--fps", default="25", help="frames per second, 1 to 120 (default 25)")
+    p.add_argument("--dpi", default="100", help="dots per inch (default 100: 640 px wide for two panels)")
+    a = p.parse_args(argv)
+    if len(a.runs) > 2:
+        raise PlotInputError(f"at most two run directories, got {len(a.runs)}")
+    if a.color not in COLORS:
+        raise PlotInputError(f"--color: '{a.color}' is not one of {', '.join(COLORS)}")
+    a.fps = _int_in("--fps", a.fps, FPS_RANGE)
+    a.dpi = _int_in("--dpi", a.dpi, DPI_RANGE)
+    return a
+
+
+def _int_in(flag: str, text: str, bounds: tuple[int, int]) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise PlotInputError(f"{flag}: '{text}' is not an integer") from None
+    if not bounds[0] <= v <= bounds[1]:
+        raise PlotInputError(f"{flag}: {v} is outside [{bounds[0]}, {bounds[1]}]")
+    return v
+
+
+def output_path(out: str | None, runs: list[style.Run]) -> tuple[Path, str]:
+    """The movie file and its format ('mp4' or 'gif'); GIF when ffmpeg is missing."""
+    have_ffmpeg = animation.FFMpegWriter.isAvailable()
+    if out is None:
+        name = "movie" if len(runs) == 1 else f"movie_vs_{runs[1].path.resolve().name}"
+        path = runs[0].path / f"{name}.{'mp4' if have_ffmpeg else 'gif'}"
+    else:
+        path = Path(out)
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in ("mp4", "gif"):
+        raise PlotInputError(f"--out: {path}: the name must end in .mp4 or .gif")
+    if not path.parent.is_dir():
+        raise PlotInputError(f"--out: {path}: the directory {path.parent} does not exist")
+    if fmt == "mp4" and not have_ffmpeg:
+        path = path.with_suffix(".gif")
+        print(f"note: ffmpeg not found (bash scripts/setup.sh installs it); writing a GIF: {path}", file=sys.stderr)
+        fmt = "gif"
+    return path, fmt
+
+
+def match_frames(runs: list[style.Run]) -> list[tuple[float, list[int]]]:
+    """Frames as (time since the outlet opened, snapshot index per run).
+
+    One run: every snapshot. Two: the snapshot times both have, within half a sample."""
+    rel = [r.snapshot_times_s - r.open_time_s for r in runs]
+    if len(runs) == 1:
+        return [(float(t), [k]) for k, t in enumerate(rel[0])]
+    tol = 0.5 * min(r.hopper.sample_interval_s for r in runs)
+    frames = []
+    for i, t in enumerate(rel[0]):
+        j = int(np.argmin(np.abs(rel[1] - t)))
+        if abs(rel[1][j] - t) <= tol:
+            frames.append((float(t), [i, j]))
+    if not frames:
+        a, b = runs
+        raise PlotInputError(
+            f"{a.path} and {b.path}: no snapshots at common times (within half a sample, {tol:g} s): "
+            f"{a.path} has {len(rel[0])} at {rel[0][0]:.4g}..{rel[0][-1]:.4g} s, {b.path} has {len(rel[1])} at "
+            f"{rel[1][0]:.4g}..{rel[1][-1]:.4g} s since the outlet opened")
+    return frames
+
+
+def colour_scale(runs, frames, color: str) -> Normalize | None:
+    """One colour scale for every frame and panel: 0 to the 99th percentile, over up to
+    20 frames, of the grains in the pile (above the baffles, below the settled surface),
+    so the recycled grains falling in at the top do not wash out the flow."""
+    if color == "species":
+        return None
+    pick = np.unique(np.linspace(0, len(frames) - 1, min(20, len(frames))).astype(int))
+    values = []
+    for f in pick:
+        for run, k in zip(runs, frames[f][1]):
+            s = style.read_snapshot(run.snapshot_files[k])
+            top = run.results.get("fill", {}).get("pile_top_mm", run.hopper.height_m * MM) / MM
+            inside = (s.y_m > run.hopper.baffle_height_m) & (s.y_m < top - 2 * run.hopper.small_diameter_m)
+            values.append(grain_values(s, run, color)[inside])
+    v = np.concatenate(values) if values else np.zeros(0)
+    top = float(np.percentile(v, 99)) if v.size else 1.0
+    return Normalize(0.0, top if top > 0 else 1.0)
+
+
+def grain_values(s: style.Snapshot, run: style.Run, color: str) -> np.ndarray:
+    if color == "speed":
+        return s.speed_m_s
+    return s.f_sum_n / run.hopper.force_unit_n  # f_sum / (m_S g*)
+
+
+class MovieFigure:
+    """The figure: one panel per run, a shared colour bar or species legend, a clock."""
+
+    def __init__(self, runs: list[style.Run], color: str, norm: Normalize | None, dpi: int):
+        style.apply_style()
+        self.runs, self.color, self.norm = runs, color, norm
+        h0 = runs[0].hopper
+        aspect = max(r.hopper.height_m for r in runs) / max(r.hopper.width_m for r in runs)
+        n = len(runs)
+        # Size from the hopper's aspect (panels 6 in tall, at most 4 in wide), rounded to
+        # even pixels (H.264 needs them).
+        panel_h = min(6.0, 4.0 * aspect)
+        panel_w = panel_h / aspect
+        side_w = 1.0 if norm is not None else 1.9
+        w_in, h_in = n * (panel_w + 0.6) + side_w, panel_h + 1.4
+        w_px, h_px = 2 * round(w_in * dpi / 2), 2 * round(h_in * dpi / 2)
+        self.fig = plt.figure(figsize=(w_px / dpi, h_px / dpi), dpi=dpi, layout="constrained")
+        # A last, narrow column holds the colour bar or the species legend.
+        ratio = 0.12 if norm is not None else side_w / panel_w
+        gs = self.fig.add_gridspec(1, n + 1, width_ratios=[1] * n + [ratio])
+        self.axes = [self.fig.add_subplot(gs[0, 0])]
+        self.axes += [self.fig.add_subplot(gs[0, k], sharex=self.axes[0], sharey=self.axes[0]) for k in range(1, n)]
+        side = self.fig.add_subplot(gs[0, n])
+        self.cmap = plt.get_cmap(style.SPEED_CMAP if color == "speed" else style.FORCE_CMAP)
+        for ax, run in zip(self.axes, runs):
+            style.draw_hopper(ax, run.hopper)
+            style.set_hopper_view(ax, run.hopper)
+        for ax in self.axes[1:]:
+            ax.set_ylabel("")
+        if norm is not None:
+            sm = plt.cm.ScalarMappable(norm=norm, cmap=self.cmap)
+            cb = self.fig.colorbar(sm, cax=side, extend="max")
+            cb.set_label(style.LABELS[color])
+        else:
+            handles = [Patch(fc=c, ec="none", label=f"{name}, d = {d * MM:.3g} mm") for name, c, d in
+                       zip(style.SPECIES_NAMES, style.SPECIES_COLORS, (h0.small_diameter_m, h0.big_diameter_m))]
+            handles.append(Patch(fc="none", ec=style.KEY_AREA_COLOR, lw=1.3, label="key area"))
+            if any(r.arches for r in runs):
+                handles.append(Patch(fc="none", ec=style.ARCH_COLOR, lw=2, label="clogging arch"))
+            side.axis("off")
+            side.legend(handles=handles, loc="center left", frameon=False, borderaxespad=0, handlelength=1.2)
+        self.clock = self.fig.suptitle(" ")
+        self.dynamic = []
+        self.frozen = False
+
+    def draw(self, t_open_s: float, snaps: list[style.Snapshot]) -> None:
+        for a in self.dynamic:
+            a.remove()
+        self.dynamic = []
+        for ax, run, s in zip(self.axes, self.runs, snaps):
+            if self.color == "species":
+                fc = np.array(style.SPECIES_COLORS)[np.clip(s.species, 0, 1)]
+            else:
+                fc = self.cmap(self.norm(grain_values(s, run, self.color)))
+            self.dynamic.append(style.grain_disks(ax, s.x_m, s.y_m, s.radius_m, facecolors=fc))
+            t_abs = run.open_time_s + t_open_s
+            q = run.flow_rate_at(t_abs)
+            flow = f"Q = {q:.0f} $m_S$/s" if q is not None else "Q: transient"
+            arch = run.arch_at(t_abs)
+            if arch is not None:
+                on = np.isin(s.id, arch.grain_ids)
+                self.dynamic.append(style.grain_disks(ax, s.x_m[on], s.y_m[on], s.radius_m[on], facecolors="none",
+                                                      edgecolor=style.ARCH_COLOR, lw=2.0, zorder=5))
+                flow += f", arch of {len(arch.grain_ids)}"
+            ax.set_title(f"{style.engine_title(run.engine)}\n{flow}")
+        self.clock.set_text(f"t = {t_open_s:.3f} s since the outlet opened")
+        if not self.frozen:  # lay out once: every frame keeps the same geometry
+            self.fig.canvas.draw()
+            self.fig.set_layout_engine("none")
+            self.frozen = True
+
+
+def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: str) -> dict:
+    norm = colour_scale(runs, frames, color)
+    mf = MovieFigure(runs, color, norm, dpi)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
+    writer = (animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-crf", "23"])
+              if fmt == "mp4" else animation.PillowWriter(fps=fps))
+    tty = sys.stderr.isatty()
+    t0 = time.perf_counter()
+    read_s = 0.0
+    try:
+        with writer.saving(mf.fig, str(tmp), dpi):
+            for k, (t, idx) in enumerate(frames):
+                r0 = time.perf_counter()
+                snaps = [style.read_snapshot(run.snapshot_files[i]) for run, i in zip(runs, idx)]
+                read_s += time.perf_counter() - r0
+                mf.draw(t, snaps)
+                writer.grab_frame()
+                if tty:
+                    print(f"\rencoding frame {k + 1}/{len(frames)}", end="", file=sys.stderr, flush=True)
+        if tty:
+            print(file=sys.stderr)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    wall = time.perf_counter() - t0
+    w, h = mf.fig.canvas.get_width_height()
+    plt.close(mf.fig)
+    return {"frames": len(frames), "wall_s": wall, "read_s": read_s, "width_px": w, "height_px": h}
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        a = parse_args(sys.argv[1:] if argv is None else argv)
+        runs = [style.read_run(d) for d in a.runs]
+        frames = match_frames(runs)
+        path, fmt = output_path(a.out, runs)
+        stats = write_movie(runs, frames, a.color, a.fps, a.dpi, path, fmt)
+    except PlotInputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    n = stats["frames"]
+    print(f"wrote {path}: {n} frames, {stats['width_px']} x {stats['height_px']} px, {a.fps} fps; "
+          f"{stats['wall_s'] / n:.3f} s per frame ({stats['read_s'] / n:.3f} s reading snapshots)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
