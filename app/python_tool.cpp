@@ -1,7 +1,6 @@
 #include "python_tool.hpp"
 
 #include <fmt/format.h>
-#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,7 +21,7 @@ constexpr const char* kPython = "/usr/bin/python3";
 
 // Spawns argv[0] with `environ` plus PYTHONPATH; returns its exit status (128 + signal),
 // or -1 when it could not be started.
-int spawn_and_wait(const std::vector<std::string>& argv, const std::string& pythonpath, bool quiet) {
+int spawn_and_wait(const std::vector<std::string>& argv, const std::string& pythonpath) {
   std::vector<std::string> env_strings{"PYTHONPATH=" + pythonpath};
   for (char** e = environ; *e; ++e)
     if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_strings.emplace_back(*e);
@@ -33,16 +32,9 @@ int spawn_and_wait(const std::vector<std::string>& argv, const std::string& pyth
   for (auto& s : argv_copy) args.push_back(s.data());
   args.push_back(nullptr);
 
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (quiet) {  // the probe for matplotlib: its traceback is not for the user
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  }
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
+  const int rc = posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), envp.data());
+  if (rc != 0) return errno = rc, -1;
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) return -1;
@@ -66,14 +58,9 @@ int run_python_tool(const std::string& module, const std::vector<std::string>& a
                (scripts / package).string(), package, kSourceDir);
     return 2;
   }
-  const int probe = spawn_and_wait({kPython, "-c", "import matplotlib, numpy"}, scripts.string(), true);
-  if (probe != 0) {
-    fmt::print(stderr, "error: {} cannot import matplotlib and numpy; {}\n", kPython, hint);
-    return 2;
-  }
   std::vector<std::string> argv{kPython, "-m", module};
   argv.insert(argv.end(), args.begin(), args.end());
-  const int rc = spawn_and_wait(argv, scripts.string(), false);
+  const int rc = spawn_and_wait(argv, scripts.string());
   if (rc < 0) {
     fmt::print(stderr, "error: could not start {} -m {}: {}\n", kPython, module, std::strerror(errno));
     return 1;

@@ -26,17 +26,13 @@ import sys
 import time
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import animation  # noqa: E402
-from matplotlib.colors import Normalize  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
+from . import style
+from .style import MM, PlotInputError
 
-from . import style  # noqa: E402
-from .style import MM, PlotInputError  # noqa: E402
+# matplotlib's pyplot and animation load in the drawing code only: bad input is refused
+# in a fraction of the time (the test suite checks a dozen refusals).
 
 COLORS = ("species", "speed", "force")
 FPS_RANGE = (1, 120)
@@ -72,7 +68,7 @@ def _int_in(flag: str, text: str, bounds: tuple[int, int]) -> int:
 
 def output_path(out: str | None, runs: list[style.Run]) -> tuple[Path, str]:
     """The movie file and its format ('mp4' or 'gif'); GIF when ffmpeg is missing."""
-    have_ffmpeg = animation.FFMpegWriter.isAvailable()
+    have_ffmpeg = shutil.which("ffmpeg") is not None
     if out is None:
         name = "movie" if len(runs) == 1 else f"movie_vs_{runs[1].path.resolve().name}"
         path = runs[0].path / f"{name}.{'mp4' if have_ffmpeg else 'gif'}"
@@ -112,7 +108,7 @@ def match_frames(runs: list[style.Run]) -> list[tuple[float, list[int]]]:
     return frames
 
 
-def colour_scale(runs, frames, color: str) -> Normalize | None:
+def colour_scale(runs, frames, color: str):
     """One colour scale for every frame and panel: 0 to the 99th percentile, over up to
     20 frames, of the grains in the pile (above the baffles, below the settled surface),
     so the recycled grains falling in at the top do not wash out the flow."""
@@ -128,6 +124,8 @@ def colour_scale(runs, frames, color: str) -> Normalize | None:
             values.append(grain_values(s, run, color)[inside])
     v = np.concatenate(values) if values else np.zeros(0)
     top = float(np.percentile(v, 99)) if v.size else 1.0
+    from matplotlib.colors import Normalize
+
     return Normalize(0.0, top if top > 0 else 1.0)
 
 
@@ -140,7 +138,10 @@ def grain_values(s: style.Snapshot, run: style.Run, color: str) -> np.ndarray:
 class MovieFigure:
     """The figure: one panel per run, a shared colour bar or species legend, a clock."""
 
-    def __init__(self, runs: list[style.Run], color: str, norm: Normalize | None, dpi: int):
+    def __init__(self, runs: list[style.Run], color: str, norm, dpi: int):
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import Patch
+
         style.apply_style()
         self.runs, self.color, self.norm = runs, color, norm
         h0 = runs[0].hopper
@@ -210,6 +211,12 @@ class MovieFigure:
 
 
 def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: str) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
     norm = colour_scale(runs, frames, color)
     mf = MovieFigure(runs, color, norm, dpi)
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")

@@ -14,7 +14,9 @@ this module, so a grain, a wall, a unit or a colour means the same thing everywh
 - `read_snapshot(csv)`: one snapshot as SI arrays; `draw_hopper()`, `grain_disks()`:
   walls, baffles, key area and grains drawn to scale in millimetres.
 
-Lengths are stored in metres (as in the engine) and drawn in millimetres.
+Lengths are stored in metres (as in the engine) and drawn in millimetres. The readers
+need numpy only; matplotlib's heavier modules load in the drawing functions, so a tool
+refuses bad input fast.
 """
 from __future__ import annotations
 
@@ -27,9 +29,6 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
-from matplotlib import patheffects
-from matplotlib.collections import EllipseCollection
-from matplotlib.patches import Wedge
 
 MM = 1e3  # drawn coordinates are millimetres
 
@@ -338,6 +337,9 @@ def read_snapshot(csv: Path) -> Snapshot:
 def draw_hopper(ax, h: Hopper, key_area: bool = True, wall_lw: float = 2.0) -> None:
     """Side walls, the two baffles at Hb with the outlet gap, and the key area (SPEC 6:
     half annulus on (W/2, Hb), inner radius D/2, width 2 d_S, upper half plane), in mm."""
+    from matplotlib import patheffects
+    from matplotlib.patches import Wedge
+
     W, H, Hb, D = h.width_m * MM, h.height_m * MM, h.baffle_height_m * MM, h.outlet_m * MM
     kw = dict(color=WALL_COLOR, lw=wall_lw, solid_capstyle="butt", zorder=3)
     ax.plot([0, 0], [0, H], **kw)
@@ -363,6 +365,8 @@ def set_hopper_view(ax, h: Hopper, margin_mm: float = 1.5) -> None:
 
 def grain_disks(ax, x_m, y_m, radius_m, facecolors=None, edgecolor="none", lw=0.0, zorder=2, **kw):
     """Grains as disks of their real radius (data units, not markers); added to ax."""
+    from matplotlib.collections import EllipseCollection
+
     d = 2.0 * np.asarray(radius_m) * MM
     c = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=np.column_stack([x_m, y_m]) * MM,
                           offset_transform=ax.transData, facecolors=facecolors, edgecolors=edgecolor,
