@@ -177,9 +177,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> movie_runs, movie_flags;
   auto* movie = app.add_subcommand("movie", "draw a run (or two side by side) as an MP4/GIF movie of its snapshots");
   movie->add_option("runs", movie_runs, "RUN_DIR [RUN_DIR2] written by `hopper run --out`")->required()->expected(1, 2);
-  for (auto [flag, doc] : {std::pair{"--out", "movie file, .mp4 or .gif (default RUN_DIR/movie.mp4)"},
+  for (auto [flag, doc] : {std::pair{"--out", "movie file, .mp4 or .gif, or .png for one still (default RUN_DIR/movie.mp4)"},
                            {"--color", "species (default), speed or force"},
-                           {"--fps", "frames per second, 1 to 120"}, {"--dpi", "resolution"}})
+                           {"--fps", "frames per second, 1 to 120"}, {"--dpi", "resolution"},
+                           {"--from", "first frame, s since the outlet opened"}, {"--to", "last frame"}})
     movie->add_option_function<std::string>(
         flag, [&movie_flags, flag](const std::string& v) { movie_flags.insert(movie_flags.end(), {flag, v}); }, doc);
   CLI11_PARSE(app, argc, argv);

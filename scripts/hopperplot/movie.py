@@ -3,6 +3,9 @@
 Usage (also `hopper movie ...`):
     PYTHONPATH=scripts python3 -m hopperplot.movie RUN_DIR [RUN_DIR2]
         [--out FILE.mp4|FILE.gif] [--color species|speed|force] [--fps N] [--dpi N]
+        [--from T] [--to T]   (frame window, s since the outlet opened)
+
+--out FILE.png writes one still: the first frame of the window (--from).
 
 Each frame draws the grains as disks to scale, the walls, the baffles with the outlet
 gap and the key area, with the time since the outlet opened and the outlet flow rate of
@@ -45,7 +48,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--out", help="movie file, .mp4 or .gif (default RUN_DIR/movie.mp4, .gif without ffmpeg)")
     p.add_argument("--color", default="species", help="species (default), speed or force")
     p.add_argument("--fps", default="25", help="frames per second, 1 to 120 (default 25)")
-    p.add_argument("--dpi", default="100", help="dots per inch (default 100: 640 px wide for two panels)")
+    p.add_argument("--dpi", default="100", help="dots per inch (default 100)")
+    p.add_argument("--from", dest="t_from", default=None, help="first frame time, s since the outlet opened")
+    p.add_argument("--to", dest="t_to", default=None, help="last frame time, s since the outlet opened")
     a = p.parse_args(argv)
     if len(a.runs) > 2:
         raise PlotInputError(f"at most two run directories, got {len(a.runs)}")
@@ -53,6 +58,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         raise PlotInputError(f"--color: '{a.color}' is not one of {', '.join(COLORS)}")
     a.fps = _int_in("--fps", a.fps, FPS_RANGE)
     a.dpi = _int_in("--dpi", a.dpi, DPI_RANGE)
+    a.t_from = _float("--from", a.t_from, -np.inf)
+    a.t_to = _float("--to", a.t_to, np.inf)
     return a
 
 
@@ -66,6 +73,15 @@ def _int_in(flag: str, text: str, bounds: tuple[int, int]) -> int:
     return v
 
 
+def _float(flag: str, text: str | None, default: float) -> float:
+    if text is None:
+        return default
+    try:
+        return float(text)
+    except ValueError:
+        raise PlotInputError(f"{flag}: '{text}' is not a number") from None
+
+
 def output_path(out: str | None, runs: list[style.Run]) -> tuple[Path, str]:
     """The movie file and its format ('mp4' or 'gif'); GIF when ffmpeg is missing."""
     have_ffmpeg = shutil.which("ffmpeg") is not None
@@ -75,8 +91,8 @@ def output_path(out: str | None, runs: list[style.Run]) -> tuple[Path, str]:
     else:
         path = Path(out)
     fmt = path.suffix.lower().lstrip(".")
-    if fmt not in ("mp4", "gif"):
-        raise PlotInputError(f"--out: {path}: the name must end in .mp4 or .gif")
+    if fmt not in ("mp4", "gif", "png"):
+        raise PlotInputError(f"--out: {path}: the name must end in .mp4 or .gif (or .png: one still frame)")
     if not path.parent.is_dir():
         raise PlotInputError(f"--out: {path}: the directory {path.parent} does not exist")
     if fmt == "mp4" and not have_ffmpeg:
@@ -167,6 +183,11 @@ class MovieFigure:
             style.set_hopper_view(ax, run.hopper)
         for ax in self.axes[1:]:
             ax.set_ylabel("")
+        big = max((r.hopper for r in runs), key=lambda h: h.width_m * h.height_m)
+        style.set_hopper_view(self.axes[0], big)  # shared axes: one scale for both panels
+        engines = [r.engine for r in runs]
+        same = len(set(engines)) < len(engines)  # two runs of one engine: say which is which
+        self.titles = [style.engine_title(r.engine) + (f" ({r.path.resolve().name})" if same else "") for r in runs]
         if norm is not None:
             sm = plt.cm.ScalarMappable(norm=norm, cmap=self.cmap)
             cb = self.fig.colorbar(sm, cax=side, extend="max")
@@ -180,6 +201,7 @@ class MovieFigure:
             side.axis("off")
             side.legend(handles=handles, loc="center left", frameon=False, borderaxespad=0, handlelength=1.2)
         self.clock = self.fig.suptitle(" ")
+        self.sample_s = runs[0].hopper.sample_interval_s
         self.dynamic = []
         self.frozen = False
 
@@ -187,7 +209,7 @@ class MovieFigure:
         for a in self.dynamic:
             a.remove()
         self.dynamic = []
-        for ax, run, s in zip(self.axes, self.runs, snaps):
+        for ax, run, s, title in zip(self.axes, self.runs, snaps, self.titles):
             if self.color == "species":
                 fc = np.array(style.SPECIES_COLORS)[np.clip(s.species, 0, 1)]
             else:
@@ -202,28 +224,42 @@ class MovieFigure:
                 self.dynamic.append(style.grain_disks(ax, s.x_m[on], s.y_m[on], s.radius_m[on], facecolors="none",
                                                       edgecolor=style.ARCH_COLOR, lw=2.0, zorder=5))
                 flow += f", arch of {len(arch.grain_ids)}"
-            ax.set_title(f"{style.engine_title(run.engine)}\n{flow}")
-        self.clock.set_text(f"t = {t_open_s:.3f} s since the outlet opened")
+            ax.set_title(f"{title}\n{flow}")
+        self.clock.set_text(f"t = {t_open_s:.3f} s since the outlet opened\n"
+                            f"Q: outlet flow rate of the last {self.sample_s:g} s sample")
         if not self.frozen:  # lay out once: every frame keeps the same geometry
             self.fig.canvas.draw()
             self.fig.set_layout_engine("none")
             self.frozen = True
 
 
-def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: str) -> dict:
+def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: str, scale_frames=None) -> dict:
+    """Encodes `frames`; the colour scale comes from `scale_frames` (default: frames), so
+    a still and a movie of a window of the same runs share one scale."""
     import matplotlib
 
     matplotlib.use("Agg")  # files only, no display
     import matplotlib.pyplot as plt
     from matplotlib import animation
 
-    norm = colour_scale(runs, frames, color)
+    norm = colour_scale(runs, scale_frames or frames, color)
     mf = MovieFigure(runs, color, norm, dpi)
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
-    writer = (animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-crf", "23"])
+    writer = None if fmt == "png" else (animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-crf", "23"])
               if fmt == "mp4" else animation.PillowWriter(fps=fps))
-    tty = sys.stderr.isatty()
     t0 = time.perf_counter()
+    if fmt == "png":  # a still: the first frame of the window
+        mf.draw(frames[0][0], [style.read_snapshot(run.snapshot_files[i]) for run, i in zip(runs, frames[0][1])])
+        try:
+            mf.fig.savefig(tmp, dpi=dpi)
+            os.replace(tmp, path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        w, h = mf.fig.canvas.get_width_height()
+        plt.close(mf.fig)
+        return {"frames": 1, "wall_s": time.perf_counter() - t0, "read_s": 0.0, "width_px": w, "height_px": h}
+    tty = sys.stderr.isatty()
     read_s = 0.0
     try:
         with writer.saving(mf.fig, str(tmp), dpi):
@@ -251,14 +287,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         a = parse_args(sys.argv[1:] if argv is None else argv)
         runs = [style.read_run(d) for d in a.runs]
-        frames = match_frames(runs)
+        every = match_frames(runs)
+        frames = [f for f in every if a.t_from - 1e-9 <= f[0] <= a.t_to + 1e-9]
+        if not frames:
+            raise PlotInputError(f"--from {a.t_from:g} --to {a.t_to:g}: no snapshot of {a.runs[0]} in that window")
         path, fmt = output_path(a.out, runs)
-        stats = write_movie(runs, frames, a.color, a.fps, a.dpi, path, fmt)
+        stats = write_movie(runs, frames, a.color, a.fps, a.dpi, path, fmt, scale_frames=every)
     except PlotInputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     n = stats["frames"]
-    print(f"wrote {path}: {n} frames, {stats['width_px']} x {stats['height_px']} px, {a.fps} fps; "
+    print(f"wrote {path}: {n} frame{'s' if n != 1 else ''}, {stats['width_px']} x {stats['height_px']} px, {a.fps} fps; "
           f"{stats['wall_s'] / n:.3f} s per frame ({stats['read_s'] / n:.3f} s reading snapshots)")
     return 0
 
