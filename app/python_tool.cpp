@@ -53,7 +53,8 @@ int run_python_tool(const std::string& module, const std::vector<std::string>& a
     return 2;
   }
   const std::string package = module.substr(0, module.find('.'));
-  if (!std::filesystem::is_directory(scripts / package)) {
+  std::error_code ec;  // no throw: main's handlers do not cover this subcommand
+  if (!std::filesystem::is_directory(scripts / package, ec)) {
     fmt::print(stderr, "error: {}: the Python package '{}' is missing (this hopper was built from {})\n",
                (scripts / package).string(), package, kSourceDir);
     return 2;

@@ -69,6 +69,12 @@ else
   echo "note: no ffmpeg/ffprobe, MP4 not tested"
 fi
 
+# A window of frames, and a still.
+expect 0 "5 frames" -- "$hopper" movie "$tmp/dem" --out "$tmp/win.gif" --dpi 40 --from 0.04 --to 0.08
+expect 0 "1 frame," -- "$hopper" movie "$tmp/dem" "$tmp/b2" --out "$tmp/still.png" --dpi 40 --color force --from 0.05
+[ "$($py -c "from PIL import Image; print(*Image.open('$tmp/still.png').size)")" = "$w3 $h3" ] && ok ||
+  bad "still.png is not the size of the two-panel movie"
+
 # Clogging arches (hand-made results.json): outlined in red from t_s on, not before.
 cp -r "$tmp/dem" "$tmp/arch"
 $py - "$tmp/arch" <<'EOF'
@@ -114,6 +120,7 @@ expect 2 "--color: 'rainbow' is not one of" -- "$hopper" movie "$tmp/dem" --out 
 expect 2 "--fps: 0 is outside \[1, 120\]" -- "$hopper" movie "$tmp/dem" --out "$o" --fps 0
 expect 2 "--fps: 121 is outside" -- "$hopper" movie "$tmp/dem" --out "$o" --fps 121
 expect 2 "does not exist" -- "$hopper" movie "$tmp/dem" --out "$tmp/no/such/dir/m.gif"
+expect 2 "no snapshot of .* in that window" -- "$hopper" movie "$tmp/dem" --out "$o" --from 5
 expect 2 "must end in .mp4 or .gif" -- "$hopper" movie "$tmp/dem" --out "$tmp/err/m.avi"
 expect 2 "run .bash scripts/setup.sh" -- env PYTHONPATH=scripts $py -S -m hopperplot.movie "$tmp/dem"  # no matplotlib
 [ -z "$(ls -A "$tmp/err")" ] && ok || bad "a refused movie wrote: $(ls -A "$tmp/err")"
