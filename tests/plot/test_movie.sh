@@ -68,6 +68,11 @@ if command -v ffprobe >/dev/null && command -v ffmpeg >/dev/null; then
 else
   echo "note: no ffmpeg/ffprobe, MP4 not tested"
 fi
+# Without ffmpeg (not on PATH) an .mp4 request falls back to a GIF of that name.
+expect 0 "ffmpeg not found" -- env PATH=/nonexistent PYTHONPATH=scripts $py -m hopperplot.movie "$tmp/dem" \
+  --out "$tmp/noff.mp4" --dpi 40
+[ -s "$tmp/noff.gif" ] && [ ! -e "$tmp/noff.mp4" ] && [ "$(gif_info "$tmp/noff.gif")" = "9 $w1 $h1" ] && ok ||
+  bad "no GIF fallback without ffmpeg"
 
 # A window of frames, and a still.
 expect 0 "5 frames" -- "$hopper" movie "$tmp/dem" --out "$tmp/win.gif" --dpi 40 --from 0.04 --to 0.08
