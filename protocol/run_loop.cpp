@@ -81,7 +81,8 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   Rng rng(s.seed);
   auto observers = make_observers(s);
   SnapshotFiles* files = nullptr;
-  if (!opt.out_dir.empty() && opt.write_snapshots && s.output.snapshot_interval_s > 0) {
+  if (!opt.out_dir.empty() && opt.write_snapshots &&
+      (s.output.snapshot_interval_s > 0 || s.output.dense_window_on())) {
     auto f = std::make_unique<SnapshotFiles>(s, opt.out_dir);
     files = f.get();
     observers.push_back(std::move(f));

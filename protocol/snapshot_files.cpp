@@ -12,21 +12,22 @@ void SnapshotFiles::begin_phase(PhaseKind k, const Snapshot& snap) {
 }
 
 void SnapshotFiles::maybe_write(const Snapshot& snap) {
+  if (open_t_ < 0) open_t_ = snap.time_s;  // the first call: the outlet opening (hopper) or the start (free)
   if (snap.time_s + 1e-12 < next_t_) return;
-  next_t_ = snap.time_s + s_.output.snapshot_interval_s;
+  next_t_ = open_t_ + s_.output.next_snapshot_s(snap.time_s - open_t_);
   const std::string base = fmt::format("{}/snapshots/snap_{:05d}", dir_, count_++);
   if (s_.output.csv) write_snapshot_csv(base + ".csv", snap), files_.push_back(base + ".csv");
   if (s_.output.vtp) write_snapshot_vtp(base + ".vtp", snap), files_.push_back(base + ".vtp");
 }
 
 void SnapshotFiles::save(std::ostream& o) const {
-  bin::put(o, next_t_), bin::put(o, count_);
+  bin::put(o, next_t_), bin::put(o, count_), bin::put(o, open_t_);
   bin::put(o, std::uint64_t(files_.size()));
   for (const auto& f : files_) bin::put_str(o, f);
 }
 
 void SnapshotFiles::load(std::istream& in) {
-  bin::get(in, next_t_), bin::get(in, count_);
+  bin::get(in, next_t_), bin::get(in, count_), bin::get(in, open_t_);
   std::uint64_t n = 0;
   bin::get(in, n);
   if (n > 100000000) throw std::runtime_error("checkpoint is corrupt (snapshot list)");

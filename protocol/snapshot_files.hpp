@@ -1,5 +1,5 @@
 // Snapshot files for users (CSV and ParaView .vtp) every output.snapshot_interval_s of
-// simulated time from the opening on: an observer like the measurements, so its place
+// simulated time from the opening on, denser inside output.dense_snapshot_* (movies): an observer like the measurements, so its place
 // in the run (and in a checkpoint) is kept the same way.
 #pragma once
 #include <string>
@@ -26,6 +26,7 @@ class SnapshotFiles final : public Observer {
   const Scene& s_;
   std::string dir_;
   double next_t_ = 0;
+  double open_t_ = -1;
   int count_ = 0;
   std::vector<std::string> files_;
 };
