@@ -250,6 +250,17 @@ def read_arches(results: dict, where: str) -> list[Arch]:
     return arches
 
 
+def flow_series(results: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(t_s, outlet flow rate in m_S/s) of a results file, schema version 2 or 1."""
+    if results.get("schema_version", 1) >= 2:
+        m = results.get("measurements", {}).get("outlet_flow", {})
+        flow = m.get("series", {}).get("flow_rate", {}).get("values", [])
+        return np.asarray(results.get("t_s", []), dtype=float), np.asarray(flow, dtype=float)
+    series = results.get("series", {})
+    return (np.asarray(series.get("t_s", []), dtype=float),
+            np.asarray(series.get("outlet_flow_rate_mS_per_s", []), dtype=float))
+
+
 def read_run(path: str | Path) -> Run:
     """Reads a run directory; raises PlotInputError naming the file when it is not one."""
     d = Path(path)
@@ -274,9 +285,7 @@ def read_run(path: str | Path) -> Run:
                              "set output.snapshot_interval_s > 0 and output.csv = true)")
     times = np.array([snapshot_time_s(f) for f in files])
     order = np.argsort(times, kind="stable")
-    series = results.get("series", {})
-    t_s = np.asarray(series.get("t_s", []), dtype=float)
-    flow = np.asarray(series.get("outlet_flow_rate_mS_per_s", []), dtype=float)
+    t_s, flow = flow_series(results)
     # The protocol writes snapshot 0 when the outlet opens; the series (if any) says the
     # same independently: its first sample ends one sample interval after the transient.
     if len(t_s) and hopper.kind == "hopper":
