@@ -1,4 +1,5 @@
 #include "box2d_engine.hpp"
+#include "box2d_state_check.hpp"
 
 #include <box2d/box2d.h>
 #include <fmt/format.h>
@@ -425,6 +426,8 @@ void Box2dEngine::load_state(std::istream& in) {
   bin::get(in, v0);
   bin::get(in, n);
   if (n > (std::uint64_t(1) << 32)) throw std::runtime_error("box2d state is corrupt (grain count)");
+  bin::require_records(in, n, kBox2dGrainRecordBytes, "box2d grains");  // before allocating n records
+  Box2dStateCheck check(scene_, s_, n);
 
   struct Loaded {
     Grain g;
@@ -445,11 +448,11 @@ void Box2dEngine::load_state(std::istream& in) {
     bin::get(in, L.g.mass);
     for (float& f : L.st) bin::get(in, f);
     for (double* d : {&L.g.tx, &L.g.ty, &L.g.tvx, &L.g.tvy, &L.g.tomega}) bin::get(in, *d);
+    check.grain(i, L.g.radius, L.g.mass, L.g.species, active, L.st, {L.g.tx, L.g.ty, L.g.tvx, L.g.tvy, L.g.tomega});
   }
   std::vector<std::uint32_t> queue;
   bin::get_vec(in, queue);
-  for (auto id : queue)
-    if (id >= n || loaded[id].g.active) throw std::runtime_error("box2d state is corrupt (recycling queue)");
+  check.finish(queue);
 
   // Everything read: replace the grains.
   for (Grain& g : grains_) world_->DestroyBody(g.body);

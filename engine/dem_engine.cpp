@@ -10,6 +10,7 @@
 #include "core/hopper_walls.hpp"
 #include "core/material.hpp"
 #include "core/segment_geometry.hpp"
+#include "dem_state_check.hpp"
 
 namespace hopper {
 
@@ -492,6 +493,7 @@ void DemEngine::load_state(std::istream& in) {
     walls_ = scene_walls(scene_, outlet_open_);
     wall_on_.assign(walls_.size(), 1);
   }
+  check_dem_state(scene_, g_, pairs_, walls_list_, walls_.size(), queue_, {step_, builds_since_sort_, need_build_, max_disp2_});
   index_of_id_.resize(n);
   for (std::size_t k = 0; k < n; ++k) index_of_id_[g_.id[k]] = std::uint32_t(k);
 }
