@@ -41,7 +41,7 @@ std::vector<GrainSpec> lattice(const Scene& s) {
     for (int col = 0; col < 15; ++col) {
       const std::uint8_t sp = std::uint8_t((row + col) % 2);
       const double r = 0.5 * (sp ? s.big_diameter() : d);
-      g.push_back({pitch * (col + 0.6) + rng.uniform(-0.05, 0.05) * d, 0.5 * pitch + pitch * row, rng.uniform(-0.05, 0.05),
+      g.push_back({pitch * (col + 0.6) + rng.uniform(-0.05, 0.05) * d, s.hopper.baffle_height_m + 0.5 * pitch + pitch * row, rng.uniform(-0.05, 0.05),
                    rng.uniform(-0.05, 0.05), 0, r, sp});
     }
   return g;
