@@ -30,7 +30,7 @@ void SnapshotFiles::load(std::istream& in) {
   bin::get(in, next_t_), bin::get(in, count_), bin::get(in, open_t_);
   std::uint64_t n = 0;
   bin::get(in, n);
-  if (n > 100000000) throw std::runtime_error("checkpoint is corrupt (snapshot list)");
+  bin::require_records(in, n, 8, "snapshot list");
   files_.resize(n);
   for (auto& f : files_) bin::get_str(in, f);
 }
