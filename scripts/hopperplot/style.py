@@ -11,6 +11,9 @@ this module, so a grain, a wall, a unit or a colour means the same thing everywh
 - `LABELS`: axis labels with their units, one spelling for each quantity.
 - `read_run(dir)`: a run directory of `hopper run --out DIR` (results.json, the snapshot
   list with times, the flow-rate series, the hopper geometry of the resolved scene).
+- `read_results(path)`: a results.json (or the run directory holding one) without
+  requiring snapshots, for the figures; `read_fields()`: its fields.bin grids. Both
+  check the file through `read_results_json`, the one reader of results.json.
 - `read_snapshot(csv)`: one snapshot as SI arrays; `draw_hopper()`, `grain_disks()`:
   walls, baffles, key area and grains drawn to scale in millimetres.
 
@@ -57,6 +60,9 @@ SPECIES_NAMES = ("small", "big")
 SPECIES_COLORS = ("#0072B2", "#E69F00")  # Okabe-Ito blue (small), orange (big)
 SPEED_CMAP = "viridis"
 FORCE_CMAP = "magma_r"
+PACKING_CMAP = "cividis"  # perceptually even: loose (dark) to dense (bright)
+STREAM_COLOR = "white"
+NAN_COLOR = "#d9d9d9"  # grid cells no grain visited
 WALL_COLOR = "black"
 KEY_AREA_COLOR = "black"
 ARCH_COLOR = "#D62728"
@@ -73,6 +79,16 @@ LABELS = {
     "flow_rate": "outlet flow rate ($m_S$/s)",
     "packing": "packing fraction $\\phi$",
     "theta": "$\\theta$ (rad)",
+    "theta_deg": "$\\theta$ (deg)",
+    "vn": "normal velocity $v_n$ (m/s)",
+    "vn_mean": "key-area $\\bar v_n$ (m/s)",
+    "phi_key": "key-area packing fraction $\\phi$",
+    "q_sector": "sector flow rate $q$ ($m_S$/s)",
+    "Q": "flow rate $Q$ ($m_S$/s)",
+    "D": "outlet width $D$ (mm)",
+    "XB": "mass fraction of big grains $X_B$",
+    "height": "height above the baffles (mm)",
+    "Hc": "critical height $H_c$ (mm)",
 }
 
 
@@ -261,6 +277,142 @@ def flow_series(results: dict) -> tuple[np.ndarray, np.ndarray]:
             np.asarray(series.get("outlet_flow_rate_mS_per_s", []), dtype=float))
 
 
+def outlet_open_time_s(h: Hopper, t_s: np.ndarray) -> float | None:
+    """When the outlet opened, from the measured series (None without one).
+
+    The protocol writes snapshot 0 when the outlet opens; the series says the same
+    independently: its first sample ends one sample interval after the transient."""
+    if not len(t_s):
+        return None
+    return float(t_s[0] - h.sample_interval_s - (h.transient_s if h.kind == "hopper" else 0.0))
+
+
+SCHEMA_VERSIONS = (1, 2)
+
+
+def read_results_json(rf: Path) -> dict:
+    """results.json as a dict, checked: JSON, schema "hopper-results", version 1 or 2, a
+    resolved scene. Raises PlotInputError naming the file."""
+    try:
+        results = json.loads(rf.read_text())
+    except OSError as e:
+        raise PlotInputError(f"{rf}: unreadable ({e.strerror})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise PlotInputError(f"{rf}: not JSON ({e})") from None
+    if not isinstance(results, dict) or results.get("schema") != "hopper-results":
+        raise PlotInputError(f"{rf}: not a hopper-results file (schema is not \"hopper-results\")")
+    version = results.get("schema_version")
+    if version not in SCHEMA_VERSIONS:
+        raise PlotInputError(f"{rf}: schema_version {version!r} is not 1 or 2 (a newer hopper wrote it?)")
+    scene = results.get("scene")
+    if not isinstance(scene, dict) or not isinstance(scene.get("resolved_toml"), str):
+        raise PlotInputError(f"{rf}: lacks scene.resolved_toml")
+    return results
+
+
+@dataclass
+class ResultsFile:
+    """One results.json and the run directory around it (fields.bin, snapshots/)."""
+
+    path: Path  # the results.json
+    results: dict
+    engine: str
+    hopper: Hopper
+    scene: dict  # the resolved scene, parsed
+
+    @property
+    def dir(self) -> Path:
+        return self.path.parent
+
+    @property
+    def schema_version(self) -> int:
+        return int(self.results["schema_version"])
+
+    def measurement(self, name: str) -> dict | None:
+        """measurements[name] of schema 2 (None if absent or schema 1)."""
+        if self.schema_version < 2:
+            return None
+        m = self.results.get("measurements", {}).get(name)
+        return m if isinstance(m, dict) else None
+
+    def snapshot_files(self) -> list[Path]:
+        return sorted((self.dir / "snapshots").glob("snap_*.csv"))
+
+
+def read_results(path: str | Path) -> ResultsFile:
+    """A results.json, or a run directory holding one; raises PlotInputError naming the file."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / "results.json"
+        if not p.is_file():
+            raise PlotInputError(f"{p}: missing (not a directory written by `hopper run --out`)")
+    elif not p.exists():
+        raise PlotInputError(f"{p}: no such file or directory")
+    results = read_results_json(p)
+    text = results["scene"]["resolved_toml"]
+    hopper = read_hopper(text, str(p))
+    return ResultsFile(path=p, results=results, engine=str(results.get("engine", "?")), hopper=hopper,
+                       scene=tomllib.loads(text))
+
+
+@dataclass
+class Fields:
+    """The "fields" measurement: time-averaged grids over the hopper (schema 2).
+
+    Each array is (ny, nx), row iy = 0 at the bottom; cell (ix, iy) spans
+    [x0 + ix cell, x0 + (ix + 1) cell] x [y0 + iy cell, ...] in mm. NaN: no grain area."""
+
+    nx: int
+    ny: int
+    x0_mm: float
+    y0_mm: float
+    cell_mm: float
+    samples: int
+    arrays: dict  # name -> np.ndarray (ny, nx)
+
+    @property
+    def extent_mm(self) -> tuple[float, float, float, float]:
+        """(left, right, bottom, top) for imshow(origin="lower")."""
+        return (self.x0_mm, self.x0_mm + self.nx * self.cell_mm, self.y0_mm, self.y0_mm + self.ny * self.cell_mm)
+
+    def centres_mm(self) -> tuple[np.ndarray, np.ndarray]:
+        return (self.x0_mm + (np.arange(self.nx) + 0.5) * self.cell_mm,
+                self.y0_mm + (np.arange(self.ny) + 0.5) * self.cell_mm)
+
+
+def read_fields(rf: ResultsFile) -> Fields | None:
+    """The fields grids of a results file (None when it has no "fields" measurement).
+
+    Raises PlotInputError naming the file when the sidecar is missing or its size is not
+    nx * ny * len(arrays) float64 values."""
+    m = rf.measurement("fields")
+    if m is None:
+        return None
+    ex = m.get("extra", {})
+    try:
+        nx, ny = int(ex["nx"]), int(ex["ny"])
+        names = [str(a) for a in ex["arrays"]]
+        x0, y0, cell = float(ex["x0_mm"]), float(ex["y0_mm"]), float(ex["cell_mm"])
+        file = rf.dir / str(ex.get("file", "fields.bin"))
+    except (KeyError, TypeError, ValueError) as e:
+        raise PlotInputError(f"{rf.path}: measurements.fields.extra lacks or mangles {e} "
+                             "(needs file, nx, ny, x0_mm, y0_mm, cell_mm, arrays)") from None
+    if nx <= 0 or ny <= 0 or not names or not cell > 0:
+        raise PlotInputError(f"{rf.path}: measurements.fields.extra: nx = {nx}, ny = {ny}, cell_mm = {cell:g}, "
+                             f"{len(names)} arrays (all must be positive)")
+    try:
+        raw = file.read_bytes()
+    except OSError as e:
+        raise PlotInputError(f"{file}: unreadable ({e.strerror}); {rf.path} names it as the fields file") from None
+    want = 8 * nx * ny * len(names)
+    if len(raw) != want:
+        raise PlotInputError(f"{file}: {len(raw)} bytes, but nx * ny * arrays = {nx} * {ny} * {len(names)} "
+                             f"float64 values are {want} bytes")
+    data = np.frombuffer(raw, dtype="<f8").reshape(len(names), ny, nx)
+    return Fields(nx=nx, ny=ny, x0_mm=x0, y0_mm=y0, cell_mm=cell, samples=int(ex.get("samples", 0) or 0),
+                  arrays={n: data[k] for k, n in enumerate(names)})
+
+
 def read_run(path: str | Path) -> Run:
     """Reads a run directory; raises PlotInputError naming the file when it is not one."""
     d = Path(path)
@@ -269,15 +421,8 @@ def read_run(path: str | Path) -> Run:
     rf = d / "results.json"
     if not rf.is_file():
         raise PlotInputError(f"{rf}: missing (not a directory written by `hopper run --out`)")
-    try:
-        results = json.loads(rf.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise PlotInputError(f"{rf}: not JSON ({e})") from None
-    if not isinstance(results, dict) or results.get("schema") != "hopper-results":
-        raise PlotInputError(f"{rf}: not a hopper-results file (schema is not \"hopper-results\")")
-    scene = results.get("scene")
-    if not isinstance(scene, dict) or "resolved_toml" not in scene:
-        raise PlotInputError(f"{rf}: lacks scene.resolved_toml")
+    results = read_results_json(rf)
+    scene = results["scene"]
     hopper = read_hopper(scene["resolved_toml"], str(rf))
     files = sorted((d / "snapshots").glob("snap_*.csv"))
     if not files:
@@ -286,13 +431,8 @@ def read_run(path: str | Path) -> Run:
     times = np.array([snapshot_time_s(f) for f in files])
     order = np.argsort(times, kind="stable")
     t_s, flow = flow_series(results)
-    # The protocol writes snapshot 0 when the outlet opens; the series (if any) says the
-    # same independently: its first sample ends one sample interval after the transient.
-    if len(t_s) and hopper.kind == "hopper":
-        open_time = t_s[0] - hopper.sample_interval_s - hopper.transient_s
-    elif len(t_s):
-        open_time = t_s[0] - hopper.sample_interval_s
-    else:
+    open_time = outlet_open_time_s(hopper, t_s)
+    if open_time is None:
         open_time = float(times[order[0]])
     return Run(path=d, results=results, engine=str(results.get("engine", "?")), hopper=hopper,
                snapshot_times_s=times[order], snapshot_files=[files[k] for k in order], t_s=t_s,

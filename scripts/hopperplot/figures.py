@@ -1,0 +1,400 @@
+"""The figures of one run (paper Figs. 2, 5, 7, 8, a snapshot, the flow series).
+
+Each figure is a `prepare_*` function, which reads what the figure needs from a results
+file and raises `Skip` (with the reason, one line) when the results cannot support it or
+PlotInputError when they are broken, and a `draw_*` function, which draws the prepared
+data into a new figure. `plot.py` prepares every figure before it draws any, so broken
+input writes nothing. The sweep figures are in `sweep_figures.py`.
+
+Maps (force, packing fraction, velocity) show the hopper's lower part, where the paper's
+Figs. 2 and 5 look: the whole width, from the floor to Hb + 1.2 W (or --map-top-mm),
+the key area outlined as in every figure of the project.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import style
+from .style import MM, PlotInputError
+
+# Figure sizes in inches (pixels = inches * dpi; savefig keeps them exact).
+MAP_SIZE_IN = (5.4, 5.6)
+SNAPSHOT_SIZE_IN = (7.0, 6.0)
+PROFILES_SIZE_IN = (7.0, 2.9)
+COLUMNS_SIZE_IN = (5.4, 4.8)
+SERIES_SIZE_IN = (7.0, 3.2)
+
+# Column colours A..E (Okabe-Ito, distinguishable for colour-blind readers).
+COLUMN_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00")
+COLUMN_NAMES = ("A", "B", "C", "D", "E")
+# Contour colours of the force levels, low to high (visible on magma_r's pale and dark ends).
+LEVEL_COLORS = ("#56B4E9", "#009E73", "#0072B2", "#CC79A7", "#D55E00")
+
+
+class Skip(Exception):
+    """The results cannot support this figure; the message says why (one line)."""
+
+
+@dataclass
+class Options:
+    dpi: int = 150
+    force_levels: tuple[float, ...] = (10.0, 35.0, 50.0)  # m_S g* (SPEC 6: arch 35, 50; flat line 10)
+    speed_levels: tuple[float, ...] = (0.015, 0.06)  # m/s (paper: stagnant zone, key area)
+    map_top_mm: float | None = None  # top of the maps; None: Hb + 1.2 W
+
+
+# --- helpers ---------------------------------------------------------------------------
+def _absent(rf: style.ResultsFile, name: str) -> Skip:
+    why = " (schema 1 results carry the flow series only)" if rf.schema_version < 2 else ""
+    return Skip(f"{rf.path} has no \"{name}\" measurement{why}")
+
+
+def estimate(m: dict | None, key: str) -> tuple[float, float] | None:
+    """(mean, stderr) of measurement m's estimate `key`; None if absent or NaN."""
+    e = (m or {}).get("estimates", {}).get(key)
+    if not isinstance(e, dict) or e.get("mean") is None or not np.isfinite(e["mean"]):
+        return None
+    err = e.get("stderr")
+    return float(e["mean"]), float(err) if err is not None else float("nan")
+
+
+def profile(m: dict, key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    p = m.get("profiles", {}).get(key)
+    if not isinstance(p, dict):
+        return None
+    x, mean = np.asarray(p.get("x", []), float), np.asarray(p.get("mean", []), float)
+    err = np.asarray(p.get("stderr", [np.nan] * len(mean)), float)
+    if len(x) != len(mean) or len(err) != len(mean):
+        raise PlotInputError(f"profiles.{key}: x, mean and stderr have {len(x)}, {len(mean)}, {len(err)} entries")
+    return x, mean, err
+
+
+def _fields(rf: style.ResultsFile, array: str, cache: dict):
+    if "fields" not in cache:
+        cache["fields"] = style.read_fields(rf)
+    f = cache["fields"]
+    if f is None:
+        raise _absent(rf, "fields")
+    if array not in f.arrays:
+        raise Skip(f"{rf.path}: fields has no \"{array}\" array (has {', '.join(f.arrays)})")
+    if not np.isfinite(f.arrays[array]).any():
+        raise Skip(f"{rf.path}: fields \"{array}\" is NaN in every cell (no samples?)")
+    return f
+
+
+def map_window_mm(h: style.Hopper, f: style.Fields, top_mm: float | None) -> tuple[float, float, float, float]:
+    x0, x1, y0, y1 = f.extent_mm
+    top = top_mm if top_mm is not None else (h.baffle_height_m + 1.2 * h.width_m) * MM
+    return x0, x1, y0, min(y1, max(top, y0 + f.cell_mm))
+
+
+def _window_rows(f: style.Fields, window) -> slice:
+    """The grid rows inside the window (so streamlines and colour scales see only those)."""
+    _, yc = f.centres_mm()
+    inside = np.nonzero(yc <= window[3])[0]
+    return slice(0, int(inside[-1]) + 1 if len(inside) else f.ny)
+
+
+def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label):
+    import matplotlib.pyplot as plt
+
+    cmap = plt.get_cmap(cmap_name).copy()
+    cmap.set_bad(style.NAN_COLOR)
+    im = ax.imshow(np.ma.masked_invalid(values), origin="lower", extent=f.extent_mm, cmap=cmap, norm=norm,
+                   interpolation="nearest", zorder=1)
+    style.draw_hopper(ax, rf.hopper)
+    ax.set_xlim(window[0], window[1])
+    ax.set_ylim(window[2], window[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel(style.LABELS["x"])
+    ax.set_ylabel(style.LABELS["y"])
+    cb = fig.colorbar(im, ax=ax, extend=extend, shrink=0.9)
+    cb.set_label(cb_label)
+    return im
+
+
+def _label_contours(ax, cs, fmt) -> None:
+    """Contour labels in the line's colour on a white halo: legible over any colour map."""
+    from matplotlib import patheffects
+
+    for t in ax.clabel(cs, fmt=fmt, fontsize=style.FONT_SIZE - 1, inline_spacing=3):
+        t.set_path_effects([patheffects.withStroke(linewidth=3.0, foreground="white")])
+        t.set_fontweight("bold")
+
+
+def _run_title(rf: style.ResultsFile) -> str:
+    g = rf.scene.get("grains", {})
+    return (f"{style.engine_title(rf.engine)}: D = {rf.hopper.outlet_m * MM:g} mm, "
+            f"$X_B$ = {g.get('big_mass_fraction', float('nan')):g}, $\\gamma$ = {rf.hopper.size_ratio:g}")
+
+
+def _norm_from(values: np.ndarray, lo_pct: float | None, hi_pct: float, floor: float = 0.0):
+    from matplotlib.colors import Normalize
+
+    v = values[np.isfinite(values)]
+    hi = float(np.percentile(v, hi_pct)) if v.size else 1.0
+    lo = float(np.percentile(v, lo_pct)) if (v.size and lo_pct is not None) else floor
+    return Normalize(lo, hi if hi > lo else lo + 1.0)
+
+
+# --- paper Fig. 2: contact-force map with the arch contours ---------------------------
+def prepare_force_map(rf, opt: Options, cache: dict) -> dict:
+    f = _fields(rf, "force_mS_gstar", cache)
+    return {"rf": rf, "f": f, "window": map_window_mm(rf.hopper, f, opt.map_top_mm)}
+
+
+def draw_force_map(d: dict, opt: Options):
+    rf, f, window = d["rf"], d["f"], d["window"]
+    force = f.arrays["force_mS_gstar"]
+    rows = _window_rows(f, window)
+    norm = _norm_from(force[rows], None, 99.5)
+    norm.vmax = max(norm.vmax, 1.15 * max(opt.force_levels))  # the top level stays inside the scale
+    fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
+    ax = axes[0, 0]
+    _draw_map(fig, ax, rf, f, force, window, style.FORCE_CMAP, norm, "max", "contact force / ($m_S\\,g^*$)")
+    xc, yc = f.centres_mm()
+    levels = sorted(opt.force_levels)
+    colors = [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(len(levels))]
+    cs = ax.contour(xc, yc, np.ma.masked_invalid(force), levels=levels, colors=colors, linewidths=1.6, zorder=2)
+    _label_contours(ax, cs, "%g")
+    ax.set_title(f"{_run_title(rf)}\ncontours {', '.join(f'{v:g}' for v in levels)} $m_S\\,g^*$; "
+                 f"{f.samples} samples", fontsize=style.FONT_SIZE)
+    return fig
+
+
+# --- paper Fig. 5: packing fraction and velocity maps ---------------------------------
+def prepare_packing_map(rf, opt: Options, cache: dict) -> dict:
+    f = _fields(rf, "packing_fraction", cache)
+    return {"rf": rf, "f": f, "window": map_window_mm(rf.hopper, f, opt.map_top_mm),
+            "key": estimate(rf.measurement("key_area"), "packing_fraction")}
+
+
+def draw_packing_map(d: dict, opt: Options):
+    rf, f, window = d["rf"], d["f"], d["window"]
+    phi = f.arrays["packing_fraction"]
+    rows = _window_rows(f, window)
+    # Scale from the grains' cells (> 0.3) so the empty jet below the outlet does not flatten it.
+    sel = phi[rows]
+    norm = _norm_from(np.where(sel > 0.3, sel, np.nan), 1, 99.5)
+    fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
+    ax = axes[0, 0]
+    _draw_map(fig, ax, rf, f, phi, window, style.PACKING_CMAP, norm, "both", style.LABELS["packing"])
+    key = d["key"]
+    sub = f"key area $\\phi$ = {key[0]:.3f} $\\pm$ {key[1]:.3f}" if key else f"{f.samples} samples"
+    ax.set_title(f"{_run_title(rf)}\n{sub}", fontsize=style.FONT_SIZE)
+    return fig
+
+
+def prepare_velocity_map(rf, opt: Options, cache: dict) -> dict:
+    f = _fields(rf, "vx_m_s", cache)
+    _fields(rf, "vy_m_s", cache)
+    return {"rf": rf, "f": f, "window": map_window_mm(rf.hopper, f, opt.map_top_mm)}
+
+
+def draw_velocity_map(d: dict, opt: Options):
+    rf, f, window = d["rf"], d["f"], d["window"]
+    rows = _window_rows(f, window)
+    vx, vy = f.arrays["vx_m_s"][rows], f.arrays["vy_m_s"][rows]
+    speed = np.hypot(vx, vy)
+    norm = _norm_from(speed, None, 99.0)
+    fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
+    ax = axes[0, 0]
+    full = np.full((f.ny, f.nx), np.nan)
+    full[rows] = speed
+    _draw_map(fig, ax, rf, f, full, window, style.SPEED_CMAP, norm, "max", style.LABELS["speed"])
+    xc, yc = f.centres_mm()
+    bad = ~(np.isfinite(vx) & np.isfinite(vy))
+    u = np.ma.masked_array(np.where(bad, 0.0, vx), mask=bad)
+    v = np.ma.masked_array(np.where(bad, 0.0, vy), mask=bad)
+    if len(xc) > 1 and len(yc[rows]) > 1:
+        ax.streamplot(xc, yc[rows], u, v, color=style.STREAM_COLOR, density=1.1, linewidth=0.7, arrowsize=0.7,
+                      zorder=2)
+    levels = sorted(opt.speed_levels)
+    cs = ax.contour(xc, yc[rows], np.ma.masked_invalid(speed), levels=levels,
+                    colors=[LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))],
+                    linewidths=1.5, zorder=3)
+    _label_contours(ax, cs, lambda s: f"{s:g} m/s")
+    ax.set_title(f"{_run_title(rf)}\nspeed, streamlines; contours {', '.join(f'{s:g}' for s in levels)} m/s",
+                 fontsize=style.FONT_SIZE)
+    return fig
+
+
+# --- a snapshot coloured by species ---------------------------------------------------
+def prepare_snapshot(rf, opt: Options, cache: dict) -> dict:
+    files = rf.snapshot_files()
+    if not files:
+        raise Skip(f"{rf.dir} has no snapshots ({rf.dir / 'snapshots'}/snap_*.csv)")
+    last = max(files, key=style.snapshot_time_s)
+    s = style.read_snapshot(last)
+    t_s, _ = style.flow_series(rf.results)
+    return {"rf": rf, "snap": s, "file": last, "open_s": style.outlet_open_time_s(rf.hopper, t_s),
+            "top_mm": opt.map_top_mm}
+
+
+def draw_snapshot(d: dict, opt: Options):
+    from matplotlib.patches import Patch
+
+    rf, s, h = d["rf"], d["snap"], d["rf"].hopper
+    fig, axes = style.new_figure(1, 2, width_in=SNAPSHOT_SIZE_IN[0], height_in=SNAPSHOT_SIZE_IN[1])
+    fc = np.array(style.SPECIES_COLORS)[np.clip(s.species, 0, 1)]
+    for ax in axes[0]:
+        style.grain_disks(ax, s.x_m, s.y_m, s.radius_m, facecolors=fc)
+        style.draw_hopper(ax, h)
+        style.set_hopper_view(ax, h)
+    # Right: the outlet region enlarged (paper Fig. 1b), the maps' window.
+    top = d["top_mm"] if d["top_mm"] is not None else (h.baffle_height_m + 1.2 * h.width_m) * MM
+    axes[0, 1].set_ylim(max(0.0, h.baffle_height_m * MM - 0.3 * h.width_m * MM), min(top, h.height_m * MM))
+    axes[0, 1].set_title("outlet region")
+    when = f"t = {s.t_s - d['open_s']:.3f} s since the outlet opened" if d["open_s"] is not None else f"t = {s.t_s:.3f} s"
+    axes[0, 0].set_title(f"{len(s.id)} grains")
+    handles = [Patch(fc=c, ec="none", label=f"{n}, d = {dm * MM:.3g} mm") for n, c, dm in
+               zip(style.SPECIES_NAMES, style.SPECIES_COLORS, (h.small_diameter_m, h.big_diameter_m))]
+    handles.append(Patch(fc="none", ec=style.KEY_AREA_COLOR, lw=1.3, label="key area"))
+    fig.legend(handles=handles, loc="outside lower center", ncols=3, frameon=False)
+    fig.suptitle(f"{_run_title(rf)}\n{when} ({d['file'].name})", fontsize=style.FONT_SIZE + 1)
+    return fig
+
+
+# --- paper Fig. 7: key-area angular profiles ------------------------------------------
+PROFILE_PANELS = (("normal_velocity", "vn", "normal_velocity"), ("packing_fraction", "phi_key", "packing_fraction"),
+                  ("flow_rate", "q_sector", None))
+
+
+def prepare_key_profiles(rf, opt: Options, cache: dict) -> dict:
+    m = rf.measurement("key_area")
+    if m is None:
+        raise _absent(rf, "key_area")
+    panels = []
+    for key, label, est in PROFILE_PANELS:
+        try:
+            p = profile(m, key)
+        except PlotInputError as e:
+            raise PlotInputError(f"{rf.path}: key_area.{e}") from None
+        if p is None or not np.isfinite(p[1]).any():
+            raise Skip(f"{rf.path}: key_area has no \"{key}\" profile")
+        panels.append((key, label, p, estimate(m, est) if est else None))
+    return {"rf": rf, "panels": panels, "Q": estimate(m, "flow_rate")}
+
+
+def draw_key_profiles(d: dict, opt: Options):
+    fig, axes = style.new_figure(1, 3, width_in=PROFILES_SIZE_IN[0], height_in=PROFILES_SIZE_IN[1])
+    for ax, (key, label, (x, mean, err), est), tag in zip(axes[0], d["panels"], "abc"):
+        ax.errorbar(x, mean, yerr=np.nan_to_num(err), fmt="o-", ms=4, capsize=2, lw=1.2, color=style.SPECIES_COLORS[0])
+        if est is not None:
+            ax.axhline(est[0], color="0.4", ls="--", lw=1.0, label="key-area mean")
+        ax.set_xlabel(style.LABELS["theta_deg"])
+        ax.set_ylabel(style.LABELS[label])
+        ax.set_xlim(0, 180)
+        ax.set_xticks([0, 45, 90, 135, 180])
+        ax.set_title(f"({tag})", loc="left", fontsize=style.FONT_SIZE)
+    q = d["Q"]
+    qsum = float(np.nansum(d["panels"][2][2][1]))
+    axes[0, 2].set_title(f"$\\Sigma q$ = {qsum:.0f}" + (f", Q = {q[0]:.0f}" if q else ""), loc="right",
+                         fontsize=style.FONT_SIZE - 1)
+    if d["panels"][0][3] is not None:
+        axes[0, 0].legend(loc="lower center", frameon=False)
+    fig.suptitle(_run_title(d["rf"]), fontsize=style.FONT_SIZE)
+    return fig
+
+
+# --- paper Fig. 8: column velocities against height, H_c ------------------------------
+def prepare_columns(rf, opt: Options, cache: dict) -> dict:
+    m = rf.measurement("columns")
+    if m is None:
+        raise _absent(rf, "columns")
+    cols = []
+    for k, name in enumerate(COLUMN_NAMES):
+        try:
+            p = profile(m, f"vy_{name}")
+        except PlotInputError as e:
+            raise PlotInputError(f"{rf.path}: columns.{e}") from None
+        if p is not None and np.isfinite(p[1]).any():
+            cols.append((k, name, p))
+    if not cols:
+        raise Skip(f"{rf.path}: columns has none of the profiles vy_A..vy_E")
+    vals = m.get("values", {})
+    hc, hc_err = vals.get("critical_height_mm"), vals.get("critical_height_err_mm")
+    centres = m.get("extra", {}).get("centres_mm_from_axis")
+    return {"rf": rf, "cols": cols, "hc": None if hc is None else float(hc),
+            "hc_err": None if hc_err is None else float(hc_err),
+            "centres": centres if isinstance(centres, list) and len(centres) == len(COLUMN_NAMES) else None}
+
+
+def draw_columns(d: dict, opt: Options):
+    fig, axes = style.new_figure(width_in=COLUMNS_SIZE_IN[0], height_in=COLUMNS_SIZE_IN[1])
+    ax = axes[0, 0]
+    for k, name, (height, vy, err) in d["cols"]:
+        where = f" ({d['centres'][k]:g} mm from the axis)" if d["centres"] else ""
+        ax.errorbar(vy, height, xerr=np.nan_to_num(err), fmt="o-", ms=3.5, capsize=2, lw=1.2,
+                    color=COLUMN_COLORS[k], label=f"{name}{where}")
+    hc, err = d["hc"], d["hc_err"]
+    if hc is not None and np.isfinite(hc):
+        e = err if err is not None and np.isfinite(err) else 0.0
+        ax.axhspan(hc - e, hc + e, color="0.5", alpha=0.25, lw=0, zorder=0)
+        ax.axhline(hc, color="black", ls="--", lw=1.2, label=f"$H_c$ = {hc:.0f} $\\pm$ {e:.0f} mm")
+    else:
+        ax.plot([], [], " ", label="$H_c$: not found")
+    ax.axvline(0.0, color="0.7", lw=0.8, zorder=0)
+    ax.set_xlabel(style.LABELS["vy"])
+    ax.set_ylabel(style.LABELS["height"])
+    ax.legend(loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
+    ax.set_title(_run_title(d["rf"]), fontsize=style.FONT_SIZE)
+    return fig
+
+
+# --- the outlet flow-rate series ------------------------------------------------------
+def prepare_flow_series(rf, opt: Options, cache: dict) -> dict:
+    t_s, q = style.flow_series(rf.results)
+    if not len(t_s) or len(q) != len(t_s):
+        raise Skip(f"{rf.path}: no outlet flow-rate series ({len(t_s)} times, {len(q)} values)")
+    if rf.schema_version >= 2:
+        m = rf.measurement("outlet_flow") or {}
+        est = (m.get("estimates", {}).get("flow_rate") or {})
+        clogged = (m.get("values", {}).get("clogged") or 0) == 1
+        key = rf.measurement("key_area")
+        key_q = (key or {}).get("series", {}).get("flow_rate", {}).get("values")
+        key_q = np.asarray(key_q, float) if key_q is not None and len(key_q) == len(t_s) else None
+    else:
+        est = rf.results.get("summary", {}).get("outlet_flow_rate") or {}
+        clogged, key_q = False, None
+    open_s = style.outlet_open_time_s(rf.hopper, t_s)
+    return {"rf": rf, "t": t_s - open_s, "q": q, "est": est, "clogged": clogged, "key_q": key_q}
+
+
+def draw_flow_series(d: dict, opt: Options):
+    fig, axes = style.new_figure(width_in=SERIES_SIZE_IN[0], height_in=SERIES_SIZE_IN[1])
+    ax = axes[0, 0]
+    t = d["t"]
+    ax.plot(t, d["q"], color=style.SPECIES_COLORS[0], lw=1.0, label="outlet, per sample")
+    if d["key_q"] is not None:
+        ax.plot(t, d["key_q"], color=style.SPECIES_COLORS[1], lw=0.9, alpha=0.8, label="key area, per sample")
+    est = d["est"]
+    mean, err = est.get("mean"), est.get("stderr")
+    if mean is not None and np.isfinite(mean):
+        e = err if err is not None and np.isfinite(err) else 0.0
+        ax.axhspan(mean - e, mean + e, color="black", alpha=0.2, lw=0)
+        steady = est.get("steady")
+        ax.axhline(mean, color="black", ls="--", lw=1.2,
+                   label=f"block mean {mean:.0f} $\\pm$ {e:.0f}" + ("" if steady is None else
+                                                                     (", steady" if steady else ", not steady")))
+    ax.set_xlabel(style.LABELS["t_open"])
+    ax.set_ylabel(style.LABELS["flow_rate"])
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="lower right", frameon=True, framealpha=0.85, ncols=3 if d["key_q"] is not None else 2,
+              fontsize=style.FONT_SIZE - 2)
+    ax.set_title(_run_title(d["rf"]) + (": CLOGGED" if d["clogged"] else ""), fontsize=style.FONT_SIZE)
+    return fig
+
+
+# name (the PNG's stem) -> (prepare, draw), in drawing order
+RUN_FIGURES = {
+    "fig2_force_map": (prepare_force_map, draw_force_map),
+    "snapshot_species": (prepare_snapshot, draw_snapshot),
+    "fig5_packing_map": (prepare_packing_map, draw_packing_map),
+    "fig5_velocity_map": (prepare_velocity_map, draw_velocity_map),
+    "fig7_key_area_profiles": (prepare_key_profiles, draw_key_profiles),
+    "fig8_columns": (prepare_columns, draw_columns),
+    "flow_series": (prepare_flow_series, draw_flow_series),
+}

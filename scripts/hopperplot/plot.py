@@ -1,0 +1,145 @@
+"""The figures a set of results supports, one PNG each (issue 8).
+
+Usage (also `hopper plot ...`):
+    PYTHONPATH=scripts python3 -m hopperplot.plot RESULTS... [--out DIR] [--only NAME]
+        [--dpi N] [--force-levels 10,35,50] [--speed-levels 0.015,0.06] [--map-top-mm Y]
+
+RESULTS: results.json files or run directories. One run: its figures (figures.py:
+fig2_force_map, snapshot_species, fig5_packing_map, fig5_velocity_map,
+fig7_key_area_profiles, fig8_columns, flow_series) into the run directory (default).
+Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
+sweep_key_area_vs_XB, sweep_Hc_vs_XB) into ./plots (default).
+
+A figure the results cannot support is skipped with one line saying why; `--only NAME`
+(repeatable or comma-separated) draws only those and refuses one it cannot draw. Every
+figure is prepared (its data read and checked) before any is drawn, and each PNG is
+written beside its final name and renamed: bad input exits 2 with one line naming the
+file and what is wrong, and writes nothing.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from . import style
+from .figures import RUN_FIGURES, Options, Skip
+from .style import PlotInputError
+from .sweep_figures import SWEEP_FIGURES, to_point
+
+DPI_RANGE = (20, 600)
+
+
+def _levels(flag: str, text: str) -> tuple[float, ...]:
+    try:
+        v = tuple(float(s) for s in text.split(",") if s.strip())
+    except ValueError:
+        raise PlotInputError(f"{flag}: '{text}' is not a comma-separated list of numbers") from None
+    if not v or any(not x > 0 for x in v):
+        raise PlotInputError(f"{flag}: '{text}': give one or more positive numbers")
+    return v
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, Options]:
+    p = argparse.ArgumentParser(prog="hopper plot", description=__doc__.split("\n")[0])
+    p.add_argument("results", nargs="+", metavar="RESULTS", help="results.json files or run directories")
+    p.add_argument("--out", help="output folder (default: the run directory for one run, ./plots for several)")
+    p.add_argument("--only", action="append", default=[], metavar="NAME", help="draw only these figures")
+    p.add_argument("--dpi", default="150", help="dots per inch (default 150)")
+    p.add_argument("--force-levels", default="10,35,50", help="force contour levels, m_S g* (default 10,35,50)")
+    p.add_argument("--speed-levels", default="0.015,0.06", help="speed contour levels, m/s (default 0.015,0.06)")
+    p.add_argument("--map-top-mm", default=None, help="top of the maps, mm (default Hb + 1.2 W)")
+    a = p.parse_args(argv)
+    try:
+        dpi = int(a.dpi)
+    except ValueError:
+        raise PlotInputError(f"--dpi: '{a.dpi}' is not an integer") from None
+    if not DPI_RANGE[0] <= dpi <= DPI_RANGE[1]:
+        raise PlotInputError(f"--dpi: {dpi} is outside [{DPI_RANGE[0]}, {DPI_RANGE[1]}]")
+    top = None
+    if a.map_top_mm is not None:
+        try:
+            top = float(a.map_top_mm)
+        except ValueError:
+            raise PlotInputError(f"--map-top-mm: '{a.map_top_mm}' is not a number") from None
+    opt = Options(dpi=dpi, force_levels=_levels("--force-levels", a.force_levels),
+                  speed_levels=_levels("--speed-levels", a.speed_levels), map_top_mm=top)
+    a.only = [n.strip().removesuffix(".png") for s in a.only for n in s.split(",") if n.strip()]
+    return a, opt
+
+
+def select(only: list[str], n_runs: int) -> dict:
+    table = RUN_FIGURES if n_runs == 1 else SWEEP_FIGURES
+    for name in only:
+        if name in table:
+            continue
+        if name in RUN_FIGURES or name in SWEEP_FIGURES:
+            need = "one run" if name in RUN_FIGURES else "several runs (a sweep)"
+            raise PlotInputError(f"--only {name}: needs {need}, got {n_runs} results")
+        raise PlotInputError(f"--only {name}: no such figure (one run: {', '.join(RUN_FIGURES)}; "
+                             f"several: {', '.join(SWEEP_FIGURES)})")
+    return {k: v for k, v in table.items() if not only or k in only}
+
+
+def out_dir(out: str | None, rfs: list[style.ResultsFile]) -> Path:
+    d = Path(out) if out is not None else (rfs[0].dir if len(rfs) == 1 else Path("plots"))
+    if d.exists() and not d.is_dir():
+        raise PlotInputError(f"--out: {d} exists and is not a directory")
+    return d
+
+
+def save(fig, path: Path, dpi: int) -> tuple[int, int]:
+    """Writes fig to path atomically (beside it, then rename); returns its pixel size."""
+    import matplotlib.pyplot as plt
+
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.png")
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    w, h = fig.get_size_inches() * dpi
+    plt.close(fig)
+    return round(w), round(h)
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        a, opt = parse_args(sys.argv[1:] if argv is None else argv)
+        rfs = [style.read_results(r) for r in a.results]
+        figures = select(a.only, len(rfs))
+        dest = out_dir(a.out, rfs)
+        cache: dict = {}
+        if len(rfs) > 1:
+            cache["points"] = [to_point(rf) for rf in rfs]
+        target = rfs[0] if len(rfs) == 1 else rfs
+        prepared, skipped = {}, []
+        for name, (prepare, _) in figures.items():
+            try:
+                prepared[name] = prepare(target, opt, cache)
+            except Skip as e:
+                if name in a.only:
+                    raise PlotInputError(f"--only {name}: cannot draw it: {e}") from None
+                skipped.append((name, str(e)))
+    except PlotInputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
+    dest.mkdir(parents=True, exist_ok=True)
+    for name, data in prepared.items():
+        fig = figures[name][1](data, opt)
+        w, h = save(fig, dest / f"{name}.png", opt.dpi)
+        print(f"wrote {dest / name}.png ({w} x {h} px)")
+    for name, why in skipped:
+        print(f"skipped {name}.png: {why}")
+    if len(rfs) > 1 and not a.only:
+        print(f"note: {len(rfs)} results: sweep figures only (give one run for its own figures)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,365 @@
+"""The figures of a sweep (several runs): Q vs D with Beverloo's law (paper Fig. 3), Q vs
+X_B (Fig. 4), key-area v_n and phi vs X_B (Fig. 6), H_c vs X_B (Fig. 9).
+
+Each run is one point. Marks: colour = the group (X_B for Q vs D, D for the X_B plots),
+shape = gamma, filled = DEM, open = Box2D; a clogged run (outlet_flow.values.clogged =
+1) is a cross of its group's colour and is left out of every fit.
+
+Beverloo (SPEC 6): Q = C sqrt(g*) (D - k d_m)^{3/2}, d_m = X_B d_B + (1 - X_B) d_S,
+fitted per (X_B, gamma, engine) as measure/beverloo_fit.cpp does it: weighted least
+squares of y = Q^{2/3} = a + b D with sigma_y = (2/3) Q^{-1/3} sigma_Q, C = b^{3/2} /
+sqrt(g*), k = -a / (b d_m), errors through the (a, b) covariance. A `beverloo.json`
+beside the results (in a run's directory or the one above it, where a sweep writes its
+summary) replaces the Python fit with its numbers:
+    {"fits": [{"x_b": 0.5, "size_ratio": 1.2, "engine": "dem", "c": .., "c_err": ..,
+               "k": .., "k_err": ..}, ...]}
+(one object with c and k at the top level fits every group; size_ratio and engine are
+optional filters; C in (m_S/s) / (sqrt(m/s^2) m^{3/2}), as fit_beverloo returns it).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import style
+from .figures import Options, Skip, estimate
+from .style import MM, PlotInputError
+
+SWEEP_SIZE_IN = (6.4, 4.4)
+KEY_SIZE_IN = (6.4, 6.2)
+GROUP_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000", "#F0E442")
+GAMMA_MARKERS = ("o", "s", "^", "D", "v", "P")
+
+
+@dataclass
+class Point:
+    """One run of a sweep, as the sweep figures see it."""
+
+    rf: style.ResultsFile
+    d_mm: float
+    x_b: float
+    gamma: float
+    engine: str
+    q: tuple[float, float] | None  # (mean, stderr), m_S/s
+    q_source: str  # "key area" or "outlet"
+    clogged: bool
+    vn: tuple[float, float] | None
+    phi: tuple[float, float] | None
+    hc: tuple[float, float] | None  # mm
+
+    @property
+    def d_mass_mean_m(self) -> float:
+        h = self.rf.hopper
+        return self.x_b * h.big_diameter_m + (1.0 - self.x_b) * h.small_diameter_m
+
+
+def to_point(rf: style.ResultsFile) -> Point:
+    g = rf.scene.get("grains", {})
+    x_b = float(g.get("big_mass_fraction", float("nan")))
+    q, source, clogged = estimate(rf.measurement("key_area"), "flow_rate"), "key area", False
+    if rf.schema_version >= 2:
+        out = rf.measurement("outlet_flow") or {}
+        clogged = (out.get("values", {}).get("clogged") or 0) == 1
+        if q is None:
+            q, source = estimate(out, "flow_rate"), "outlet"
+    else:
+        s = rf.results.get("summary", {}).get("outlet_flow_rate")
+        q, source = estimate({"estimates": {"q": s}}, "q"), "outlet"
+    key = rf.measurement("key_area")
+    cols = (rf.measurement("columns") or {}).get("values", {})
+    hc = cols.get("critical_height_mm")
+    hc_err = cols.get("critical_height_err_mm")
+    return Point(rf=rf, d_mm=rf.hopper.outlet_m * MM, x_b=x_b, gamma=rf.hopper.size_ratio, engine=rf.engine, q=q,
+                 q_source=source, clogged=clogged, vn=estimate(key, "normal_velocity"),
+                 phi=estimate(key, "packing_fraction"),
+                 hc=(float(hc), float(hc_err) if hc_err is not None else float("nan"))
+                 if hc is not None and math.isfinite(hc) else None)
+
+
+# --- marks ---------------------------------------------------------------------------
+class Marks:
+    """Colour per group value, marker per gamma, filled DEM / open Box2D, one legend."""
+
+    def __init__(self, points: list[Point], group_of):
+        self.groups = sorted({group_of(p) for p in points})
+        self.gammas = sorted({p.gamma for p in points})
+        self.engines = sorted({p.engine for p in points})
+        self.group_of = group_of
+
+    def color(self, p: Point) -> str:
+        return GROUP_COLORS[self.groups.index(self.group_of(p)) % len(GROUP_COLORS)]
+
+    def style(self, p: Point) -> dict:
+        c = self.color(p)
+        if p.clogged:
+            return dict(marker="x", color=c, mfc=c, mec=c, ms=8, mew=2.0, ls="none")
+        marker = GAMMA_MARKERS[self.gammas.index(p.gamma) % len(GAMMA_MARKERS)]
+        open_ = p.engine == "box2d"
+        return dict(marker=marker, color=c, mec=c, mfc="white" if open_ else c, ms=7, mew=1.5, ls="none")
+
+    def legend_extras(self, ax, clogged: bool) -> list:
+        """Proxy handles that explain the shape and fill (only where they vary)."""
+        from matplotlib.lines import Line2D
+
+        h = []
+        if len(self.gammas) > 1:
+            h += [Line2D([], [], marker=GAMMA_MARKERS[k % len(GAMMA_MARKERS)], color="0.3", ls="none",
+                         label=f"$\\gamma$ = {g:g}") for k, g in enumerate(self.gammas)]
+        if len(self.engines) > 1:
+            h += [Line2D([], [], marker="o", color="0.3", mfc="0.3", ls="none", label="filled: DEM"),
+                  Line2D([], [], marker="o", color="0.3", mfc="white", ls="none", label="open: Box2D")]
+        if clogged:
+            h.append(Line2D([], [], marker="x", color="0.3", mew=2, ls="none", label="clogged (not fitted)"))
+        return h
+
+
+def _errorbar(ax, x, y, yerr, st):
+    e = yerr if yerr is not None and math.isfinite(yerr) else 0.0
+    ax.errorbar([x], [y], yerr=[e], capsize=3, elinewidth=1.0, **st)
+
+
+def _distinct(values) -> int:
+    return len({round(v, 9) for v in values if math.isfinite(v)})
+
+
+# --- Beverloo --------------------------------------------------------------------------
+def fit_beverloo(d_m: np.ndarray, q: np.ndarray, q_err: np.ndarray, g_star: float, grain_d_m: float) -> dict | None:
+    """C, k and errors as measure/beverloo_fit.cpp's fit_beverloo; None with < 3 points
+    or a slope <= 0. Equal weights when some error is missing or zero (then `weighted`
+    is False and the errors come from the scatter)."""
+    if len(d_m) < 3 or _distinct(d_m) < 2:
+        return None
+    y = np.cbrt(q * q)
+    weighted = bool(np.all(np.isfinite(q_err)) and np.all(q_err > 0))
+    sigma_y = (2.0 / 3.0) * q_err / np.cbrt(q) if weighted else np.ones_like(q)
+    w = 1.0 / sigma_y ** 2
+    X = np.column_stack([np.ones_like(d_m), d_m])
+    normal = X.T @ (w[:, None] * X)
+    cov = np.linalg.inv(normal)
+    a, b = cov @ (X.T @ (w * y))
+    if not b > 0:
+        return None
+    resid = (y - a - b * d_m) / sigma_y
+    chi2, ndf = float(resid @ resid), len(d_m) - 2
+    if not weighted and ndf > 0:
+        cov = cov * chi2 / ndf  # errors from the scatter
+    c = b ** 1.5 / math.sqrt(g_star)
+    k = -a / (b * grain_d_m)
+    jac = np.array([[0.0, 1.5 * math.sqrt(b) / math.sqrt(g_star)], [-1.0 / (b * grain_d_m), a / (b * b * grain_d_m)]])
+    ck = jac @ cov @ jac.T
+    return {"c": c, "c_err": math.sqrt(ck[0, 0]), "k": k, "k_err": math.sqrt(ck[1, 1]), "chi2": chi2, "ndf": ndf,
+            "weighted": weighted, "source": "fit"}
+
+
+def find_beverloo_json(points: list[Point]) -> Path | None:
+    seen = []
+    for p in points:
+        for d in (p.rf.dir, p.rf.dir.parent):
+            f = (d / "beverloo.json").resolve()
+            if f.is_file() and f not in seen:
+                seen.append(f)
+    return seen[0] if seen else None
+
+
+def read_beverloo_json(path: Path) -> list[dict]:
+    try:
+        j = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise PlotInputError(f"{path}: unreadable or not JSON ({e})") from None
+    fits = j.get("fits", [j]) if isinstance(j, dict) else None
+    if not isinstance(fits, list):
+        raise PlotInputError(f"{path}: expected {{\"fits\": [{{\"x_b\", \"c\", \"k\", ...}}]}}")
+    out = []
+    for k, f in enumerate(fits):
+        try:
+            out.append({"x_b": None if f.get("x_b") is None else float(f["x_b"]),
+                        "size_ratio": None if f.get("size_ratio") is None else float(f["size_ratio"]),
+                        "engine": f.get("engine"), "c": float(f["c"]), "k": float(f["k"]),
+                        "c_err": float(f.get("c_err", float("nan"))), "k_err": float(f.get("k_err", float("nan"))),
+                        "source": "beverloo.json"})
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise PlotInputError(f"{path}: fits[{k}] needs numbers c and k ({e!r})") from None
+    return out
+
+
+def _match(fits: list[dict], x_b: float, gamma: float, engine: str) -> dict | None:
+    for f in fits:
+        if ((f["x_b"] is None or abs(f["x_b"] - x_b) < 1e-9) and (f["size_ratio"] is None or
+                                                                abs(f["size_ratio"] - gamma) < 1e-9)
+                and (f["engine"] in (None, engine))):
+            return f
+    return None
+
+
+# --- figures ---------------------------------------------------------------------------
+def _q_note(points: list[Point]) -> str:
+    src = sorted({p.q_source for p in points if p.q is not None})
+    return "Q: " + (" and ".join(src)) + (" flow rate" if len(src) == 1 else " flow rates (key area where measured)")
+
+
+def prepare_q_vs_d(rfs, opt: Options, cache: dict) -> dict:
+    pts = [p for p in cache["points"] if p.q is not None]
+    if _distinct([p.d_mm for p in pts]) < 2:
+        raise Skip(f"needs runs of at least two outlet widths D with a flow rate (got "
+                   f"{_distinct([p.d_mm for p in pts])})")
+    bj = find_beverloo_json(pts)
+    file_fits = read_beverloo_json(bj) if bj else None
+    groups: dict = {}
+    for p in pts:
+        groups.setdefault((p.x_b, p.gamma, p.engine), []).append(p)
+    fits = {}
+    for (x_b, gamma, engine), g in groups.items():
+        if file_fits is not None:
+            fits[(x_b, gamma, engine)] = _match(file_fits, x_b, gamma, engine)
+            continue
+        use = [p for p in g if not p.clogged and p.q[0] > 0]
+        fits[(x_b, gamma, engine)] = fit_beverloo(
+            np.array([p.d_mm / MM for p in use]), np.array([p.q[0] for p in use]),
+            np.array([p.q[1] for p in use]), g[0].rf.hopper.g_star_m_s2, g[0].d_mass_mean_m) if use else None
+    return {"points": pts, "groups": groups, "fits": fits, "file": bj}
+
+
+def draw_q_vs_d(d: dict, opt: Options):
+    fig, axes = style.new_figure(width_in=SWEEP_SIZE_IN[0], height_in=SWEEP_SIZE_IN[1])
+    ax = axes[0, 0]
+    pts = d["points"]
+    marks = Marks(pts, lambda p: p.x_b)
+    from matplotlib.lines import Line2D
+
+    handles = []
+    d_max = max(p.d_mm for p in pts)
+    for key, g in sorted(d["groups"].items()):
+        x_b, gamma, engine = key
+        for p in g:
+            _errorbar(ax, p.d_mm, p.q[0], p.q[1], marks.style(p))
+        fit = d["fits"].get(key)
+        c = marks.color(g[0])
+        label = f"$X_B$ = {x_b:g}" + (f", $\\gamma$ = {gamma:g}" if len(marks.gammas) > 1 else "") + \
+                (f", {engine}" if len(marks.engines) > 1 else "")
+        if fit is not None:
+            h, dm = g[0].rf.hopper, g[0].d_mass_mean_m
+            d0 = fit["k"] * dm * MM
+            dd = np.linspace(max(d0, 0.0) + 1e-6, d_max * 1.08, 200)
+            qq = fit["c"] * math.sqrt(h.g_star_m_s2) * np.clip(dd / MM - fit["k"] * dm, 0, None) ** 1.5
+            ax.plot(dd, qq, ls=":" if engine == "dem" else "-.", color=c, lw=1.4)
+            kerr = f" $\\pm$ {fit['k_err']:.2f}" if math.isfinite(fit["k_err"]) else ""
+            label += f": k = {fit['k']:.2f}{kerr}"
+            if fit["source"] == "beverloo.json":
+                label += " (C++ fit)"
+        handles.append(Line2D([], [], color=c, ls=":", **{k: v for k, v in marks.style(g[0]).items()
+                                                           if k not in ("ls", "color")}, label=label))
+    ax.set_xlabel(style.LABELS["D"])
+    ax.set_ylabel(style.LABELS["Q"])
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    handles += marks.legend_extras(ax, any(p.clogged for p in pts))
+    ax.legend(handles=handles, loc="upper left", frameon=False, fontsize=style.FONT_SIZE - 2)
+    src = f"Beverloo from {d['file'].name} (C++ fit)" if d["file"] else \
+        "Beverloo $Q = C\\sqrt{g^*}(D - k\\,d_m)^{3/2}$, weighted fit of $Q^{2/3}$"
+    ax.set_title(f"{src}\n{_q_note(pts)}", fontsize=style.FONT_SIZE - 1)
+    return fig
+
+
+def _vs_xb(pts: list[Point], value, ax, marks: Marks, label_of):
+    """Points (and thin lines per group, X_B order) of value(p) = (mean, err) vs X_B."""
+    groups: dict = {}
+    for p in pts:
+        groups.setdefault((marks.group_of(p), p.gamma, p.engine), []).append(p)
+    for key, g in sorted(groups.items()):
+        g = sorted(g, key=lambda p: p.x_b)
+        ok = [p for p in g if not p.clogged]
+        c = marks.color(g[0])
+        if len(ok) > 1:
+            ax.plot([p.x_b for p in ok], [value(p)[0] for p in ok], color=c, lw=0.9, alpha=0.6,
+                    ls="-" if key[2] == "dem" else "--")
+        for p in g:
+            _errorbar(ax, p.x_b, value(p)[0], value(p)[1], marks.style(p))
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=GROUP_COLORS[k % len(GROUP_COLORS)], marker="o", ls="-", label=label_of(v))
+               for k, v in enumerate(marks.groups)]
+    return handles + marks.legend_extras(ax, any(p.clogged for p in pts))
+
+
+def _need_xb(pts: list[Point], what: str):
+    n = _distinct([p.x_b for p in pts])
+    if n < 2:
+        raise Skip(f"needs runs of at least two mixtures X_B with {what} (got {n})")
+
+
+def _d_gamma(p: Point):
+    return p.d_mm
+
+
+def prepare_q_vs_xb(rfs, opt: Options, cache: dict) -> dict:
+    pts = [p for p in cache["points"] if p.q is not None]
+    _need_xb(pts, "a flow rate")
+    return {"points": pts}
+
+
+def draw_q_vs_xb(d: dict, opt: Options):
+    fig, axes = style.new_figure(width_in=SWEEP_SIZE_IN[0], height_in=SWEEP_SIZE_IN[1])
+    ax = axes[0, 0]
+    pts = d["points"]
+    marks = Marks(pts, _d_gamma)
+    handles = _vs_xb(pts, lambda p: p.q, ax, marks, lambda v: f"D = {v:g} mm")
+    ax.set_xlabel(style.LABELS["XB"])
+    ax.set_ylabel(style.LABELS["Q"])
+    ax.legend(handles=handles, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
+    ax.set_title(_q_note(pts), fontsize=style.FONT_SIZE - 1)
+    return fig
+
+
+def prepare_key_vs_xb(rfs, opt: Options, cache: dict) -> dict:
+    pts = [p for p in cache["points"] if p.vn is not None and p.phi is not None]
+    if not pts:
+        raise Skip("no run has a \"key_area\" measurement with normal_velocity and packing_fraction")
+    _need_xb(pts, "a key-area measurement")
+    return {"points": pts}
+
+
+def draw_key_vs_xb(d: dict, opt: Options):
+    fig, axes = style.new_figure(2, 1, width_in=KEY_SIZE_IN[0], height_in=KEY_SIZE_IN[1], sharex=True)
+    pts = d["points"]
+    marks = Marks(pts, _d_gamma)
+    h = _vs_xb(pts, lambda p: p.vn, axes[0, 0], marks, lambda v: f"D = {v:g} mm")
+    _vs_xb(pts, lambda p: p.phi, axes[1, 0], marks, lambda v: f"D = {v:g} mm")
+    axes[0, 0].set_ylabel(style.LABELS["vn_mean"])
+    axes[1, 0].set_ylabel(style.LABELS["phi_key"])
+    axes[1, 0].set_xlabel(style.LABELS["XB"])
+    axes[0, 0].legend(handles=h, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
+    axes[0, 0].set_title("key area (half annulus over the outlet, width $2 d_S$)", fontsize=style.FONT_SIZE - 1)
+    return fig
+
+
+def prepare_hc_vs_xb(rfs, opt: Options, cache: dict) -> dict:
+    pts = [p for p in cache["points"] if p.hc is not None]
+    if not pts:
+        raise Skip("no run has a \"columns\" measurement with a critical height H_c")
+    _need_xb(pts, "a critical height H_c")
+    return {"points": pts}
+
+
+def draw_hc_vs_xb(d: dict, opt: Options):
+    fig, axes = style.new_figure(width_in=SWEEP_SIZE_IN[0], height_in=SWEEP_SIZE_IN[1])
+    ax = axes[0, 0]
+    pts = d["points"]
+    marks = Marks(pts, _d_gamma)
+    handles = _vs_xb(pts, lambda p: p.hc, ax, marks, lambda v: f"D = {v:g} mm")
+    ax.set_xlabel(style.LABELS["XB"])
+    ax.set_ylabel(style.LABELS["Hc"])
+    ax.legend(handles=handles, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
+    ax.set_title("mass-to-funnel flow transition height (columns B and E)", fontsize=style.FONT_SIZE - 1)
+    return fig
+
+
+SWEEP_FIGURES = {
+    "sweep_Q_vs_D": (prepare_q_vs_d, draw_q_vs_d),
+    "sweep_Q_vs_XB": (prepare_q_vs_xb, draw_q_vs_xb),
+    "sweep_key_area_vs_XB": (prepare_key_vs_xb, draw_key_vs_xb),
+    "sweep_Hc_vs_XB": (prepare_hc_vs_xb, draw_hc_vs_xb),
+}
