@@ -218,6 +218,18 @@ int main(int argc, char** argv) {
                            {"--from", "first frame, s since the outlet opened"}, {"--to", "last frame"}})
     movie->add_option_function<std::string>(
         flag, [&movie_flags, flag](const std::string& v) { movie_flags.insert(movie_flags.end(), {flag, v}); }, doc);
+  // `hopper plot`: drawn by scripts/hopperplot/plot.py, which checks the values itself.
+  std::vector<std::string> plot_args, plot_flags;
+  auto* plot = app.add_subcommand("plot", "draw the figures a run (or a sweep of runs) supports, one PNG each");
+  plot->add_option("results", plot_args, "results.json files or run directories")->required();
+  for (auto [flag, doc] : {std::pair{"--out", "output folder (default: the run directory; ./plots for several)"},
+                           {"--only", "draw only this figure (repeatable; NAME.png stem)"}, {"--dpi", "resolution"},
+                           {"--force-levels", "force contours, m_S g* (default 10,35,50)"},
+                           {"--speed-levels", "speed contours, m/s (default 0.015,0.06)"},
+                           {"--map-top-mm", "top of the maps, mm (default Hb + 1.2 W)"}})
+    plot->add_option_function<std::string>(
+        flag, [&plot_flags, flag](const std::string& v) { plot_flags.insert(plot_flags.end(), {flag, v}); }, doc)
+        ->trigger_on_parse();  // once per occurrence: --only repeats
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -226,6 +238,10 @@ int main(int argc, char** argv) {
   if (*movie) {
     movie_runs.insert(movie_runs.end(), movie_flags.begin(), movie_flags.end());
     return run_python_tool("hopperplot.movie", movie_runs);
+  }
+  if (*plot) {
+    plot_args.insert(plot_args.end(), plot_flags.begin(), plot_flags.end());
+    return run_python_tool("hopperplot.plot", plot_args);
   }
   try {
     if (*run) return cmd_run(c, false);

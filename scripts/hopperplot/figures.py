@@ -291,8 +291,9 @@ def draw_key_profiles(d: dict, opt: Options):
         ax.set_title(f"({tag})", loc="left", fontsize=style.FONT_SIZE)
     q = d["Q"]
     qsum = float(np.nansum(d["panels"][2][2][1]))
-    axes[0, 2].set_title(f"$\\Sigma q$ = {qsum:.0f}" + (f", Q = {q[0]:.0f}" if q else ""), loc="right",
-                         fontsize=style.FONT_SIZE - 1)
+    # The sectors' contributions sum to the key-area Q (SPEC 6): shown as a check.
+    axes[0, 2].text(0.5, 0.04, f"$\\Sigma q$ = {qsum:.0f}" + (f"\nQ = {q[0]:.0f} $\\pm$ {q[1]:.0f}" if q else ""),
+                    transform=axes[0, 2].transAxes, ha="center", va="bottom", fontsize=style.FONT_SIZE - 1)
     if d["panels"][0][3] is not None:
         axes[0, 0].legend(loc="lower center", frameon=False)
     fig.suptitle(_run_title(d["rf"]), fontsize=style.FONT_SIZE)

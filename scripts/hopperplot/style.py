@@ -74,7 +74,7 @@ LABELS = {
     "t": "t (s)",
     "t_open": "time since the outlet opened (s)",
     "speed": "speed |v| (m/s)",
-    "vy": "v_y (m/s)",
+    "vy": "$v_y$ (m/s)",
     "force": "contact force $f_\\Sigma\\,/\\,(m_S\\,g^*)$",
     "flow_rate": "outlet flow rate ($m_S$/s)",
     "packing": "packing fraction $\\phi$",

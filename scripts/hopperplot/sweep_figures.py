@@ -33,6 +33,7 @@ SWEEP_SIZE_IN = (6.4, 4.4)
 KEY_SIZE_IN = (6.4, 6.2)
 GROUP_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000", "#F0E442")
 GAMMA_MARKERS = ("o", "s", "^", "D", "v", "P")
+ENGINE_NAMES = {"dem": "DEM", "box2d": "Box2D"}
 
 
 @dataclass
@@ -101,7 +102,7 @@ class Marks:
         open_ = p.engine == "box2d"
         return dict(marker=marker, color=c, mec=c, mfc="white" if open_ else c, ms=7, mew=1.5, ls="none")
 
-    def legend_extras(self, ax, clogged: bool) -> list:
+    def legend_extras(self, ax, clogged: bool, fitted: bool = False) -> list:
         """Proxy handles that explain the shape and fill (only where they vary)."""
         from matplotlib.lines import Line2D
 
@@ -113,7 +114,7 @@ class Marks:
             h += [Line2D([], [], marker="o", color="0.3", mfc="0.3", ls="none", label="filled: DEM"),
                   Line2D([], [], marker="o", color="0.3", mfc="white", ls="none", label="open: Box2D")]
         if clogged:
-            h.append(Line2D([], [], marker="x", color="0.3", mew=2, ls="none", label="clogged (not fitted)"))
+            h.append(Line2D([], [], marker="x", color="0.3", mew=2, ls="none", label="clogged (not fitted)" if fitted else "clogged"))
         return h
 
 
@@ -239,7 +240,7 @@ def draw_q_vs_d(d: dict, opt: Options):
         fit = d["fits"].get(key)
         c = marks.color(g[0])
         label = f"$X_B$ = {x_b:g}" + (f", $\\gamma$ = {gamma:g}" if len(marks.gammas) > 1 else "") + \
-                (f", {engine}" if len(marks.engines) > 1 else "")
+                (f", {ENGINE_NAMES.get(engine, engine)}" if len(marks.engines) > 1 else "")
         if fit is not None:
             h, dm = g[0].rf.hopper, g[0].d_mass_mean_m
             d0 = fit["k"] * dm * MM
@@ -250,13 +251,14 @@ def draw_q_vs_d(d: dict, opt: Options):
             label += f": k = {fit['k']:.2f}{kerr}"
             if fit["source"] == "beverloo.json":
                 label += " (C++ fit)"
-        handles.append(Line2D([], [], color=c, ls=":", **{k: v for k, v in marks.style(g[0]).items()
-                                                           if k not in ("ls", "color")}, label=label))
+        shown = next((p for p in g if not p.clogged), g[0])
+        handles.append(Line2D([], [], color=c, ls=":" if engine == "dem" else "-.",
+                              **{k: v for k, v in marks.style(shown).items() if k not in ("ls", "color")}, label=label))
     ax.set_xlabel(style.LABELS["D"])
     ax.set_ylabel(style.LABELS["Q"])
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
-    handles += marks.legend_extras(ax, any(p.clogged for p in pts))
+    handles += marks.legend_extras(ax, any(p.clogged for p in pts), fitted=True)
     ax.legend(handles=handles, loc="upper left", frameon=False, fontsize=style.FONT_SIZE - 2)
     src = f"Beverloo from {d['file'].name} (C++ fit)" if d["file"] else \
         "Beverloo $Q = C\\sqrt{g^*}(D - k\\,d_m)^{3/2}$, weighted fit of $Q^{2/3}$"

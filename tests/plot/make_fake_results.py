@@ -107,7 +107,7 @@ def columns() -> dict:
 def key_area(q: float) -> dict:
     theta = [(k + 0.5) * 180.0 / SECTORS for k in range(SECTORS)]
     s = np.sin(np.radians(theta))
-    vn = 0.05 + 0.1 * s
+    vn = (0.05 + 0.1 * s) * math.sqrt(q / 500.0)  # faster through wider outlets
     phi = 0.78 - 0.05 * np.cos(np.radians(theta)) ** 2
     qs = q * vn * phi / np.sum(vn * phi)  # the sectors sum to Q
     prof = lambda mean, err, unit: {"x_name": "theta", "x_unit": "deg", "unit": unit, "x": theta,  # noqa: E731

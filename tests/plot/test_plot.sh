@@ -1,0 +1,160 @@
+#!/usr/bin/env bash
+# `hopper plot` as a user meets it: hand-made schema-2 results (make_fake_results.py:
+# key_area, fields, columns of known shapes, a fields.bin), one real tiny run, a schema-1
+# results file, a sweep of fakes; which PNGs appear at which pixel sizes, the skipped
+# figures reported, the Beverloo fit recovering the law the fakes were made from, and
+# exit code 2 with nothing written for every bad input.
+set -u
+hopper="$1"
+cd "$(dirname "$0")/../.."
+py=/usr/bin/python3
+if ! $py -c "import matplotlib, numpy, PIL" 2>/dev/null; then
+  echo "SKIP: $py lacks matplotlib/numpy/PIL (bash scripts/setup.sh)"
+  exit 0
+fi
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+expect() {  # expect CODE PATTERN -- command...
+  local code=$1 pat=$2
+  shift 3
+  out=$("$@" 2>&1)
+  rc=$?
+  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
+  echo "$out" | grep -q -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
+  ok
+}
+size() { $py -c "from PIL import Image; print(*Image.open('$1').size)"; }
+has_size() {  # has_size FILE "W H"
+  [ -f "$1" ] || { bad "$1 was not written"; return; }
+  local s
+  s=$(size "$1")
+  [ "$s" = "$2" ] && ok || bad "$1 is $s px (wanted $2)"
+}
+fake() { $py tests/plot/make_fake_results.py "$@"; }
+single=(fig2_force_map snapshot_species fig5_packing_map fig5_velocity_map fig7_key_area_profiles fig8_columns flow_series)
+
+# --- one hand-made run: every figure but the snapshot (it has none), at fixed sizes ------
+fake "$tmp/fake"
+expect 0 "skipped snapshot_species.png: .* has no snapshots" -- "$hopper" plot "$tmp/fake"
+f="$tmp/fake"
+has_size "$f/fig2_force_map.png" "810 840"      # 5.4 x 5.6 in at 150 dpi
+has_size "$f/fig5_packing_map.png" "810 840"
+has_size "$f/fig5_velocity_map.png" "810 840"
+has_size "$f/fig7_key_area_profiles.png" "1050 435"  # 7.0 x 2.9 in
+has_size "$f/fig8_columns.png" "810 720"        # 5.4 x 4.8 in
+has_size "$f/flow_series.png" "1050 480"        # 7.0 x 3.2 in
+[ ! -e "$f/snapshot_species.png" ] && ok || bad "snapshot_species.png drawn for a run without snapshots"
+ls -a "$f" | grep -q '\.tmp' && bad "a temporary PNG was left behind" || ok
+# A results.json path, --out, --dpi (sizes scale with it), --only repeated and comma-separated.
+expect 0 "wrote .*flow_series.png (700 x 320 px)" -- "$hopper" plot "$f/results.json" --out "$tmp/only" --dpi 100 \
+  --only fig2_force_map --only fig8_columns,flow_series.png
+[ "$(ls "$tmp/only" | tr '\n' ' ')" = "fig2_force_map.png fig8_columns.png flow_series.png " ] && ok ||
+  bad "--only wrote: $(ls "$tmp/only")"
+has_size "$tmp/only/fig2_force_map.png" "540 560"
+# The force map is drawn from the grid: the contour colour of the top level (50) appears,
+# and moving the levels above the data (--force-levels 500) removes it.
+expect 0 "wrote" -- "$hopper" plot "$f" --out "$tmp/lv" --only fig2_force_map --force-levels 500
+n_level() { $py -c "
+from PIL import Image; import numpy as np
+a = np.asarray(Image.open('$1').convert('RGB')).astype(int)
+print(int(((abs(a[..., 0] - 0x00) < 20) & (abs(a[..., 1] - 0x72) < 20) & (abs(a[..., 2] - 0xB2) < 20)).sum()))"; }
+[ "$(n_level "$f/fig2_force_map.png")" -gt 300 ] && [ "$(n_level "$tmp/lv/fig2_force_map.png")" -lt 50 ] && ok ||
+  bad "contour of level 50: $(n_level "$f/fig2_force_map.png") px drawn, $(n_level "$tmp/lv/fig2_force_map.png") px with levels above the data"
+
+# --- a real tiny run (as tests/plot/test_movie.sh makes it): its snapshot and flow series --
+tiny=(--set fill.grain_count=150 --set hopper.height_mm=60 --set fill.fill_height_mm=40
+      --set run.transient_s=0.02 --set run.duration_s=0.1 --set output.snapshot_interval_s=0.05
+      --set output.vtp=false --quiet)
+expect 0 "150 grains" -- "$hopper" run data/scenes/default.toml --out "$tmp/real" "${tiny[@]}"
+expect 0 "wrote" -- "$hopper" plot "$tmp/real"
+has_size "$tmp/real/snapshot_species.png" "1050 900"  # 7.0 x 6.0 in
+has_size "$tmp/real/flow_series.png" "1050 480"
+for n in "${single[@]}"; do  # every figure is either drawn or skipped with its reason
+  [ -f "$tmp/real/$n.png" ] || echo "$out" | grep -q "^skipped $n.png: " && ok || bad "$n neither drawn nor reported"
+done
+
+# --- schema 1 (data/runs/paper_D30): the flow series only ----------------------------------
+expect 0 "skipped fig2_force_map.png: .*schema 1" -- "$hopper" plot data/runs/paper_D30/results.json --out "$tmp/v1"
+[ "$(ls "$tmp/v1")" = "flow_series.png" ] && ok || bad "schema 1 wrote: $(ls "$tmp/v1")"
+
+# --- a sweep of fakes: X_B 0, 0.5, 1 x D 10..22 mm (DEM), Box2D at X_B 0.5, one clogged ------
+for xb in 0 0.5 1; do
+  for d in 10 14 18 22; do fake "$tmp/sweep/x${xb}_d$d" --xb $xb --outlet-mm $d --no-fields; done
+done
+fake "$tmp/sweep/x0_d8" --xb 0 --outlet-mm 8 --clogged --no-fields
+for d in 10 14 18 22; do fake "$tmp/sweep/b2_d$d" --xb 0.5 --outlet-mm $d --engine box2d --c 2.5e5 --no-fields; done
+expect 0 "sweep figures only" -- "$hopper" plot "$tmp"/sweep/*/results.json --out "$tmp/sw"
+has_size "$tmp/sw/sweep_Q_vs_D.png" "960 660"      # 6.4 x 4.4 in
+has_size "$tmp/sw/sweep_Q_vs_XB.png" "960 660"
+has_size "$tmp/sw/sweep_key_area_vs_XB.png" "960 930"
+has_size "$tmp/sw/sweep_Hc_vs_XB.png" "960 660"
+# The weighted fit of Q^(2/3) gives back the law the fakes follow (C 2.6e5 DEM, 2.5e5
+# Box2D, k 1.5), with the clogged run (Q = 5 at D = 8 mm, far off the law) left out.
+fit_check() {
+  PYTHONPATH=scripts $py - "$@" <<'EOF'
+import sys
+from hopperplot import style, sweep_figures as sf
+from hopperplot.figures import Options
+rfs = [style.read_results(p) for p in sys.argv[2:]]
+d = sf.prepare_q_vs_d(rfs, Options(), {"points": [sf.to_point(r) for r in rfs]})
+for (x_b, gamma, engine), fit in sorted(d["fits"].items()):
+    print(f"{x_b:g} {engine} {fit['source']} {fit['c']:.6g} {fit['k']:.6f}")
+EOF
+}
+got=$(fit_check x "$tmp"/sweep/*/results.json | tr '\n' ';')
+want="0 dem fit 260000 1.500000;0.5 box2d fit 250000 1.500000;0.5 dem fit 260000 1.500000;1 dem fit 260000 1.500000;"
+[ "$got" = "$want" ] && ok || bad "Beverloo fits: '$got' (wanted '$want')"
+# A beverloo.json of the C++ fit beside the results replaces the Python fit.
+echo '{"fits": [{"x_b": 0.5, "engine": "dem", "c": 2.0e5, "k": 1.7, "c_err": 1e3, "k_err": 0.02},
+                {"x_b": 0, "c": 2.1e5, "k": 1.6}]}' > "$tmp/sweep/beverloo.json"
+got=$(fit_check x "$tmp"/sweep/x0_d1*/results.json "$tmp"/sweep/x0.5_d1*/results.json | tr '\n' ';')
+[ "$got" = "0 dem beverloo.json 210000 1.600000;0.5 dem beverloo.json 200000 1.700000;" ] && ok ||
+  bad "beverloo.json fits: '$got'"
+expect 0 "wrote .*sweep_Q_vs_D.png" -- "$hopper" plot "$tmp"/sweep/x0_d1* "$tmp"/sweep/x0.5_d1* --out "$tmp/swj" \
+  --only sweep_Q_vs_D
+rm "$tmp/sweep/beverloo.json"
+# One outlet width only: no Q(D) figure, said so; the X_B figures still drawn.
+expect 0 "skipped sweep_Q_vs_D.png: needs runs of at least two outlet widths" -- \
+  "$hopper" plot "$tmp"/sweep/x*_d14 --out "$tmp/sw14"
+[ -f "$tmp/sw14/sweep_Q_vs_XB.png" ] && [ ! -e "$tmp/sw14/sweep_Q_vs_D.png" ] && ok || bad "sweep at one D wrote: $(ls "$tmp/sw14")"
+# Default output folder of a sweep: ./plots (here, in a scratch working directory).
+mkdir "$tmp/cwd"
+(cd "$tmp/cwd" && "$hopper" plot "$tmp"/sweep/x*_d14 --only sweep_Q_vs_XB >/dev/null 2>&1)
+[ -f "$tmp/cwd/plots/sweep_Q_vs_XB.png" ] && ok || bad "a sweep's default output is not ./plots"
+
+# --- bad input: exit 2, one line naming the file and what is wrong, nothing written --------
+mkdir -p "$tmp/bad"
+fake "$tmp/bad/v3" && sed -i 's/"schema_version": 2/"schema_version": 3/' "$tmp/bad/v3/results.json"
+fake "$tmp/bad/short" && truncate -s -8 "$tmp/bad/short/fields.bin"
+fake "$tmp/bad/nobin" && rm "$tmp/bad/nobin/fields.bin"
+mkdir -p "$tmp/bad/other" && echo '{"schema": "something-else"}' > "$tmp/bad/other/results.json"
+mkdir -p "$tmp/bad/binary" && printf '\x89PNG\x00\xff' > "$tmp/bad/binary/results.json"
+mkdir -p "$tmp/bad/empty"
+echo x > "$tmp/bad/afile"
+o="$tmp/err/out"
+expect 2 "schema_version 3 is not 1 or 2" -- "$hopper" plot "$tmp/bad/v3" --out "$o"
+expect 2 "fields.bin: 230392 bytes, but nx \* ny \* arrays = 40 \* 120 \* 6" -- "$hopper" plot "$tmp/bad/short" --out "$o"
+expect 2 "fields.bin: 230392 bytes" -- "$hopper" plot "$tmp/bad/short"  # default output: its own directory
+expect 2 "fields.bin: unreadable" -- "$hopper" plot "$tmp/bad/nobin" --out "$o"
+expect 2 "not a hopper-results file" -- "$hopper" plot "$tmp/bad/other" --out "$o"
+expect 2 "results.json: not JSON" -- "$hopper" plot "$tmp/bad/binary" --out "$o"
+expect 2 "results.json: missing" -- "$hopper" plot "$tmp/bad/empty" --out "$o"
+expect 2 "nowhere.json: no such file or directory" -- "$hopper" plot "$tmp/nowhere.json" --out "$o"
+expect 2 "not a hopper-results file" -- "$hopper" plot "$tmp/fake" "$tmp/bad/other" --out "$o"  # one bad of several
+expect 2 "--only fig8_columns: cannot draw it: .*no \"columns\" measurement" -- \
+  "$hopper" plot data/runs/paper_D30 --out "$o" --only fig8_columns
+expect 2 "--only fig9: no such figure" -- "$hopper" plot "$tmp/fake" --out "$o" --only fig9
+expect 2 "--only sweep_Q_vs_D: needs several runs" -- "$hopper" plot "$tmp/fake" --out "$o" --only sweep_Q_vs_D
+expect 2 "--only fig2_force_map: needs one run" -- "$hopper" plot "$tmp/fake" "$tmp/fake" --out "$o" --only fig2_force_map
+expect 2 "--only sweep_Q_vs_D: cannot draw it" -- "$hopper" plot "$tmp"/sweep/x*_d14 --out "$o" --only sweep_Q_vs_D
+expect 2 "--dpi: 5 is outside \[20, 600\]" -- "$hopper" plot "$tmp/fake" --out "$o" --dpi 5
+expect 2 "--force-levels: 'ten' is not a comma-separated list" -- "$hopper" plot "$tmp/fake" --out "$o" --force-levels ten
+expect 2 "--out: .*afile exists and is not a directory" -- "$hopper" plot "$tmp/fake" --out "$tmp/bad/afile"
+expect 2 "run .bash scripts/setup.sh" -- env PYTHONPATH=scripts $py -S -m hopperplot.plot "$tmp/fake" --out "$o"
+[ ! -e "$tmp/err" ] && ok || bad "a refused plot wrote: $(find "$tmp/err")"
+[ -z "$(find "$tmp/bad" -name '*.png')" ] && ok || bad "a refused plot wrote into a run directory: $(find "$tmp/bad" -name '*.png')"
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]
