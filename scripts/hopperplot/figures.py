@@ -79,6 +79,8 @@ def _fields(rf: style.ResultsFile, array: str, cache: dict):
         raise _absent(rf, "fields")
     if array not in f.arrays:
         raise Skip(f"{rf.path}: fields has no \"{array}\" array (has {', '.join(f.arrays)})")
+    if f.nx < 2 or f.ny < 2:
+        raise Skip(f"{rf.path}: the fields grid is {f.nx} x {f.ny} cells, too small for a map")
     if not np.isfinite(f.arrays[array]).any():
         raise Skip(f"{rf.path}: fields \"{array}\" is NaN in every cell (no samples?)")
     return f
@@ -113,6 +115,15 @@ def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label)
     cb = fig.colorbar(im, ax=ax, extend=extend, shrink=0.9)
     cb.set_label(cb_label)
     return im
+
+
+def _contour(ax, x, y, z, levels, colors, lw):
+    """Contour lines; levels outside the data draw nothing, without matplotlib's warning."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return ax.contour(x, y, np.ma.masked_invalid(z), levels=levels, colors=colors, linewidths=lw, zorder=3)
 
 
 def _label_contours(ax, cs, fmt) -> None:
@@ -150,14 +161,16 @@ def draw_force_map(d: dict, opt: Options):
     force = f.arrays["force_mS_gstar"]
     rows = _window_rows(f, window)
     norm = _norm_from(force[rows], None, 99.5)
-    norm.vmax = max(norm.vmax, 1.15 * max(opt.force_levels))  # the top level stays inside the scale
+    near = [v for v in opt.force_levels if v <= 1.5 * norm.vmax]
+    if near:  # the top level near the data stays inside the colour scale
+        norm.vmax = max(norm.vmax, 1.15 * max(near))
     fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
     ax = axes[0, 0]
     _draw_map(fig, ax, rf, f, force, window, style.FORCE_CMAP, norm, "max", "contact force / ($m_S\\,g^*$)")
     xc, yc = f.centres_mm()
     levels = sorted(opt.force_levels)
     colors = [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(len(levels))]
-    cs = ax.contour(xc, yc, np.ma.masked_invalid(force), levels=levels, colors=colors, linewidths=1.6, zorder=2)
+    cs = _contour(ax, xc, yc, force, levels, colors, 1.6)
     _label_contours(ax, cs, "%g")
     ax.set_title(f"{_run_title(rf)}\ncontours {', '.join(f'{v:g}' for v in levels)} $m_S\\,g^*$; "
                  f"{f.samples} samples", fontsize=style.FONT_SIZE)
@@ -212,9 +225,8 @@ def draw_velocity_map(d: dict, opt: Options):
         ax.streamplot(xc, yc[rows], u, v, color=style.STREAM_COLOR, density=1.1, linewidth=0.7, arrowsize=0.7,
                       zorder=2)
     levels = sorted(opt.speed_levels)
-    cs = ax.contour(xc, yc[rows], np.ma.masked_invalid(speed), levels=levels,
-                    colors=[LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))],
-                    linewidths=1.5, zorder=3)
+    cs = _contour(ax, xc, yc[rows], speed, levels,
+                  [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))], 1.5)
     _label_contours(ax, cs, lambda s: f"{s:g} m/s")
     ax.set_title(f"{_run_title(rf)}\nspeed, streamlines; contours {', '.join(f'{s:g}' for s in levels)} m/s",
                  fontsize=style.FONT_SIZE)

@@ -129,7 +129,8 @@ def main(argv: list[str] | None = None) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # files only, no display
-    dest.mkdir(parents=True, exist_ok=True)
+    if prepared:
+        dest.mkdir(parents=True, exist_ok=True)
     for name, data in prepared.items():
         fig = figures[name][1](data, opt)
         w, h = save(fig, dest / f"{name}.png", opt.dpi)
