@@ -248,8 +248,15 @@ def prepare_snapshot(rf, opt: Options, cache: dict) -> dict:
 def draw_snapshot(d: dict, opt: Options):
     from matplotlib.patches import Patch
 
+    import matplotlib.pyplot as plt
+
     rf, s, h = d["rf"], d["snap"], d["rf"].hopper
-    fig, axes = style.new_figure(1, 2, width_in=SNAPSHOT_SIZE_IN[0], height_in=SNAPSHOT_SIZE_IN[1])
+    style.apply_style()
+    fig = plt.figure(figsize=SNAPSHOT_SIZE_IN, layout="constrained")
+    gs = fig.add_gridspec(2, 2, height_ratios=[1.0, 0.06])  # a bottom row for the legend
+    axes = np.array([[fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[0, 1])]])
+    leg = fig.add_subplot(gs[1, :])
+    leg.axis("off")
     fc = np.array(style.SPECIES_COLORS)[np.clip(s.species, 0, 1)]
     for ax in axes[0]:
         style.grain_disks(ax, s.x_m, s.y_m, s.radius_m, facecolors=fc)
@@ -264,7 +271,7 @@ def draw_snapshot(d: dict, opt: Options):
     handles = [Patch(fc=c, ec="none", label=f"{n}, d = {dm * MM:.3g} mm") for n, c, dm in
                zip(style.SPECIES_NAMES, style.SPECIES_COLORS, (h.small_diameter_m, h.big_diameter_m))]
     handles.append(Patch(fc="none", ec=style.KEY_AREA_COLOR, lw=1.3, label="key area"))
-    fig.legend(handles=handles, loc="outside lower center", ncols=3, frameon=False)
+    leg.legend(handles=handles, loc="center", ncols=3, frameon=False, borderaxespad=0)
     fig.suptitle(f"{_run_title(rf)}\n{when} ({d['file'].name})", fontsize=style.FONT_SIZE + 1)
     return fig
 

@@ -5,7 +5,7 @@
 # figures reported, the Beverloo fit recovering the law the fakes were made from, and
 # exit code 2 with nothing written for every bad input.
 set -u
-hopper="$1"
+hopper=$(realpath "$1")  # absolute: one check runs in another directory
 cd "$(dirname "$0")/../.."
 py=/usr/bin/python3
 if ! $py -c "import matplotlib, numpy, PIL" 2>/dev/null; then
