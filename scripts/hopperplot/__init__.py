@@ -3,6 +3,8 @@
 - `style`: the one figure style of the project, colour maps, and readers for a run
   directory (results.json, snapshots) and the hopper geometry of its resolved scene.
 - `movie`: `python3 -m hopperplot.movie RUN_DIR [RUN_DIR2]` (also `hopper movie`).
+- `plot`: `python3 -m hopperplot.plot RESULTS... [--out DIR]` (also `hopper plot`): the
+  figures of one run (`figures`) or of a sweep (`sweep_figures`), one PNG each.
 
 Importing the package checks for matplotlib and numpy once, so every tool (and `hopper
 movie`, `hopper plot`, which run them) exits 2 with the fix instead of a traceback.
