@@ -12,7 +12,10 @@
 namespace hopper {
 
 enum class TangentialStiffness { mindlin, paper };  // SPEC 3: S_t = 8 G* sqrt(R* dn) | 8 E* sqrt(R* dn)
-enum class SceneKind { hopper, free };              // hopper protocol, or explicit walls + grains only
+enum class SceneKind { hopper, free };
+// The quantities an adaptive run can aim at (run.target_quantity): "observer.series".
+inline constexpr const char* kTargetQuantities[] = {"outlet_flow.flow_rate", "key_area.flow_rate",
+                                                    "key_area.packing_fraction", "key_area.normal_velocity"};              // hopper protocol, or explicit walls + grains only
 
 struct Segment {  // a wall: line segment, contact on both faces and at the end points
   double x0_m, y0_m, x1_m, y1_m;
@@ -63,6 +66,10 @@ struct Scene {
   } settle;
   struct Run {
     double transient_s, duration_s, sample_interval_s, block_count;
+    double max_transient_s;    // > transient_s: extend the transient until the flow is steady
+    double target_rel_error;   // > 0: stop measuring once the target quantity's error is this small
+    int target_quantity;       // index into kTargetQuantities
+    double min_duration_s;     // measure at least this long before stopping on the target
   } run;
   struct Recycle {
     double check_interval_s;

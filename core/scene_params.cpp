@@ -96,6 +96,18 @@ const std::array kParams = {
     REAL("run", "sample_interval_s", run.sample_interval_s, 0.01, 1e-6, 100, 1.0,
          "time between samples of the measurements (flow-rate time series bin)"),
     REAL("run", "block_count", run.block_count, 10, 2, 1000, 1.0, "blocks for block-averaged error bars"),
+    REAL("run", "max_transient_s", run.max_transient_s, 0, 0, 1e5, 1.0,
+         "steady-state detection: while the flow is not steady, extend the transient by transient_s, up to this "
+         "(0: a fixed transient)"),
+    REAL("run", "target_rel_error", run.target_rel_error, 0, 0, 1, 1.0,
+         "adaptive run: stop measuring once the relative standard error of target_quantity is below this "
+         "(0: measure duration_s; duration_s is then the cap)"),
+    ParamSpec{"run", "target_quantity", ParamKind::choice, 0, 0, 3, 1.0,
+              "outlet_flow.flow_rate|key_area.flow_rate|key_area.packing_fraction|key_area.normal_velocity",
+              "the quantity target_rel_error applies to", nullptr, nullptr, nullptr,
+              [](Scene& s, int v) { s.run.target_quantity = v; }, [](const Scene& s) { return s.run.target_quantity; }},
+    REAL("run", "min_duration_s", run.min_duration_s, 0.5, 0, 1e6, 1.0,
+         "adaptive run: measure at least this long before stopping on the target"),
 
     REAL("recycle", "check_interval_s", recycle.check_interval_s, 1e-4, 1e-9, 1, 1.0,
          "how often grains below y = 0 are moved to the top"),

@@ -8,6 +8,7 @@
 #pragma once
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -30,6 +31,8 @@ struct Sample {
   PhaseKind phase;
   double dt_s;            // simulated time since the previous sample
   const Simulator& sim;   // for what only the engine knows (its own energy sum)
+  std::int64_t index;     // this sample's number in its phase, 0-based
+  std::int64_t samples;   // the phase's planned length
 };
 
 // What observers ask of the loop after a sample. The loop applies removals and kicks
@@ -59,6 +62,11 @@ class Observer {
   virtual void load(std::istream& in) = 0;
   // Its part of the results: called once at the end of the run.
   virtual void write(Measurement& out) const = 0;
+  // The run's whole list, handed over once it is complete (for observers that read others).
+  virtual void bind(const std::vector<std::unique_ptr<Observer>>& /*all*/) {}
+  // A per-sample series it keeps, by key (for observers that decide on others' data,
+  // e.g. the adaptive stop); nullptr when it has none of that name.
+  virtual const std::vector<double>* series_data(const std::string& /*key*/) const { return nullptr; }
 };
 
 }  // namespace hopper

@@ -1,5 +1,6 @@
 #include "observers.hpp"
 
+#include "adaptive_stop.hpp"
 #include "bulk_packing.hpp"
 #include "kinetic_energy.hpp"
 #include "outlet_flow.hpp"
@@ -12,6 +13,8 @@ std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s) {
   if (hopper) o.push_back(std::make_unique<OutletFlow>(s));
   if (hopper) o.push_back(std::make_unique<BulkPacking>(s));
   o.push_back(std::make_unique<KineticEnergy>());
+  const bool adaptive = s.run.target_rel_error > 0 || s.run.max_transient_s > s.run.transient_s;
+  if (hopper && adaptive) o.push_back(std::make_unique<AdaptiveStop>(s));  // last: it reads the others
   return o;
 }
 

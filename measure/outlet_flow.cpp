@@ -60,6 +60,7 @@ void OutletFlow::begin_phase(PhaseKind k, const Snapshot& snap) {
 
 void OutletFlow::observe(const Sample& s, Actions&) {
   const double mass = counter_.update(s.snap);
+  if (s.phase == PhaseKind::transient) transient_rate_.push_back(mass / m_small_ / s.dt_s);
   if (!is_measured(s.phase)) return;
   rate_.push_back(mass / m_small_ / s.dt_s);
   mass_out_kg_ += mass;
@@ -69,14 +70,20 @@ void OutletFlow::on_edit(const Snapshot& after, std::span<const std::uint32_t> i
 
 void OutletFlow::save(std::ostream& o) const {
   counter_.save(o);
-  bin::put_vec(o, rate_);
+  bin::put_vec(o, rate_), bin::put_vec(o, transient_rate_);
   bin::put(o, mass_out_kg_);
 }
 
 void OutletFlow::load(std::istream& in) {
   counter_.load(in);
-  bin::get_vec(in, rate_);
+  bin::get_vec(in, rate_), bin::get_vec(in, transient_rate_);
   bin::get(in, mass_out_kg_);
+}
+
+const std::vector<double>* OutletFlow::series_data(const std::string& key) const {
+  if (key == "flow_rate") return &rate_;
+  if (key == "transient_flow_rate") return &transient_rate_;
+  return nullptr;
 }
 
 void OutletFlow::write(Measurement& m) const {

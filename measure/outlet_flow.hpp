@@ -44,12 +44,15 @@ class OutletFlow final : public Observer {
   void save(std::ostream& out) const override;
   void load(std::istream& in) override;
   void write(Measurement& out) const override;
+  // "flow_rate": the measured series; "transient_flow_rate": the same during transients.
+  const std::vector<double>* series_data(const std::string& key) const override;
 
  private:
   OutletFlowCounter counter_;
   double m_small_;
   int blocks_;
   std::vector<double> rate_;  // m_S/s per measured sample
+  std::vector<double> transient_rate_;  // m_S/s per transient sample
   double mass_out_kg_ = 0;    // in measured phases
 };
 

@@ -87,6 +87,7 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
     files = f.get();
     observers.push_back(std::move(f));
   }
+  for (auto& o : observers) o->bind(observers);
   RunState st;
   st.observers = &observers;
   const std::string ckpt = opt.out_dir.empty() ? "" : opt.out_dir + "/checkpoint.bin";
@@ -125,7 +126,7 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
       if (sim.step() >= cur.sample_end_step) {  // a whole sample: measure it
         cur.sample_end_step = 0;
         sim.snapshot(snap);
-        const Sample smp{snap, p.kind, sim.time() - cur.sample_start_s, sim};
+        const Sample smp{snap, p.kind, sim.time() - cur.sample_start_s, sim, cur.k, p.samples};
         for (auto& o : observers) o->observe(smp, act);
         if (is_measured(p.kind)) {
           st.t_s.push_back(sim.time());
