@@ -83,7 +83,7 @@ list(FILTER RUN_SRC EXCLUDE REGEX ".*_main\\.cpp$")
 add_library(hopper_run STATIC ${RUN_SRC})
 target_link_libraries(hopper_run PUBLIC hopper_measure hopper_engine hopper_box2d nlohmann_json::nlohmann_json)
 
-add_executable(hopper app/main.cpp app/cli_errors.cpp app/input_checks.cpp app/python_tool.cpp)
+add_executable(hopper app/main.cpp app/cli_errors.cpp app/input_checks.cpp app/python_tool.cpp app/cmd_sweep.cpp)
 target_link_libraries(hopper PRIVATE hopper_run CLI11::CLI11)
 
 enable_testing()

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "app/cli_errors.hpp"
+#include "app/cmd_sweep.hpp"
 #include "app/input_checks.hpp"
 #include "app/python_tool.hpp"
 #include "core/material.hpp"
@@ -205,6 +206,19 @@ int main(int argc, char** argv) {
       ->check(cli::positive_number());
   trade->add_flag("--recompute", c.recompute, "recompute deviations, Pareto front and probes of OUT/tradeoff.json");
   trade->add_flag("--no-snapshot-row", c.no_snapshot_row, "leave out the snapshot-cost row (large scenes)");
+  SweepArgs sw;
+  auto* sweep = app.add_subcommand("sweep", "run a sweep file: every run in parallel processes, merged table, Beverloo fits");
+  sweep->add_option("sweep", sw.file, "sweep file (TOML; see protocol/sweep_file.hpp and README)")->required();
+  sweep->add_option("--out", sw.out, "output folder (default out/<sweep name>)");
+  sweep->add_option("--set", sw.sets, "override a parameter of every run: section.key=value (repeatable)");
+  sweep->add_option("--jobs", sw.jobs, "runs at once (default: the sweep file's, else the number of cores)")
+      ->check(cli::integer_in(1, 1024));
+  sweep->add_option("--threads", sw.threads, "threads per run (default: the sweep file's, else 1)")
+      ->check(cli::integer_in(1, 256));
+  sweep->add_option("--emit", sw.emit, "write the sweep out instead of running it: slurm or parallel")
+      ->check(cli::one_of({"slurm", "parallel"}));
+  sweep->add_flag("--merge", sw.merge, "only merge the finished runs into the table (after --emit)");
+  sweep->add_flag("--quiet", sw.quiet, "no progress output");
   bool markdown = false;
   auto* params = app.add_subcommand("params", "print every scene parameter with its default and range");
   params->add_flag("--markdown", markdown, "as the Markdown of docs/scene.md");
@@ -249,6 +263,11 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(c);
     if (*params) return cmd_params(markdown);
     if (*trade) return cmd_tradeoff(c);
+    if (*sweep) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      return cmd_sweep(sw, &g_stop);
+    }
   } catch (const InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

@@ -30,7 +30,7 @@ struct Job {
   std::string log;
   std::size_t row = 0;  // index into the runs, or SIZE_MAX for a pile
   pid_t pid = -1;
-  std::chrono::steady_clock::time_point start;
+  std::chrono::steady_clock::time_point start{};
 };
 
 pid_t spawn(const std::string& exe, const Job& j) {
@@ -123,31 +123,49 @@ std::string shared_pile_path(const SweepOptions& o, const SweepRow& r) {
   return fmt::format("{}/piles/{}-{}/pile.bin", o.out_dir, r.engine, fill_hash(s, r.engine).substr(0, 12));
 }
 
-std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRow>& rows) {
-  const std::string exe = o.exe.empty() ? fs::read_symlink("/proc/self/exe").string() : o.exe;
-  std::vector<SweepRun> runs(rows.size());
+SweepPlan plan_sweep(const SweepOptions& o, const std::vector<SweepRow>& rows) {
+  SweepPlan plan;
+  plan.runs.resize(rows.size());
   std::map<std::string, SweepRow> piles;  // pile path -> a row that makes it
   for (std::size_t k = 0; k < rows.size(); ++k) {
     auto ov = o.base;
     ov.insert(ov.end(), rows[k].overrides.begin(), rows[k].overrides.end());
     const Scene s = read_scene(o.scene_path, ov);  // every row is valid before anything runs
-    runs[k].row = rows[k];
-    runs[k].dir = o.out_dir + "/" + rows[k].name;
+    SweepRun& r = plan.runs[k];
+    r.row = rows[k];
+    r.dir = o.out_dir + "/" + rows[k].name;
     if (rows[k].pile.empty() && s.kind == SceneKind::hopper) {
-      runs[k].row.pile = shared_pile_path(o, rows[k]);
-      piles.emplace(runs[k].row.pile, rows[k]);
+      r.row.pile = shared_pile_path(o, rows[k]);
+      piles.emplace(r.row.pile, rows[k]);
     }
+    SweepCommand c{common_args(o, r.row), r.dir, k};
+    c.args.insert(c.args.begin(), "run");
+    c.args.insert(c.args.end(), {"--out", r.dir});
+    if (!r.row.pile.empty()) c.args.insert(c.args.end(), {"--pile", r.row.pile});
+    if (r.row.pile_any_fill) c.args.push_back("--pile-any-fill");
+    if (!r.row.snapshots) c.args.push_back("--no-snapshots");
+    plan.commands.push_back(c);
   }
+  for (const auto& [path, row] : piles) {
+    const std::string dir = fs::path(path).parent_path().string();
+    SweepCommand c{common_args(o, row), dir};
+    c.args.insert(c.args.begin(), "fill");
+    c.args.insert(c.args.end(), {"--out", dir});
+    plan.piles.push_back(c);
+  }
+  return plan;
+}
+
+std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRow>& rows) {
+  const std::string exe = o.exe.empty() ? fs::read_symlink("/proc/self/exe").string() : o.exe;
+  SweepPlan plan = plan_sweep(o, rows);
+  std::vector<SweepRun>& runs = plan.runs;
   // Piles first: one `hopper fill` per fill, kept for the next sweep.
   std::vector<Job> jobs;
-  for (const auto& [path, row] : piles) {
-    if (fs::exists(path)) continue;
-    const std::string dir = fs::path(path).parent_path().string();
-    fs::create_directories(dir);
-    Job j{common_args(o, row), dir + "/log.txt", SIZE_MAX};
-    j.args.insert(j.args.begin(), "fill");
-    j.args.insert(j.args.end(), {"--out", dir});
-    jobs.push_back(j);
+  for (const auto& c : plan.piles) {
+    if (fs::exists(c.dir + "/pile.bin")) continue;
+    fs::create_directories(c.dir);
+    jobs.push_back({c.args, c.dir + "/log.txt", SIZE_MAX});
   }
   std::string pile_errors;
   run_jobs(o, exe, jobs, "piles", [&](const Job& j, int code) {
@@ -156,8 +174,8 @@ std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRo
   if (o.stop && *o.stop) throw Interrupted("sweep interrupted while making piles; run it again to continue");
 
   jobs.clear();
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    SweepRun& r = runs[k];
+  for (const auto& c : plan.commands) {
+    SweepRun& r = runs[c.row];
     if (fs::exists(r.dir + "/results.json")) {
       try {
         r.results = read_results(r.dir + "/results.json");
@@ -166,18 +184,13 @@ std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRo
       } catch (const InputError&) {  // a damaged result: run again
       }
     }
-    fs::create_directories(r.dir);
-    Job j{common_args(o, r.row), r.dir + "/log.txt", k};
-    j.args.insert(j.args.begin(), "run");
-    j.args.insert(j.args.end(), {"--out", r.dir});
-    if (!r.row.pile.empty()) j.args.insert(j.args.end(), {"--pile", r.row.pile});
-    if (r.row.pile_any_fill) j.args.push_back("--pile-any-fill");
-    if (!r.row.snapshots) j.args.push_back("--no-snapshots");
-    if (fs::exists(r.dir + "/checkpoint.bin")) j.args.push_back("--resume");
     if (!r.row.pile.empty() && !fs::exists(r.row.pile)) {
       r.error = "its pile was not made: " + pile_errors;
       continue;
     }
+    fs::create_directories(r.dir);
+    Job j{c.args, r.dir + "/log.txt", c.row};
+    if (fs::exists(r.dir + "/checkpoint.bin")) j.args.push_back("--resume");
     jobs.push_back(j);
   }
   run_jobs(o, exe, jobs, "runs", [&](const Job& j, int code) {

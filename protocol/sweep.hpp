@@ -44,6 +44,21 @@ struct SweepRun {
   Results results;
 };
 
+// What a sweep runs, as `hopper` argument lists: the piles (`fill`) first, then the runs
+// (`run`, without --resume: the caller adds it when DIR/checkpoint.bin exists). It
+// creates nothing. The same plan is executed here, or written
+// out for GNU parallel or Slurm (sweep_emit.hpp).
+struct SweepCommand {
+  std::vector<std::string> args;
+  std::string dir;        // the run directory, or the pile's folder
+  std::size_t row = 0;    // index into the rows (runs only)
+};
+struct SweepPlan {
+  std::vector<SweepRun> runs;           // one per row, with its dir and pile
+  std::vector<SweepCommand> piles, commands;
+};
+SweepPlan plan_sweep(const SweepOptions& o, const std::vector<SweepRow>& rows);
+
 // The shared pile a row without its own `pile` starts from.
 std::string shared_pile_path(const SweepOptions& o, const SweepRow& r);
 

@@ -1,0 +1,36 @@
+// Sweep files (`hopper sweep SWEEP.toml`): a base scene and the runs to make of it, as
+// the product of axes over any scene keys and/or explicit rows. Read into the rows of
+// the one sweep runner (sweep.hpp). Every error names the file, the key and the limit.
+//
+//   scene = "../scenes/default.toml"      # relative to the sweep file
+//   engines = ["dem", "box2d"]            # an axis over engines (default ["dem"])
+//   jobs = 2                              # runs at once (default: the number of cores)
+//   threads = 1                           # threads per run (default 1: best for sweeps)
+//   [set]                                 # overrides for every run
+//   "run.duration_s" = 2.0
+//   [axes]                                # every combination of these
+//   "hopper.outlet_mm" = [10, 12, 14]
+//   "grains.big_mass_fraction" = [0.0, 0.5, 1.0]
+//   [[row]]                               # explicit runs, in addition to the product
+//   name = "wide"
+//   set = { "hopper.outlet_mm" = 24 }
+#pragma once
+#include <string>
+#include <vector>
+
+#include "sweep.hpp"
+
+namespace hopper {
+
+struct SweepFile {
+  std::string path, scene_path;    // scene_path resolved against the sweep file's folder
+  std::vector<std::string> base;   // [set] as --set strings, then the command line's
+  std::vector<std::string> cli_sets;  // the command line's --set alone (for the merge step)
+  std::vector<SweepRow> rows;
+  int jobs = 0, threads = 1;       // jobs 0: the number of cores
+};
+
+// Throws InputError. `extra_base` (the command line's --set) applies after [set].
+SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base = {});
+
+}  // namespace hopper

@@ -1,0 +1,20 @@
+// The merged results of a sweep: one row per run (the scene keys that vary, the outlet
+// and key-area flow rates with errors, steadiness, clogging, packing, H_c, cost) as
+// table.json and table.csv, and the Beverloo fits (beverloo.json / .md) of every group
+// of runs that differ only in the outlet size: per engine, X_B and gamma; Q is the
+// outlet flow rate, d the mass-mean diameter, clogged or unsteady runs excluded and
+// listed. The same merge serves local runs, GNU parallel and Slurm (`hopper sweep --merge`).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "sweep.hpp"
+#include "sweep_file.hpp"
+
+namespace hopper {
+
+// Reads each row's run directory (missing runs are listed as not done), writes the table
+// and the fits into the sweep folder; returns the table as Markdown for the terminal.
+std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const std::vector<SweepRun>& runs);
+
+}  // namespace hopper
