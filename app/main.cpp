@@ -10,6 +10,7 @@
 #include "app/cli_errors.hpp"
 #include "app/input_checks.hpp"
 #include "app/python_tool.hpp"
+#include "compare/compare_command.hpp"
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
@@ -218,6 +219,12 @@ int main(int argc, char** argv) {
                            {"--from", "first frame, s since the outlet opened"}, {"--to", "last frame"}})
     movie->add_option_function<std::string>(
         flag, [&movie_flags, flag](const std::string& v) { movie_flags.insert(movie_flags.end(), {flag, v}); }, doc);
+  CompareRequest cmp;
+  auto* compare = app.add_subcommand("compare", "compare two runs (or two sweeps): every shared metric against tolerances");
+  compare->add_option("a", cmp.a, "results.json, a run directory or a sweep directory (table.json)")->required();
+  compare->add_option("b", cmp.b, "the same for the other side")->required();
+  compare->add_option("--tolerances", cmp.tolerances, "tolerance set (TOML; default by engines and scene hash)");
+  compare->add_option("--report", cmp.report_dir, "write REPORT.md, plots and verdict.json into this folder");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -233,6 +240,8 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(c);
     if (*params) return cmd_params(markdown);
     if (*trade) return cmd_tradeoff(c);
+    if (*compare)
+      return run_compare(cmp, [](const std::string& plan) { return run_python_tool("hopperplot.compare_plots", {plan}); });
   } catch (const InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

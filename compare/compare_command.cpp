@@ -1,0 +1,50 @@
+#include "compare/compare_command.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "version.hpp"
+
+namespace hopper {
+namespace {
+
+// A path inside the source tree shown relative to it (reports are committed).
+std::string display_path(const std::string& path) {
+  std::error_code ec;
+  const auto rel = std::filesystem::relative(path, kSourceDir, ec);
+  if (ec || rel.empty() || rel.native().starts_with("..")) return path;
+  return rel.string();
+}
+
+}  // namespace
+
+std::string tolerance_file(const std::string& set_name) {
+  return (std::filesystem::path(kSourceDir) / "data" / "tolerances" / (set_name + ".toml")).string();
+}
+
+int run_compare(const CompareRequest& req, const PlotRunner& plots) {
+  Comparison c = compare_paths(req.a, req.b);
+  ToleranceSet set;
+  if (req.tolerances.empty()) {
+    const std::string name = default_tolerance_set(c);
+    set = read_tolerances(tolerance_file(name));
+    set.source = display_path(tolerance_file(name));
+    const char* why = name == "regression"     ? "same engine and scene sha256"
+                      : name == "dem_vs_box2d" ? "the engines differ"
+                                               : "same engine, scenes differ";
+    fmt::print("tolerances: {} (default: {})\n", set.source, why);
+  } else {
+    set = read_tolerances(req.tolerances);
+    fmt::print("tolerances: {}\n", set.source);
+  }
+  apply_tolerances(c.metrics, set);
+  fmt::print("{}", terminal_table(c));
+  if (!req.report_dir.empty()) {
+    write_report(c, set, req.report_dir, plots);
+    fmt::print("report: {}/REPORT.md, {}/verdict.json\n", req.report_dir, req.report_dir);
+  }
+  return overall_pass(c) ? 0 : 1;
+}
+
+}  // namespace hopper

@@ -1,0 +1,31 @@
+// `hopper compare A B [--tolerances FILE] [--report DIR]`: two runs (results files or run
+// directories) or two sweeps (directories with table.json), every shared metric judged
+// against a tolerance set, a table on stdout, optionally a report directory.
+//
+// Default tolerances (data/tolerances/ of the source tree): regression.toml when both
+// sides share engine and scene sha256 (the same scene and seed: the same bits expected),
+// dem_vs_box2d.toml when the engines differ, else timestep.toml (same engine, another
+// scene: a time-step or resolution study). The command prints which one it used.
+#pragma once
+#include <string>
+
+#include "compare/report.hpp"
+
+namespace hopper {
+
+struct CompareRequest {
+  std::string a, b;
+  std::string tolerances;  // "": the default set
+  std::string report_dir;  // "": no report
+};
+
+// The default tolerance file for a set name: SOURCE/data/tolerances/NAME.toml.
+std::string tolerance_file(const std::string& set_name);
+
+// Returns 0 when every metric is within tolerance, 1 when one is not. Throws InputError
+// (exit 2) for bad input: an unreadable or malformed results, table or tolerance file, a
+// sweep against a run, nothing in common. Everything is read and checked before the
+// report directory is made.
+int run_compare(const CompareRequest& req, const PlotRunner& plots);
+
+}  // namespace hopper

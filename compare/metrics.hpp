@@ -1,0 +1,150 @@
+// Every metric two runs share, found generically from their results (io/results_record.hpp),
+// with the statistical test that fits each (compare/stats.hpp):
+//
+// | kind         | from                                   | numbers                          | test |
+// | ------------ | -------------------------------------- | -------------------------------- | ---- |
+// | estimate     | measurements.M.estimates.K             | mean +- stderr                   | Welch, dof = blocks - 1 |
+// | value        | measurements.M.values.K                | plain number                     | none: relative difference |
+// | profile      | measurements.M.profiles.K, same x grid | point by point                   | chi^2, worst point |
+// | field        | fields.bin (extra.file) array K        | grid; A, B = mean over cells     | RMS, max; chi^2 when K_stderr is there |
+// | distribution | clogging.extra.avalanche_sizes         | integer sizes                    | two-sample Kolmogorov-Smirnov |
+// | rate         | clogging.extra.arches per measured s   | count / exposure                 | conditional binomial (Poisson rates) |
+//
+// Series are chaotic sample by sample and are not compared: their means are, through the
+// estimates (a series' observer writes its block-averaged mean as an estimate). Each
+// metric is named "M.K", the name tolerance patterns match. Provenance (engines,
+// versions, scene hashes, seeds, threads) is listed as information, never judged.
+//
+// Relative difference: |a - b| / max(|a|, |b|) (0 when both are 0): symmetric in A and B,
+// and bounded (at most 2), so a value near zero on one side cannot blow it up. Profiles:
+// the largest |a_i - b_i| over the largest |a_i|, |b_i| (the profile's scale).
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "io/results_record.hpp"
+
+namespace hopper {
+
+enum class MetricKind { estimate, value, profile, field, distribution, rate };
+enum class Verdict { pass, fail, info };
+
+const char* kind_name(MetricKind k);     // "estimate", "value", ...
+const char* verdict_name(Verdict v);     // "PASS", "FAIL", "info"
+
+struct Metric {
+  std::string row;   // the sweep row ("" for two runs)
+  std::string name;  // "measurement.key": what tolerance patterns match
+  MetricKind kind = MetricKind::value;
+  std::string unit;
+  double a = NAN, b = NAN;          // means, values, a profile's worst point, a field's mean
+  double err_a = NAN, err_b = NAN;  // their standard errors (NaN: none)
+  double difference = NAN;          // a - b
+  double difference_err = NAN;      // combined error sqrt(err_a^2 + err_b^2)
+  double relative = NAN;            // |a - b| / max(|a|, |b|); profiles: max |a_i - b_i| / max |a_i|, |b_i|
+  double z = NAN;                   // |a - b| / combined error; profiles, fields: worst |pull|
+  double p_value = NAN;             // Welch, chi^2, KS or rate test (NaN: no test)
+  double rms = NAN, max_abs = NAN;  // fields: RMS and max |a - b| over cells; profiles: max |a - b|
+  double rel_rms = NAN;             // fields: RMS / RMS of (a + b) / 2
+  std::string test;                 // what the test found, one line
+  // Why it could not be tested ("" when it was). `mismatch`: the two sides disagree in
+  // kind (a number against NaN): a failure unless a rule ignores it; otherwise (both
+  // NaN, grids that differ) only information.
+  std::string not_compared;
+  bool mismatch = false;
+  // Filled by apply_tolerances (compare/tolerances.hpp).
+  Verdict verdict = Verdict::info;
+  std::string rule, reason;
+};
+
+// A profile pair for the overlay plots.
+struct ProfileOverlay {
+  std::string row, name;
+  Profile a, b;
+};
+
+// A series pair for the overlay plots (drawn, not judged).
+struct SeriesOverlay {
+  std::string row, name, unit;
+  std::vector<double> t_a, a, t_b, b;  // t: the runs' t_s
+};
+
+// One field array of both runs on the same grid (row-major, iy = 0 at the bottom); the
+// difference map is a - b.
+struct FieldPair {
+  std::string row, name;
+  int nx = 0, ny = 0;
+  double x0_mm = 0, y0_mm = 0, cell_mm = 0;
+  std::vector<double> a, b;
+};
+
+// Avalanche sizes of both runs for the histogram overlay.
+struct SizesPair {
+  std::string row, name;
+  std::vector<double> a, b;
+};
+
+struct ProvenanceLine {
+  std::string row, what, a, b;
+  bool equal = false;
+};
+
+struct Comparison {
+  std::string label_a, label_b;  // the paths given
+  std::string engine_a, engine_b;
+  std::vector<ProvenanceLine> provenance;
+  std::vector<Metric> metrics;
+  std::vector<ProfileOverlay> profiles;
+  std::vector<SeriesOverlay> series;
+  std::vector<FieldPair> fields;
+  std::vector<SizesPair> sizes;
+  std::vector<std::string> notes;  // rows in one sweep only, and the like
+};
+
+// A run: its results and the directory its sidecar files (fields.bin) sit in.
+struct RunData {
+  Results results;
+  std::filesystem::path dir;
+};
+
+// The field arrays of a run's "fields" measurement, read from its sidecar file.
+struct FieldSet {
+  int nx = 0, ny = 0;
+  double x0_mm = 0, y0_mm = 0, cell_mm = 0;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> arrays;  // names.size() arrays of nx * ny
+};
+
+// Reads dir/extra.file (raw little-endian float64 arrays, one after another, layout in
+// the "fields" extra); throws InputError naming the file when it is missing, its extra is
+// malformed or its size is not arrays * nx * ny * 8 bytes.
+FieldSet read_field_set(const Measurement& fields, const std::filesystem::path& dir);
+
+double relative_difference(double a, double b);
+
+// The metrics of one pair of measurements under the same name (pure: no files).
+Metric compare_estimate(const std::string& name, const Estimate& a, const Estimate& b);
+Metric compare_value(const std::string& name, double a, double b);
+Metric compare_profile(const std::string& name, const Profile& a, const Profile& b);
+Metric compare_field(const std::string& name, const FieldSet& a, const FieldSet& b, std::size_t ia,
+                     std::size_t ib);
+// Avalanche sizes: the KS test of the distributions and the Welch test of the means
+// (stderr sd / sqrt(n), dof n - 1). Two metrics: "NAME" and "NAME.mean".
+std::vector<Metric> compare_sizes(const std::string& name, const std::vector<double>& a,
+                                  const std::vector<double>& b);
+
+// Everything two runs share, appended to `out` under `row`. Reads the fields sidecars.
+void compare_runs(const RunData& a, const RunData& b, const std::string& row, Comparison& out);
+
+// Two results files or run directories, or two sweep directories (each with table.json).
+// Throws InputError (exit 2) naming the file for unreadable input, a sweep against a
+// single run, or two runs with nothing in common.
+Comparison compare_paths(const std::string& path_a, const std::string& path_b);
+
+// The tolerance set a comparison defaults to (file stem in data/tolerances/):
+// "regression" when every pair shares engine and scene sha256, "dem_vs_box2d" when the
+// engines differ, else "timestep".
+std::string default_tolerance_set(const Comparison& c);
+
+}  // namespace hopper

@@ -1,0 +1,278 @@
+#include "compare/report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "core/input_error.hpp"
+#include "io/atomic_file.hpp"
+
+namespace hopper {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string g(double v, int digits = 6) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.{}g}", v, digits);
+}
+
+std::string with_error(double v, double e, const char* pm) {
+  if (!std::isfinite(e)) return g(v);
+  return fmt::format("{} {} {}", g(v), pm, g(e, 2));
+}
+
+std::string label(const Metric& m) {
+  std::string s = m.row.empty() ? m.name : m.row + "/" + m.name;
+  if (!m.unit.empty() && m.unit != "-") s += " [" + m.unit + "]";
+  return s;
+}
+
+std::string side(const Metric& m, bool a, const char* pm) {
+  const double v = a ? m.a : m.b, e = a ? m.err_a : m.err_b;
+  switch (m.kind) {
+    case MetricKind::distribution: return std::isnan(v) ? "-" : fmt::format("{} sizes", g(v));
+    case MetricKind::field: return std::isnan(v) ? "-" : g(v, 5) + " (mean)";
+    default: return with_error(v, e, pm);
+  }
+}
+
+std::string difference(const Metric& m, const char* pm) {
+  if (!m.not_compared.empty()) return "-";
+  switch (m.kind) {
+    case MetricKind::distribution: return fmt::format("D = {}", g(m.difference, 3));
+    case MetricKind::field: return fmt::format("RMS {} (max {})", g(m.rms, 3), g(m.max_abs, 3));
+    default: {
+      std::string s = with_error(m.difference, m.difference_err, pm);
+      if (std::isfinite(m.relative)) s += fmt::format(" ({} %)", g(100 * m.relative, 3));
+      return s;
+    }
+  }
+}
+
+std::string test_text(const Metric& m) { return m.not_compared.empty() ? m.test : m.not_compared; }
+
+std::string verdict_text(const Metric& m) {
+  return m.reason.empty() ? verdict_name(m.verdict) : fmt::format("{} ({})", verdict_name(m.verdict), m.reason);
+}
+
+std::string safe_name(const std::string& row, const std::string& name) {
+  std::string s = row.empty() ? name : row + "_" + name;
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
+  return s;
+}
+
+struct Counts {
+  int pass = 0, fail = 0, info = 0;
+};
+
+Counts count(const Comparison& c) {
+  Counts n;
+  for (const auto& m : c.metrics)
+    (m.verdict == Verdict::pass ? n.pass : m.verdict == Verdict::fail ? n.fail : n.info)++;
+  return n;
+}
+
+std::string md_cell(std::string s) {
+  std::string out;
+  for (char ch : s) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return out;
+}
+
+}  // namespace
+
+bool overall_pass(const Comparison& c) {
+  return std::none_of(c.metrics.begin(), c.metrics.end(), [](const Metric& m) { return m.verdict == Verdict::fail; });
+}
+
+std::string terminal_table(const Comparison& c) {
+  std::vector<std::array<std::string, 6>> rows{{"metric", "A", "B", "A - B", "test", "verdict"}};
+  for (const auto& m : c.metrics)
+    rows.push_back({label(m), side(m, true, "+-"), side(m, false, "+-"), difference(m, "+-"), test_text(m),
+                    verdict_text(m)});
+  std::array<std::size_t, 6> width{};
+  for (const auto& r : rows)
+    for (std::size_t k = 0; k < 5; ++k) width[k] = std::max(width[k], r[k].size());
+  std::string out;
+  for (const auto& r : rows) {
+    std::string line;
+    for (std::size_t k = 0; k < 6; ++k)
+      line += k < 5 ? fmt::format("{:<{}}  ", r[k], width[k]) : r[k];
+    out += line + "\n";
+  }
+  for (const auto& n : c.notes) out += "note: " + n + "\n";
+  const Counts n = count(c);
+  out += fmt::format("{}: {} pass, {} fail, {} info\n", overall_pass(c) ? "PASS" : "FAIL", n.pass, n.fail, n.info);
+  return out;
+}
+
+json verdict_json(const Comparison& c, const ToleranceSet& set) {
+  json metrics = json::array();
+  for (const auto& m : c.metrics)
+    metrics.push_back({{"row", m.row},
+                       {"name", m.name},
+                       {"kind", kind_name(m.kind)},
+                       {"unit", m.unit},
+                       {"a", num(m.a)},
+                       {"b", num(m.b)},
+                       {"err_a", num(m.err_a)},
+                       {"err_b", num(m.err_b)},
+                       {"difference", num(m.difference)},
+                       {"difference_err", num(m.difference_err)},
+                       {"relative", num(m.relative)},
+                       {"z", num(m.z)},
+                       {"p_value", num(m.p_value)},
+                       {"rms", num(m.rms)},
+                       {"max_abs", num(m.max_abs)},
+                       {"rel_rms", num(m.rel_rms)},
+                       {"test", m.test},
+                       {"not_compared", m.not_compared},
+                       {"verdict", verdict_name(m.verdict)},
+                       {"rule", m.rule},
+                       {"reason", m.reason}});
+  json prov = json::array();
+  for (const auto& p : c.provenance)
+    prov.push_back({{"row", p.row}, {"what", p.what}, {"a", p.a}, {"b", p.b}, {"equal", p.equal}});
+  const Counts n = count(c);
+  return {{"a", c.label_a},
+          {"b", c.label_b},
+          {"tolerances", set.source},
+          {"overall_pass", overall_pass(c)},
+          {"counts", {{"pass", n.pass}, {"fail", n.fail}, {"info", n.info}}},
+          {"provenance", prov},
+          {"metrics", metrics},
+          {"notes", c.notes}};
+}
+
+json write_plot_plan(const Comparison& c, const std::string& dir) {
+  json plan = {{"label_a", c.label_a}, {"label_b", c.label_b}, {"engine_a", c.engine_a}, {"engine_b", c.engine_b},
+               {"out_dir", fs::absolute(dir).string()}};
+  auto test_of = [&](const std::string& row, const std::string& name) {
+    for (const auto& m : c.metrics)
+      if (m.row == row && m.name == name) return fmt::format("{}: {}", verdict_name(m.verdict), m.test);
+    return std::string();
+  };
+  json profiles = json::array();
+  for (const auto& p : c.profiles) {
+    auto side_json = [](const Profile& q) {
+      json mean = json::array(), err = json::array();
+      for (double v : q.mean) mean.push_back(num(v));
+      for (double v : q.stderr_) err.push_back(num(v));
+      return json{{"mean", mean}, {"stderr", err}};
+    };
+    json x = json::array();
+    for (double v : p.a.x) x.push_back(num(v));
+    profiles.push_back({{"row", p.row}, {"name", p.name}, {"x_name", p.a.x_name}, {"x_unit", p.a.x_unit},
+                        {"unit", p.a.unit}, {"x", x}, {"a", side_json(p.a)}, {"b", side_json(p.b)},
+                        {"test", test_of(p.row, p.name)}, {"png", "profile_" + safe_name(p.row, p.name) + ".png"}});
+  }
+  json series = json::array();
+  for (const auto& s : c.series) {
+    auto arr = [](const std::vector<double>& v) {
+      json j = json::array();
+      for (double x : v) j.push_back(num(x));
+      return j;
+    };
+    series.push_back({{"row", s.row}, {"name", s.name}, {"unit", s.unit}, {"t_a", arr(s.t_a)}, {"a", arr(s.a)},
+                      {"t_b", arr(s.t_b)}, {"b", arr(s.b)}, {"png", "series_" + safe_name(s.row, s.name) + ".png"}});
+  }
+  json fields = json::array();
+  for (const auto& f : c.fields) {
+    const std::string file = "field_" + safe_name(f.row, f.name) + ".bin";
+    write_atomic(
+        (fs::path(dir) / file).string(),
+        [&](std::ostream& o) {
+          const auto put = [&](const std::vector<double>& v) {
+            o.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * sizeof(double)));
+          };
+          std::vector<double> d(f.a.size());
+          for (std::size_t i = 0; i < d.size(); ++i) d[i] = f.a[i] - f.b[i];  // NaN where either is empty
+          put(f.a), put(f.b), put(d);
+        },
+        true);
+    fields.push_back({{"row", f.row}, {"name", f.name}, {"nx", f.nx}, {"ny", f.ny}, {"x0_mm", f.x0_mm},
+                      {"y0_mm", f.y0_mm}, {"cell_mm", f.cell_mm}, {"file", file}, {"arrays", {"a", "b", "a_minus_b"}},
+                      {"test", test_of(f.row, f.name)}, {"png", "field_" + safe_name(f.row, f.name) + ".png"}});
+  }
+  json sizes = json::array();
+  for (const auto& s : c.sizes)
+    sizes.push_back({{"row", s.row}, {"name", s.name}, {"a", s.a}, {"b", s.b}, {"test", test_of(s.row, s.name)},
+                     {"png", "sizes_" + safe_name(s.row, s.name) + ".png"}});
+  plan["profiles"] = profiles, plan["series"] = series, plan["fields"] = fields, plan["sizes"] = sizes;
+  return plan;
+}
+
+std::string markdown_report(const Comparison& c, const ToleranceSet& set, const json& plan, bool pngs_drawn) {
+  const Counts n = count(c);
+  std::string md = fmt::format("# Comparison: {} against {}\n\n", c.label_a, c.label_b);
+  md += fmt::format("**{}**: {} pass, {} fail, {} info. Tolerances: `{}`{}.\n\n", overall_pass(c) ? "PASS" : "FAIL",
+                    n.pass, n.fail, n.info, set.source,
+                    set.description.empty() ? "" : " (" + set.description + ")");
+  md += "Generated by `hopper compare` (compare/report.cpp); verdict.json holds every number.\n\n";
+  md += "## Provenance (information, not verdicts)\n\n| row | what | A | B | equal |\n| --- | --- | --- | --- | --- |\n";
+  for (const auto& p : c.provenance)
+    md += fmt::format("| {} | {} | {} | {} | {} |\n", md_cell(p.row), p.what, md_cell(p.a), md_cell(p.b),
+                      p.equal ? "yes" : "**no**");
+  md += "\n## Metrics\n\nA - B with its combined error and the relative difference |A - B| / max(|A|, |B|). "
+        "Profiles: A and B at the worst point. Fields: means over the cells both grids fill.\n\n"
+        "| metric | A | B | A - B | test | verdict | rule |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& m : c.metrics)
+    md += fmt::format("| `{}` | {} | {} | {} | {} | {} | `{}` |\n", md_cell(label(m)), side(m, true, "±"),
+                      side(m, false, "±"), difference(m, "±"), md_cell(test_text(m)),
+                      md_cell(m.verdict == Verdict::fail ? "**FAIL**" + (m.reason.empty() ? "" : " (" + m.reason + ")")
+                                                         : verdict_text(m)),
+                      m.rule.empty() ? "-" : m.rule);
+  if (!c.notes.empty()) {
+    md += "\n## Notes\n\n";
+    for (const auto& note : c.notes) md += "- " + md_cell(note) + "\n";
+  }
+  const bool any_plot = !plan["profiles"].empty() || !plan["series"].empty() || !plan["fields"].empty() ||
+                        !plan["sizes"].empty();
+  if (any_plot) {
+    md += "\n## Plots\n\n";
+    if (!pngs_drawn)
+      md += "The plot tool failed (see the terminal); compare_plots.json says what it was to draw.\n\n";
+    auto section = [&](const char* key, const char* title) {
+      if (plan[key].empty()) return;
+      md += fmt::format("### {}\n\n", title);
+      for (const auto& p : plan[key]) {
+        const std::string name = p["row"].get<std::string>().empty()
+                                     ? p["name"].get<std::string>()
+                                     : p["row"].get<std::string>() + "/" + p["name"].get<std::string>();
+        md += fmt::format("![{}]({})\n\n", name, p["png"].get<std::string>());
+      }
+    };
+    section("profiles", "Profiles: A and B on the same axes");
+    section("fields", "Fields: A, B and the difference map A - B");
+    section("sizes", "Avalanche sizes");
+    section("series", "Time series (drawn, not judged: they are compared through their means)");
+  }
+  return md;
+}
+
+void write_report(const Comparison& c, const ToleranceSet& set, const std::string& dir, const PlotRunner& plots) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError(fmt::format("--report {}: exists and is not a directory", dir));
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("--report {}: cannot create: {}", dir, ec.message()));
+  const json plan = write_plot_plan(c, dir);
+  const std::string plan_path = (fs::path(dir) / "compare_plots.json").string();
+  write_atomic_text(plan_path, plan.dump(1) + "\n");
+  bool drawn = true;
+  const bool any_plot = !plan["profiles"].empty() || !plan["series"].empty() || !plan["fields"].empty() ||
+                        !plan["sizes"].empty();
+  if (plots && any_plot) drawn = plots(plan_path) == 0;
+  if (!plots) drawn = false;
+  write_atomic_text((fs::path(dir) / "REPORT.md").string(), markdown_report(c, set, plan, drawn));
+  write_atomic_text((fs::path(dir) / "verdict.json").string(), verdict_json(c, set).dump(1) + "\n");
+}
+
+}  // namespace hopper
