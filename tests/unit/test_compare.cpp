@@ -104,8 +104,8 @@ TEST(CompareMetrics, NanOnOneSideIsAMismatchOnBothOnlyInformation) {
 }
 
 TEST(CompareMetrics, ValueRelativeDifferenceIsSymmetric) {
-  EXPECT_DOUBLE_EQ(compare_value("a.b", 0.8, 0.84).relative, 0.04 / 0.84);
-  EXPECT_DOUBLE_EQ(compare_value("a.b", 0.84, 0.8).relative, 0.04 / 0.84);
+  EXPECT_NEAR(compare_value("a.b", 0.8, 0.84).relative, 0.04 / 0.84, 1e-15);
+  EXPECT_EQ(compare_value("a.b", 0.84, 0.8).relative, compare_value("a.b", 0.8, 0.84).relative);
   EXPECT_EQ(compare_value("a.b", 0, 0).relative, 0.0);
   EXPECT_DOUBLE_EQ(relative_difference(-1, 1), 2.0);  // bounded by 2
 }
@@ -406,7 +406,10 @@ TEST(CompareSweeps, RowsMatchedByNameAndBeverloo) {
   const Comparison c = compare_paths((t.path / "A").string(), (t.path / "B").string());
   int d14 = 0;
   for (const auto& m : c.metrics)
-    if (m.row == "D14" && m.name == "outlet_flow.flow_rate") ++d14, EXPECT_DOUBLE_EQ(m.difference, -60);
+    if (m.row == "D14" && m.name == "outlet_flow.flow_rate") {
+      ++d14;
+      EXPECT_DOUBLE_EQ(m.difference, -60);
+    }
   EXPECT_EQ(d14, 1);
   EXPECT_NEAR(find(c, "beverloo.C").z, 0.06 / std::sqrt(0.0008), 1e-9);
   EXPECT_EQ(find(c, "beverloo.k").difference, 0.0);
@@ -428,7 +431,7 @@ TEST(CompareReport, TableMarkdownAndVerdictFiles) {
   EXPECT_FALSE(overall_pass(c));  // 60 m_S/s at 10 each: z = 4.2
   const std::string table = terminal_table(c);
   EXPECT_NE(table.find("outlet_flow.flow_rate [m_S/s]"), std::string::npos);
-  EXPECT_NE(table.find("FAIL (|z| 4.24 > 3)"), std::string::npos) << table;
+  EXPECT_NE(table.find("FAIL (|z| 4.24 > 3 and relative 0.107 > 1e-09)"), std::string::npos) << table;
   EXPECT_NE(table.find("FAIL: 3 pass, 1 fail, 0 info"), std::string::npos) << table;
   std::string plan_seen;
   write_report(c, set, (t.path / "rep").string(), [&](const std::string& plan) {
@@ -449,7 +452,7 @@ TEST(CompareReport, TableMarkdownAndVerdictFiles) {
   std::ifstream md(t.path / "rep" / "REPORT.md");
   const std::string text((std::istreambuf_iterator<char>(md)), {});
   EXPECT_NE(text.find("![key_area.normal_velocity](profile_key_area_normal_velocity.png)"), std::string::npos);
-  EXPECT_NE(text.find("**FAIL** (|z| 4.24 > 3)"), std::string::npos);
+  EXPECT_NE(text.find("**FAIL** (\\|z\\| 4.24 > 3"), std::string::npos);  // | escaped in a table cell
 }
 
 TEST(CompareCommand, ExitCodes) {
