@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "version.hpp"
@@ -41,6 +42,7 @@ int run_compare(const CompareRequest& req, const PlotRunner& plots) {
   apply_tolerances(c.metrics, set);
   fmt::print("{}", terminal_table(c));
   if (!req.report_dir.empty()) {
+    std::fflush(stdout);  // the plot tool writes to the same terminal
     write_report(c, set, req.report_dir, plots);
     fmt::print("report: {}/REPORT.md, {}/verdict.json\n", req.report_dir, req.report_dir);
   }

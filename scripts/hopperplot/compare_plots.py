@@ -13,8 +13,9 @@ into its "out_dir":
   the bottom; drawn as three maps, A and B on one colour scale, the difference on a
   diverging one centred on zero;
 - "sizes": [{name, row, a, b, test, png}]: avalanche-size histograms and survival functions;
-- "series": [{name, row, unit, t_a, a, t_b, b, png}]: both series against the time since
-  their measured window began (drawn, not judged).
+- "series": [{name, row, unit, t_a, a, t_b, b, png, estimate?}]: both series against the
+  time since their measured window began (drawn, not judged), with the block-averaged
+  means +- their errors as dashed lines and bands when an estimate of the same name exists.
 A and B take the two colours below in every plot; everything else is style.py's. Each PNG
 is written beside its name and renamed. A bad plan exits 2 with one line naming it.
 """
@@ -61,6 +62,20 @@ def title_of(item: dict) -> str:
     return f"{item['row']}: {item['name']}" if item.get("row") else item["name"]
 
 
+def heading(item: dict, width: int = 60) -> str:
+    """The metric's name over its test result, wrapped to the figure."""
+    import textwrap
+
+    test = item.get("test") or (item.get("estimate") or {}).get("test", "")
+    lines = [title_of(item)] + (textwrap.wrap(test, width) if test else [])
+    return "\n".join(lines)
+
+
+def short_label(label: str) -> str:
+    """"A: DEM (Hertz-Mindlin), run" -> "A: DEM (Hertz-Mindlin)" for panel titles."""
+    return label.split(",")[0]
+
+
 def arr(values) -> np.ndarray:
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
@@ -85,7 +100,7 @@ def draw_profile(item: dict, labels: tuple[str, str], out: Path) -> None:
                      capsize=2, lw=1.2, label=labels[k])
     top.set_ylabel(quantity_label(item["name"], item.get("unit", "")))
     top.legend(loc="best", frameon=False)
-    top.set_title(title_of(item))
+    top.set_title(heading(item), fontsize=style.FONT_SIZE - 1)
     d = a - b
     band = np.sqrt(np.nan_to_num(ea) ** 2 + np.nan_to_num(eb) ** 2)
     bottom.axhline(0, color="0.5", lw=0.8)
@@ -95,8 +110,6 @@ def draw_profile(item: dict, labels: tuple[str, str], out: Path) -> None:
     xl = item.get("x_name", "x")
     bottom.set_xlabel(f"{xl} ({item['x_unit']})" if item.get("x_unit") else xl)
     bottom.legend(loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
-    if item.get("test"):
-        fig.suptitle(item["test"], fontsize=style.FONT_SIZE - 2, y=0.995)
     save(fig, out / item["png"])
 
 
@@ -119,53 +132,53 @@ def draw_field(item: dict, labels: tuple[str, str], out: Path) -> None:
     a, b, d = (raw[k * nx * ny:(k + 1) * nx * ny].reshape(ny, nx) for k in range(3))
     x0, y0, cell = float(item["x0_mm"]), float(item["y0_mm"]), float(item["cell_mm"])
     extent = (x0, x0 + nx * cell, y0, y0 + ny * cell)
-    height = 3.2 * (ny / nx) if nx else 3.2
-    fig, axes = style.new_figure(1, 3, width_in=style.DOUBLE_COLUMN_IN, height_in=min(max(2.6, height * 0.9 + 1), 7))
+    # Three panels of the grid's aspect, about 1.5 in wide beside their colour bars, plus the titles.
+    panel_h = min(max(1.5 * ny / nx, 1.4), 6.0)
+    fig, axes = style.new_figure(1, 3, width_in=style.DOUBLE_COLUMN_IN, height_in=panel_h + 1.6)
     finite = np.concatenate([a[np.isfinite(a)], b[np.isfinite(b)]])
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if vmin == vmax:
         vmax = vmin + 1e-12
-    label = quantity_label(item["name"], "")
-    for k, (grid, title) in enumerate(((a, labels[0]), (b, labels[1]))):
+    for k, grid in enumerate((a, b)):
         ax = axes[0, k]
         im = ax.imshow(grid, origin="lower", extent=extent, vmin=vmin, vmax=vmax, interpolation="nearest")
-        ax.set_title(title, fontsize=style.FONT_SIZE - 2)
+        ax.set_title(short_label(labels[k]), fontsize=style.FONT_SIZE - 2)
+    fig.colorbar(im, ax=axes[0, 1], shrink=0.9, label=quantity_label(item["name"], ""))
+    lim = float(np.nanmax(np.abs(d))) if np.isfinite(d).any() else 0.0
+    lim = lim if lim > 0 else 1e-12
+    im = axes[0, 2].imshow(d, origin="lower", extent=extent, cmap=DIFF_CMAP, vmin=-lim, vmax=lim,
+                           interpolation="nearest")
+    axes[0, 2].set_title("A - B", fontsize=style.FONT_SIZE - 2)
+    fig.colorbar(im, ax=axes[0, 2], shrink=0.9, label="A - B")
+    for ax in axes[0]:
         ax.set_xlabel(style.LABELS["x"])
         ax.set_aspect("equal")
     axes[0, 0].set_ylabel(style.LABELS["y"])
-    fig.colorbar(im, ax=axes[0, :2].tolist(), shrink=0.8, label=label)
-    lim = float(np.nanmax(np.abs(d))) if np.isfinite(d).any() else 0.0
-    lim = lim if lim > 0 else 1e-12
-    ax = axes[0, 2]
-    im = ax.imshow(d, origin="lower", extent=extent, cmap=DIFF_CMAP, vmin=-lim, vmax=lim, interpolation="nearest")
-    ax.set_title("A - B", fontsize=style.FONT_SIZE - 2)
-    ax.set_xlabel(style.LABELS["x"])
-    ax.set_aspect("equal")
-    fig.colorbar(im, ax=ax, shrink=0.8, label="A - B")
-    fig.suptitle(title_of(item) + ("\n" + item["test"] if item.get("test") else ""), fontsize=style.FONT_SIZE - 1)
+    fig.suptitle(heading(item, 90), fontsize=style.FONT_SIZE - 1)
     save(fig, out / item["png"])
 
 
 def draw_sizes(item: dict, labels: tuple[str, str], out: Path) -> None:
     a, b = arr(item["a"]), arr(item["b"])
-    fig, axes = style.new_figure(1, 2, width_in=style.DOUBLE_COLUMN_IN)
+    fig, axes = style.new_figure(1, 2, width_in=style.DOUBLE_COLUMN_IN, height_in=3.4)
     top = max(a.max() if a.size else 0, b.max() if b.size else 0)
     bins = np.linspace(0, top + 1, min(40, int(top) + 2))
     for k, s in enumerate((a, b)):
         if not s.size:
             continue
         axes[0, 0].hist(s, bins=bins, histtype="step", density=True, color=SIDE_COLORS[k], lw=1.5,
-                        label=f"{labels[k]} (n = {s.size}, mean {s.mean():.3g})")
+                        label=f"{short_label(labels[k])}: n = {s.size}, mean {s.mean():.3g}")
         v = np.sort(s)
         surv = 1.0 - np.arange(v.size) / v.size  # P(S >= v_i)
         axes[0, 1].step(v, surv, where="post", color=SIDE_COLORS[k], lw=1.5)
     axes[0, 0].set_xlabel("avalanche size s (grains)")
     axes[0, 0].set_ylabel("probability density")
-    axes[0, 0].legend(loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
+    axes[0, 1].legend(*axes[0, 0].get_legend_handles_labels(), loc="upper right", frameon=False,
+                      fontsize=style.FONT_SIZE - 3)
     axes[0, 1].set_yscale("log")
     axes[0, 1].set_xlabel("avalanche size s (grains)")
     axes[0, 1].set_ylabel("P(S >= s)")
-    fig.suptitle(title_of(item) + ("\n" + item["test"] if item.get("test") else ""), fontsize=style.FONT_SIZE - 1)
+    fig.suptitle(heading(item, 90), fontsize=style.FONT_SIZE - 1)
     save(fig, out / item["png"])
 
 
@@ -187,11 +200,20 @@ def draw_series(item: dict, labels: tuple[str, str], out: Path) -> None:
         t, v = window_time(t[:n]), v[:n]
         ax.plot(t, v, color=SIDE_COLORS[k], lw=1.0, alpha=0.85,
                 label=f"{labels[k]} (mean {np.nanmean(v):.4g})")
+    est = item.get("estimate")
+    if est:  # the block-averaged means with their standard errors
+        for k, side in enumerate(("a", "b")):
+            m, e = est.get(side), est.get("err_" + side)
+            if m is None:
+                continue
+            ax.axhline(m, color=SIDE_COLORS[k], lw=1.6, ls="--")
+            if e is not None:
+                ax.axhspan(m - e, m + e, color=SIDE_COLORS[k], alpha=0.15, lw=0)
     ax.set_xlabel("time since the measured window began (s)")
     ax.set_ylabel(quantity_label(item["name"], item.get("unit", "")))
     if item["name"].endswith("kinetic_energy"):
         ax.set_yscale("log")
-    ax.set_title(title_of(item))
+    ax.set_title(heading(item), fontsize=style.FONT_SIZE - 1)
     ax.legend(loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
     save(fig, out / item["png"])
 
