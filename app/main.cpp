@@ -11,6 +11,7 @@
 #include "app/cmd_sweep.hpp"
 #include "app/input_checks.hpp"
 #include "app/python_tool.hpp"
+#include "compare/compare_command.hpp"
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
@@ -244,6 +245,12 @@ int main(int argc, char** argv) {
     plot->add_option_function<std::string>(
         flag, [&plot_flags, flag](const std::string& v) { plot_flags.insert(plot_flags.end(), {flag, v}); }, doc)
         ->trigger_on_parse();  // once per occurrence: --only repeats
+  CompareRequest cmp;
+  auto* compare = app.add_subcommand("compare", "compare two runs (or two sweeps): every shared metric against tolerances");
+  compare->add_option("a", cmp.a, "results.json, a run directory or a sweep directory (table.json)")->required();
+  compare->add_option("b", cmp.b, "the same for the other side")->required();
+  compare->add_option("--tolerances", cmp.tolerances, "tolerance set (TOML; default by engines and scene hash)");
+  compare->add_option("--report", cmp.report_dir, "write REPORT.md, plots and verdict.json into this folder");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -268,6 +275,8 @@ int main(int argc, char** argv) {
       std::signal(SIGTERM, on_signal);
       return cmd_sweep(sw, &g_stop);
     }
+    if (*compare)
+      return run_compare(cmp, [](const std::string& plan) { return run_python_tool("hopperplot.compare_plots", {plan}); });
   } catch (const InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;
