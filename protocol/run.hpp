@@ -4,6 +4,8 @@
 // (phases.hpp) driven by one loop (run_loop.cpp) that feeds every observer.
 #pragma once
 #include <csignal>
+#include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "core/scene.hpp"
 #include "core/simulator.hpp"
 #include "io/results_record.hpp"
+#include "measure/observer.hpp"
 #include "state_files.hpp"
 
 namespace hopper {
@@ -30,6 +33,9 @@ struct RunOptions {
   bool write_snapshots = true;
   bool resume = false;                      // continue from out_dir/checkpoint.bin
   const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: checkpoint and stop
+  // Observers after the scene's own (tests): made at the start of every run, resumed ones too,
+  // and checkpointed with the others, so a resumed run must make the same ones.
+  std::function<std::vector<std::unique_ptr<Observer>>(const Scene&)> extra_observers;
 };
 
 struct RunOutcome {

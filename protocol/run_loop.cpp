@@ -80,6 +80,8 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   sim.set_stop_flag(opt.stop);
   Rng rng(s.seed);
   auto observers = make_observers(s);
+  if (opt.extra_observers)
+    for (auto& o : opt.extra_observers(s)) observers.push_back(std::move(o));
   SnapshotFiles* files = nullptr;
   if (!opt.out_dir.empty() && opt.write_snapshots &&
       (s.output.snapshot_interval_s > 0 || s.output.dense_window_on())) {

@@ -1,65 +1,51 @@
-// The Box2D baseline (box2d_baseline/, SPEC 7): physics checks in physical units.
-// Scenes come from the defaults table with a small hopper (W = 30 mm, H = 80 mm,
-// Hb = 10 mm) and a few hundred grains poured in by tests/box2d/hopper_fixture.hpp.
+// The Box2D baseline (box2d_baseline/, SPEC 7): physics checks in physical units, on the
+// tests' small hopper (tests/scenes/small_hopper.toml: W = 24 mm, H = 60 mm, Hb = 8 mm,
+// D = 12 mm, about 200 grains) with the differences each test names. Piles come from the
+// real pour (run_scene with fill_only, kept by test::pile_for), flow rates and pauses
+// from the outlet-flow observer of run_scene.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cfloat>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "box2d_baseline/box2d_engine.hpp"
 #include "core/hopper_walls.hpp"
+#include "core/material.hpp"
 #include "core/scene_reader.hpp"
-#include "hopper_fixture.hpp"
+#include "core/segment_geometry.hpp"
+#include "tests/test_util.hpp"
 
 namespace {
 using namespace hopper;
-using namespace b2test;
+using test::total_generation;
 
-double segment_distance(const Segment& w, double x, double y) {
-  const double dx = w.x1_m - w.x0_m, dy = w.y1_m - w.y0_m;
-  const double t = std::clamp(((x - w.x0_m) * dx + (y - w.y0_m) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
-  return std::hypot(x - (w.x0_m + t * dx), y - (w.y0_m + t * dy));
+std::string at_scale(double length_scale) { return fmt::format("box2d.length_scale={}", length_scale); }
+
+double wall_distance(const Segment& w, double x, double y) {
+  const Point c = closest_point(w, x, y);
+  return std::hypot(x - c.x, y - c.y);
 }
 
-// Flow rate out of the outlet, grains per second: recycled grains per block of `block_s`.
-struct Flow {
-  double mean, sem;
-  std::vector<double> blocks;
-};
-Flow measure_flow(Simulator& e, double duration_s, int blocks) {
-  Snapshot s;
-  e.snapshot(s);
-  auto g0 = total_generation(s);
-  Flow f{0, 0, {}};
-  const double block_s = duration_s / blocks;
-  for (int b = 0; b < blocks; ++b) {
-    e.advance(block_s);
-    e.snapshot(s);
-    const auto g1 = total_generation(s);
-    f.blocks.push_back(double(g1 - g0) / block_s);
-    g0 = g1;
-  }
-  for (double r : f.blocks) f.mean += r / blocks;
-  double var = 0;
-  for (double r : f.blocks) var += (r - f.mean) * (r - f.mean) / (blocks - 1);
-  f.sem = std::sqrt(var / blocks);
-  return f;
+// The settled pile of the small hopper, poured by Box2D at the table's length scale.
+Snapshot small_hopper_pile() {
+  const Scene s = test::small_hopper();
+  Box2dEngine e(s);
+  test::load_pile_of(s, e);
+  Snapshot p;
+  e.snapshot(p);
+  return p;
 }
 
-// The longest interval with no grain leaving, sampling every `sample_s`.
-double longest_pause(Simulator& e, double duration_s, double sample_s) {
-  Snapshot s;
-  e.snapshot(s);
-  auto g = total_generation(s);
-  double last = e.time(), longest = 0;
-  for (double t = 0; t < duration_s; t += sample_s) {
-    e.advance(sample_s);
-    e.snapshot(s);
-    if (total_generation(s) != g) g = total_generation(s), last = e.time();
-    longest = std::max(longest, e.time() - last);
-  }
-  return longest;
+// The active grains of a snapshot as a fresh fill (same positions, at rest): one pile
+// for engines at other length scales (a pile file holds one scale's Box2D state).
+std::vector<GrainSpec> at_rest(const Snapshot& s) {
+  std::vector<GrainSpec> g;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.active[i]) g.push_back({s.x[i], s.y[i], 0, 0, 0, s.radius[i], s.species[i]});
+  return g;
 }
 
 // Box2D integrates gravity with symplectic Euler: v_n = -g n dt, y_n = y0 - g dt^2 n(n+1)/2.
@@ -67,13 +53,13 @@ double longest_pause(Simulator& e, double duration_s, double sample_s) {
 // float state adds rounding of ~1e-7 of the Box2D coordinates per step.
 TEST(Box2dFreeFall, MatchesSymplecticEulerAndParabolaWithinGtDtOver2) {
   for (double scale : {kBox2dMinLengthScale, 300.0, kBox2dMaxLengthScale}) {
-    Scene s = small_hopper(30, 80, 10, 0, scale);
+    Scene s = test::small_hopper({at_scale(scale)});
     Box2dEngine e(s);
-    const double y0 = 75e-3, x0 = 15e-3, omega0 = 3.0;
+    const double y0 = 55e-3, x0 = 12e-3, omega0 = 3.0;
     const GrainSpec g{x0, y0, 0, 0, omega0, s.small_radius(), 0};
     e.add_grains({&g, 1});
     const double gs = s.gravity.effective(), dt = s.box2d.dt_s;
-    const double t_end = 0.15;  // falls 34 mm: stays above the floor at 10 mm
+    const double t_end = 0.15;  // falls 34 mm: stays above the floor at 8 mm
     e.advance(t_end);
     Snapshot snap;
     e.snapshot(snap);
@@ -101,13 +87,13 @@ TEST(Box2dFreeFall, MatchesSymplecticEulerAndParabolaWithinGtDtOver2) {
 // threshold (set in physical units, so the same at every scale), none below it.
 TEST(Box2dRestitution, BouncesWithEAboveThresholdAndNotBelowAtEveryScale) {
   for (double scale : {kBox2dMinLengthScale, kBox2dMaxLengthScale}) {
-    Scene s = small_hopper(30, 80, 10, 0, scale);
+    Scene s = test::small_hopper({at_scale(scale)});
     const double gs = s.gravity.effective(), dt = s.box2d.dt_s, r = s.small_radius(), Hb = s.hopper.baffle_height_m;
     const double v_th = kRestitutionThresholdFroude * std::sqrt(gs * s.grains.small_diameter_m);
     for (double v_impact : {0.25, 0.5 * v_th}) {
       Box2dEngine e(s);
       const double h = v_impact * v_impact / (2 * gs);
-      const GrainSpec g{15e-3, Hb + r + h, 0, 0, 0, r, 0};
+      const GrainSpec g{12e-3, Hb + r + h, 0, 0, 0, r, 0};
       e.add_grains({&g, 1});
       Snapshot snap;
       double v_in = 0, v_out = -1e9;
@@ -148,14 +134,16 @@ TEST(Box2dFreeScene, HeadOnCollisionConservesMomentumWithRestitutionE) {
 }
 
 // Contact forces, converted from Box2D impulses: a grain resting on the floor feels
-// m g* from it; a settled pile's contact forces carry its weight, grain by grain.
+// m g* from it; a settled pile's contact forces carry its weight, grain by grain (the
+// pile of the real pour, at rest, at both ends of the tested scale range).
 TEST(Box2dForces, RestingGrainsCarryTheirWeightInNewtons) {
+  const Snapshot pile = small_hopper_pile();
   for (double scale : {kBox2dMinLengthScale, kBox2dMaxLengthScale}) {
-    Scene s = small_hopper(30, 80, 10, 0.5, scale);
+    Scene s = test::small_hopper({at_scale(scale)});
     const double gs = s.gravity.effective();
     {
       Box2dEngine e(s);
-      const GrainSpec g{15e-3, s.hopper.baffle_height_m + s.small_radius(), 0, 0, 0, s.small_radius(), 0};
+      const GrainSpec g{12e-3, s.hopper.baffle_height_m + s.small_radius(), 0, 0, 0, s.small_radius(), 0};
       e.add_grains({&g, 1});
       e.advance(0.05);
       Snapshot snap;
@@ -165,8 +153,8 @@ TEST(Box2dForces, RestingGrainsCarryTheirWeightInNewtons) {
       EXPECT_NEAR(snap.f_sum[0], snap.mass[0] * gs, 1e-4 * snap.mass[0] * gs);
     }
     Box2dEngine e(s);
-    pour(e, s, 200, 3);
-    // Until it is static: small avalanches go on for a while after the pour.
+    e.add_grains(at_rest(pile));
+    // Until it is static: the pile settles into this scale's overlaps.
     const double ke_static = 1e-6 * s.small_mass() * gs * s.grains.small_diameter_m;
     for (int quiet = 0, k = 0; quiet < 5 && k < 300; ++k) {
       e.advance(0.01);
@@ -196,9 +184,9 @@ TEST(Box2dForces, RestingGrainsCarryTheirWeightInNewtons) {
 // 0.5 m/s and dt = 2e-4 s) before position correction pushes it out; r/2 allows
 // for that and still catches a grain going through.
 TEST(Box2dWalls, NoTunnellingOverALongDischarge) {
-  Scene s = small_hopper(30, 80, 15, 0.5);
+  const Scene s = test::small_hopper();
   Box2dEngine e(s);
-  pour(e, s, 300, 11);
+  test::load_pile_of(s, e);
   const double Hb = s.hopper.baffle_height_m, W = s.hopper.width_m;
   const double a = 0.5 * (W - s.hopper.outlet_m), b = 0.5 * (W + s.hopper.outlet_m);
   Snapshot snap, prev;
@@ -223,7 +211,7 @@ TEST(Box2dWalls, NoTunnellingOverALongDischarge) {
       ASSERT_GE(snap.x[i], 0.5 * r) << "grain " << i << " t " << snap.time_s;
       ASSERT_LE(snap.x[i], W - 0.5 * r) << "grain " << i << " t " << snap.time_s;
       for (const auto& w : walls) {
-        const double d = segment_distance(w, snap.x[i], snap.y[i]);
+        const double d = wall_distance(w, snap.x[i], snap.y[i]);
         deepest = std::max(deepest, 1 - d / r);
         ASSERT_GT(d, 0.5 * r) << "grain " << i << " inside a wall at t " << snap.time_s;
       }
@@ -248,10 +236,12 @@ TEST(Box2dRecycling, KeepsGrainCountAndNeverInsertsOverlapping) {
   // A hexagonal (stable, dense) monodisperse pile whose top row lies r/2 below the
   // re-entry line y = H, so recycled grains find no free spot until the top has sunk
   // by about a diameter: the queue is exercised.
-  Scene s = small_hopper(30, 60, 18, 0);  // wide: a crystal clogs easily
+  Scene s = test::small_hopper({"hopper.width_mm=30", "hopper.outlet_mm=18",  // wide: a crystal clogs easily
+                                 "hopper.baffle_height_mm=10", "grains.big_mass_fraction=0"});
   const double r = s.small_radius(), pitch = 2.01 * r, row = pitch * std::sqrt(3.0) / 2;
   const int rows = 27;
   s.hopper.height_m = s.hopper.baffle_height_m + r + (rows - 1) * row + 0.5 * r;
+  validate_scene(s);
   Box2dEngine e(s);
   std::vector<GrainSpec> fill;
   for (int k = 0; k < rows; ++k)
@@ -305,10 +295,10 @@ TEST(Box2dRecycling, KeepsGrainCountAndNeverInsertsOverlapping) {
 // A grain recycled in free fall keeps x and velocity: the teleport adds no impulse
 // (disabling the body destroys its contacts; Box2D finds new ones fresh).
 TEST(Box2dRecycling, TeleportKeepsFreeFallVelocity) {
-  Scene s = small_hopper(30, 80, 12, 0);
+  const Scene s = test::small_hopper({"grains.big_mass_fraction=0"});
   Box2dEngine e(s);
   e.set_outlet_open(true);
-  const GrainSpec g{15e-3, 40e-3, 0.01, 0, 0, s.small_radius(), 0};
+  const GrainSpec g{12e-3, 40e-3, 0.01, 0, 0, s.small_radius(), 0};
   e.add_grains({&g, 1});
   const double gs = s.gravity.effective();
   Snapshot snap;
@@ -318,32 +308,29 @@ TEST(Box2dRecycling, TeleportKeepsFreeFallVelocity) {
     e.snapshot(snap);
     EXPECT_NEAR(snap.vy[0], -gs * e.time(), double(e.step()) * FLT_EPSILON * gs * e.time());
     EXPECT_NEAR(snap.vx[0], 0.01, 1e-6);
-    EXPECT_NEAR(snap.x[0], 15e-3 + 0.01 * e.time(), 1e-6);
+    EXPECT_NEAR(snap.x[0], 12e-3 + 0.01 * e.time(), 1e-6);
     if (snap.generation[0] != gen) {
       EXPECT_EQ(snap.generation[0], gen + 1);
       EXPECT_GT(snap.y[0], s.hopper.height_m - 0.01);  // now at the top
       gen = snap.generation[0];
     }
   }
-  EXPECT_GE(gen, 2u);  // recycled at 0.16 s and again, faster, later
+  EXPECT_GE(gen, 2u);  // recycled at 0.16 s and again, faster, at 0.26 s
 }
 
 // The flow rate in physical units does not depend on length_scale across the
-// allowed range (same initial pile, converted into each scale). The overlap in a
-// settled pile, Box2D's b2_linearSlop / (s r), stays below 10 % of a radius.
+// allowed range (the same pile of the real pour, at rest, in each scale; the flow rate
+// from run_scene's outlet-flow observer, 0.3 s of transient, 1.5 s in 10 blocks). The
+// overlap in a settled pile, Box2D's b2_linearSlop / (s r), stays below 10 % of a radius.
 TEST(Box2dScale, FlowRateIndependentOfLengthScale) {
-  Scene s0 = small_hopper(30, 80, 15, 0.5, 300);
-  Box2dEngine e0(s0);
-  pour(e0, s0, 260, 7);
-  Snapshot pile;
-  e0.snapshot(pile);
-  const auto fill = as_fill(pile);
-  std::vector<std::pair<double, Flow>> flows;
+  const Snapshot pile = small_hopper_pile();
+  const std::string dir = (std::filesystem::temp_directory_path() / fmt::format("hopper_b2scale_{}", ::getpid())).string();
+  std::filesystem::create_directories(dir);
+  std::vector<std::pair<double, Estimate>> flows;
   for (double scale : {kBox2dMinLengthScale, 300.0, kBox2dMaxLengthScale}) {
-    Scene s = s0;
-    s.box2d.length_scale = scale;
+    const Scene s = test::small_hopper({at_scale(scale), "run.transient_s=0.3", "run.duration_s=1.5", "run.block_count=10"});
     Box2dEngine e(s);
-    e.add_grains(fill);
+    e.add_grains(at_rest(pile));
     e.advance(0.2);
     Snapshot snap;
     e.snapshot(snap);
@@ -354,24 +341,30 @@ TEST(Box2dScale, FlowRateIndependentOfLengthScale) {
         worst = std::max(worst, ov / std::min(snap.radius[i], snap.radius[j]));
       }
     EXPECT_LT(worst, 0.1) << "scale " << scale;
-    e.set_outlet_open(true);
-    e.advance(0.3);  // transient
-    flows.emplace_back(scale, measure_flow(e, 1.5, 10));
+    const std::string path = fmt::format("{}/pile_{}.bin", dir, scale);
+    save_pile(path, s, e, FillInfo{}, Rng(s.seed));
+    RunOptions opt;
+    opt.pile_in = path;
+    Box2dEngine run(s);
+    flows.emplace_back(scale, run_scene(s, run, opt).results.outlet_flow());
   }
-  const Flow& ref = flows[1].second;
+  std::filesystem::remove_all(dir);
+  const Estimate& ref = flows[1].second;
   for (const auto& [scale, f] : flows) {
     RecordProperty("flow_s" + std::to_string(int(scale)), std::to_string(f.mean));
-    const double sigma = std::hypot(f.sem, ref.sem);
+    const double sigma = std::hypot(f.stderr_, ref.stderr_);
     EXPECT_LT(std::abs(f.mean - ref.mean), std::max(4 * sigma, 0.03 * ref.mean))
-        << "scale " << scale << ": " << f.mean << " +- " << f.sem << " grains/s vs " << ref.mean << " +- " << ref.sem;
+        << "scale " << scale << ": " << f.mean << " +- " << f.stderr_ << " m_S/s vs " << ref.mean << " +- "
+        << ref.stderr_;
     EXPECT_LT(std::abs(f.mean - ref.mean), 0.12 * ref.mean) << "scale " << scale;
-    EXPECT_LT(f.sem, 0.1 * f.mean) << "scale " << scale << ": flow not steady";
+    EXPECT_LT(f.stderr_, 0.1 * f.mean) << "scale " << scale << ": flow not steady";
   }
 }
 
 TEST(Box2dScale, RefusesScalesOutsideTheTestedRange) {
   for (double scale : {0.5 * kBox2dMinLengthScale, 2 * kBox2dMaxLengthScale, 10.0, 5000.0}) {
-    Scene s = small_hopper(30, 80, 12, 0.5, scale);
+    Scene s = test::small_hopper();
+    s.box2d.length_scale = scale;  // past the reader's range: the engine must refuse it too
     try {
       Box2dEngine e(s);
       ADD_FAILURE() << "scale " << scale << " accepted";
@@ -380,7 +373,7 @@ TEST(Box2dScale, RefusesScalesOutsideTheTestedRange) {
     }
   }
   for (double scale : {kBox2dMinLengthScale, kBox2dMaxLengthScale}) {
-    Scene s = small_hopper(30, 80, 12, 0.5, scale);
+    const Scene s = test::small_hopper({at_scale(scale)});
     EXPECT_NO_THROW(make_box2d_engine(s));
   }
   // Inside the range but with a step so long that Box2D's translation cap would
@@ -393,26 +386,34 @@ TEST(Box2dScale, RefusesScalesOutsideTheTestedRange) {
   EXPECT_NO_THROW(Box2dEngine{s});
 }
 
-// Clogging (SPEC 6): a small outlet, D/d = 3, jams: within 2 s of opening there is
-// a long interval (20 sqrt(d/g*) = 0.5 s) with no grain leaving; a large one,
-// D/d = 10, flows without a pause of even a tenth of that.
+// Clogging (SPEC 6), from run_scene's outlet-flow series (one sample per 10 ms): a
+// small outlet, D/d = 3, jams: within 2 s of opening there is a long interval
+// (20 sqrt(d/g*) = 0.5 s) with no grain leaving; a large one, D/d = 10, flows without
+// a pause of even a tenth of that. Monodisperse, d = 2 mm, each from its own pour.
 TEST(Box2dClogging, SmallOutletClogsLargeOneDoesNot) {
   {
-    Scene s = small_hopper(30, 80, 6, 0);  // monodisperse d = 2 mm
+    const Scene s = test::small_hopper({"hopper.outlet_mm=6", "grains.big_mass_fraction=0", "run.transient_s=0",
+                                        "run.duration_s=2.0"});
+    RunOptions opt;
+    opt.pile_in = test::pile_for(s, "box2d");
     Box2dEngine e(s);
-    pour(e, s, 200, 21);
-    e.set_outlet_open(true);
+    const RunOutcome r = run_scene(s, e, opt);
     const double unit = std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
-    EXPECT_GE(longest_pause(e, 2.0, 0.01), 20 * unit);  // jammed within 1.5 s of opening
+    const double pause = test::longest_pause_s(test::flow_series(r), s.run.sample_interval_s);
+    RecordProperty("small_outlet_longest_pause_s", std::to_string(pause));
+    EXPECT_GE(pause, 20 * unit);  // jammed within 1.5 s of opening
   }
   {
-    Scene s = small_hopper(40, 80, 20, 0);
+    const Scene s = test::small_hopper({"hopper.width_mm=40", "hopper.outlet_mm=20", "grains.big_mass_fraction=0",
+                                        "run.transient_s=0.2", "run.duration_s=1.5"});
+    RunOptions opt;
+    opt.pile_in = test::pile_for(s, "box2d");
     Box2dEngine e(s);
-    pour(e, s, 320, 22);
-    e.set_outlet_open(true);
-    e.advance(0.2);
+    const RunOutcome r = run_scene(s, e, opt);
     const double unit = std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
-    EXPECT_LT(longest_pause(e, 1.5, 0.01), 2 * unit);
+    const double pause = test::longest_pause_s(test::flow_series(r), s.run.sample_interval_s);
+    RecordProperty("large_outlet_longest_pause_s", std::to_string(pause));
+    EXPECT_LT(pause, 2 * unit);
   }
 }
 
@@ -420,9 +421,9 @@ TEST(Box2dClogging, SmallOutletClogsLargeOneDoesNot) {
 // floats), generations, queue, step and outlet; it then continues close to the
 // original (not identically: Box2D's warm-start impulses cannot be restored).
 TEST(Box2dState, RoundTripRestoresGrainsQueueAndTime) {
-  Scene s = small_hopper(30, 60, 12, 0.5);
+  const Scene s = test::small_hopper();
   Box2dEngine e(s);
-  pour(e, s, 150, 31);
+  test::load_pile_of(s, e);
   e.set_outlet_open(true);
   e.advance(0.4);
   std::stringstream buf;
@@ -472,11 +473,11 @@ TEST(Box2dState, RoundTripRestoresGrainsQueueAndTime) {
 
 // Blow-up detection names the step and the grain.
 TEST(Box2dSafety, GrainLeavingSidewaysStopsTheRunNamingStepAndGrain) {
-  Scene s = small_hopper(30, 80, 12, 0);
+  const Scene s = test::small_hopper({"grains.big_mass_fraction=0"});
   Box2dEngine e(s);
-  // Grain 1 is thrown up past the wall top (H = 80 mm) and over the right wall.
+  // Grain 1 is thrown up past the wall top (H = 60 mm) and over the right wall.
   std::vector<GrainSpec> g{{10e-3, 50e-3, 0, 0, 0, s.small_radius(), 0},
-                           {20e-3, 78e-3, 0.5, 2.0, 0, s.small_radius(), 0}};
+                           {18e-3, 58e-3, 0.5, 2.0, 0, s.small_radius(), 0}};
   e.add_grains(g);
   try {
     e.advance(0.2);
@@ -489,11 +490,11 @@ TEST(Box2dSafety, GrainLeavingSidewaysStopsTheRunNamingStepAndGrain) {
   }
   // Non-finite input is refused before Box2D sees it (its asserts would abort).
   Box2dEngine f(s);
-  const GrainSpec nan{15e-3, 50e-3, std::nan(""), 0, 0, s.small_radius(), 0};
+  const GrainSpec nan{12e-3, 50e-3, std::nan(""), 0, 0, s.small_radius(), 0};
   EXPECT_THROW(f.add_grains({&nan, 1}), std::invalid_argument);
   // Overlapping insertion is refused.
   Box2dEngine h(s);
-  std::vector<GrainSpec> two{{15e-3, 50e-3, 0, 0, 0, s.small_radius(), 0}, {15.5e-3, 50e-3, 0, 0, 0, s.small_radius(), 0}};
+  std::vector<GrainSpec> two{{12e-3, 50e-3, 0, 0, 0, s.small_radius(), 0}, {12.5e-3, 50e-3, 0, 0, 0, s.small_radius(), 0}};
   EXPECT_THROW(h.add_grains(two), std::invalid_argument);
 }
 

@@ -1,5 +1,7 @@
 // The cross-check of issue 3: the same small hopper through the same protocol and the same
-// measurement code in both engines; the flow rates agree within a measured factor.
+// measurement code in both engines; the flow rates agree within a measured factor. Each
+// engine starts from its own pile of the real pour (test::pile_for: seed 1's are shared
+// with the other tests of this binary).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -19,11 +21,15 @@ TEST(CrossCheck, Box2dAndDemFlowRatesAgreeWithinTheDocumentedFactor) {
     s.seed = seed;
     auto d = make_engine(s, "dem", 1);
     auto b = make_engine(s, "box2d", 1);
-    const auto rd = run_scene(s, *d, RunOptions{});
-    const auto rb = run_scene(s, *b, RunOptions{});
+    RunOptions od, ob;
+    od.pile_in = test::pile_for(s, "dem");
+    ob.pile_in = test::pile_for(s, "box2d");
+    const auto rd = run_scene(s, *d, od);
+    const auto rb = run_scene(s, *b, ob);
     EXPECT_EQ(rd.results.grains, rb.results.grains);  // same pour plan
     dem += rd.results.outlet_flow().mean / 2, b2 += rb.results.outlet_flow().mean / 2;
-    dem_err += rd.results.outlet_flow().stderr_ * rd.results.outlet_flow().stderr_ / 4, b2_err += rb.results.outlet_flow().stderr_ * rb.results.outlet_flow().stderr_ / 4;
+    const double ed = rd.results.outlet_flow().stderr_, eb = rb.results.outlet_flow().stderr_;
+    dem_err += ed * ed / 4, b2_err += eb * eb / 4;
   }
   const double ratio = b2 / dem;
   fmt::print("small hopper flow rate: DEM {:.1f} +- {:.1f}, Box2D {:.1f} +- {:.1f} m_S/s, ratio {:.3f}\n", dem,
