@@ -192,7 +192,7 @@ TEST(Box2dWalls, NoTunnellingOverALongDischarge) {
   Snapshot snap, prev;
   e.snapshot(snap);
   for (std::size_t i = 0; i < snap.size(); ++i) ASSERT_GE(snap.y[i] - snap.radius[i], Hb - 0.1 * snap.radius[i]);
-  // Closed, shaken by a second of waiting: still nothing below the floor.
+  // Closed, after 0.2 s more of waiting: still nothing below the floor.
   e.advance(0.2);
   e.snapshot(snap);
   for (std::size_t i = 0; i < snap.size(); ++i) ASSERT_GT(snap.y[i], Hb) << "grain " << i << " below the closed floor";
@@ -226,7 +226,8 @@ TEST(Box2dWalls, NoTunnellingOverALongDischarge) {
     std::swap(prev, snap);
   }
   RecordProperty("deepest_wall_penetration_r", std::to_string(deepest));
-  EXPECT_GT(crossings, 600);  // it did flow: ~500 grains/s
+  RecordProperty("crossings", std::to_string(crossings));
+  EXPECT_GT(crossings, 600);  // it did flow: ~280 grains/s (838 crossings measured)
 }
 
 // Recycling into a crowded top: the grain count, the mass and the ids are constant,

@@ -162,8 +162,8 @@ TEST_P(GrainEdits, RemoveWithLeaveDropsExactlyTheirMassForGood) {
   EXPECT_EQ(active_mass(snap), active_mass(before, ids));
   sim->set_outlet_open(true);
   std::uint64_t recycled = 0;
-  for (int k = 0; k < 5; ++k) {
-    sim->advance(0.01);
+  for (int k = 0; k < 6; ++k) {  // the first grains are recycled after about 0.1 s
+    sim->advance(0.02);
     sim->snapshot(snap);
     for (auto id : ids) {
       EXPECT_EQ(snap.active[id], 0) << "grain " << id << " came back at t " << snap.time_s;
@@ -404,49 +404,56 @@ TEST_P(LoopActions, StopPhaseEndsThePhase) {
 
 // A run with an edit at the first measured sample (three grains near the outlet removed
 // to re-enter, two kicked), checkpointed right after the edit (the only checkpoint: every
-// 3.5 samples from the opening, 7 samples in all), resumed from that checkpoint: DEM is
-// bit-identical to the uninterrupted run (state bytes and flow series); Box2D, whose
-// contact cache is not in its state (box2d_engine.hpp), continues close to it.
+// 10.5 samples of 5 ms from the opening, 14 samples in all), resumed from that checkpoint
+// while the first grains leave (about 60 ms after the opening): DEM is bit-identical to the uninterrupted run (state
+// bytes and flow series); Box2D, whose contact cache is not in its state
+// (box2d_engine.hpp), continues close to it.
 TEST_P(LoopActions, ResumedRightAfterAnEditEqualsTheWholeRun) {
   const std::string engine = GetParam();
-  const Scene s = test::small_hopper({"run.sample_interval_s=0.002", "run.transient_s=0.006",
-                                      "run.duration_s=0.008", "run.block_count=2",
-                                      "output.checkpoint_interval_s=0.007"});
+  const Scene s = test::small_hopper({"run.sample_interval_s=0.005", "run.transient_s=0.05",
+                                      "run.duration_s=0.02", "run.block_count=2",
+                                      "output.checkpoint_interval_s=0.0525"});
   Snapshot pile;
   {
     auto p = engine_on_pile(s, engine);
     p->snapshot(pile);
   }
-  // The grains lowest above the outlet's middle third: in the flow at the first measured sample.
+  // Grains low above the outlet's middle third: in the flow at the first measured sample
+  // (55 ms after the opening, while none has yet fallen to y = 0 and been recycled).
   std::vector<std::uint32_t> near;
   for (std::uint32_t k = 0; k < pile.size(); ++k)
     if (std::abs(pile.x[k] - 0.5 * s.hopper.width_m) < s.hopper.outlet_m / 6) near.push_back(k);
   std::sort(near.begin(), near.end(), [&](auto a, auto b) { return pile.y[a] < pile.y[b]; });
-  ASSERT_GE(near.size(), 5u);
+  ASSERT_GE(near.size(), 8u);
   Actions edit;
-  edit.remove = {near[0], near[1], near[2]};
-  edit.kick = {{near[3], 0.05, 0.3, 10}, {near[4], -0.05, 0.2, -10}};
+  edit.remove = {near[3], near[4], near[5]};
+  edit.kick = {{near[6], 0.05, 0.3, 10}, {near[7], -0.05, 0.2, -10}};
   const std::string dir = tmpdir("edit_whole"), resumed_dir = tmpdir("edit_resumed");
 
   auto whole = make_engine(s, engine, 1);
   auto whole_log = std::make_shared<Log>();
-  RunOptions opt = asking(s, engine, 4, edit, whole_log);
+  RunOptions opt = asking(s, engine, 11, edit, whole_log);
   opt.out_dir = dir;
   opt.write_snapshots = false;
   const RunOutcome rw = run_scene(s, *whole, opt);
   ASSERT_EQ(whole_log->edits, 1);
-  for (auto id : edit.remove) EXPECT_GE(rw.final_state.generation[id], pile.generation[id] + 1) << id;
+  // The edit took: nothing is recycled through the outlet this early but the removed grains.
+  for (std::size_t k = 0; k < pile.size(); ++k)
+    EXPECT_EQ(rw.final_state.generation[k], pile.generation[k] + (std::count(edit.remove.begin(), edit.remove.end(), k) ? 1u : 0u));
+  const auto& flow = test::flow_series(rw);
+  ASSERT_EQ(flow.size(), 4u);
+  EXPECT_GT(flow[1] + flow[2] + flow[3], 0) << "no flow after the checkpoint: the flow series compare nothing";
   ASSERT_TRUE(std::filesystem::exists(dir + "/checkpoint.bin"));
   std::filesystem::copy_file(dir + "/checkpoint.bin", resumed_dir + "/checkpoint.bin");
 
   auto resumed = make_engine(s, engine, 1);
   auto resumed_log = std::make_shared<Log>();
-  RunOptions again = asking(s, engine, 4, edit, resumed_log);
+  RunOptions again = asking(s, engine, 11, edit, resumed_log);
   again.out_dir = resumed_dir;
   again.write_snapshots = false;
   again.resume = true;
   const RunOutcome rr = run_scene(s, *resumed, again);
-  // The checkpoint was the one right after the edit: samples 5 to 7 were left, no edit.
+  // The checkpoint was the one right after the edit: samples 12 to 14 were left, no edit.
   EXPECT_EQ(resumed_log->phases, (Phases{{PhaseKind::measure, 3}}));
   EXPECT_EQ(resumed_log->edits, 0);
   EXPECT_EQ(rr.results.t_s, rw.results.t_s);
@@ -465,12 +472,6 @@ TEST_P(LoopActions, ResumedRightAfterAnEditEqualsTheWholeRun) {
     RecordProperty("box2d_resume_worst_m", std::to_string(worst));
     EXPECT_LT(worst, 0.2 * s.small_radius());  // as Box2dState.RoundTripRestoresGrainsQueueAndTime
   }
-  // The edit changed the run (so the comparison above is not of two unedited runs).
-  auto plain = make_engine(s, engine, 1);
-  RunOptions po;
-  po.pile_in = test::pile_for(s, engine);
-  const RunOutcome rp = run_scene(s, *plain, po);
-  EXPECT_NE(rp.final_state.generation, rw.final_state.generation);
   std::filesystem::remove_all(dir), std::filesystem::remove_all(resumed_dir);
 }
 

@@ -173,22 +173,16 @@ TEST(Hopper, ResumeFromCheckpointsIsBitIdentical) {
   // inside samples too) and resume each time: the result equals one whole run.
   Scene s = test::small_hopper();
   s.run.transient_s = 0.03, s.run.duration_s = 0.04;
-  const std::string dir = tmpdir("resume"), pile = tmpdir("resume_pile");
-  RunOptions fill;
-  fill.out_dir = pile;
-  fill.fill_only = true;
-  DemEngine f(s);
-  run_scene(s, f, fill);
-
+  const std::string dir = tmpdir("resume"), pile = test::pile_for(s, "dem");
   RunOptions whole_opt;
-  whole_opt.pile_in = pile + "/pile.bin";
+  whole_opt.pile_in = pile;
   DemEngine whole(s);
   const auto rw = run_scene(s, whole, whole_opt);
 
   volatile std::sig_atomic_t stop = 1;
   RunOptions opt;
   opt.out_dir = dir;
-  opt.pile_in = pile + "/pile.bin";
+  opt.pile_in = pile;
   opt.stop = &stop;
   opt.write_snapshots = false;
   int interruptions = 0;
