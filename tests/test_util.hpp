@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -85,7 +86,10 @@ inline std::vector<double> flow_series(const RunOutcome& r) {
 // The longest stretch of a flow-rate series with no net outflow, in seconds: a clog.
 inline double longest_pause_s(const std::vector<double>& flow_rate, double sample_interval_s) {
   std::size_t run = 0, longest = 0;
-  for (double q : flow_rate) longest = std::max(longest, run = q > 0 ? 0 : run + 1);
+  for (double q : flow_rate) {
+    run = q > 0 ? 0 : run + 1;
+    longest = std::max(longest, run);
+  }
   return double(longest) * sample_interval_s;
 }
 

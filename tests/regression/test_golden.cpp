@@ -32,7 +32,7 @@ TEST(Golden, SmallHopperSeedOne) {
   s.run.transient_s = 0.05, s.run.duration_s = 0.1;
   DemEngine e(s, 1);
   const RunOutcome r = run_scene(s, e, RunOptions{});
-  nlohmann::json now = {{"scene", "tests/test_util.hpp small_hopper(), transient 0.05 s, duration 0.1 s, seed 1"},
+  nlohmann::json now = {{"scene", "tests/scenes/small_hopper.toml, transient 0.05 s, duration 0.1 s, seed 1"},
                         {"grains", r.results.grains},
                         {"bulk_packing", r.results.bulk_packing()},
                         {"flow_rate_mS_per_s", test::flow_series(r)},
