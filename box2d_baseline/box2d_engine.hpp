@@ -14,7 +14,7 @@
 // scale invariance: overlaps below b2_linearSlop = 0.005 units are never corrected
 // (5/s of a 1 mm radius), the fat-AABB margin b2_aabbExtension = 0.1 units sets the
 // broad-phase cost, and b2_maxTranslation = 2 units per world step caps speeds.
-// They bound the usable scale range below (tests/box2d measure it).
+// They bound the usable scale range below (tests/engines measure it).
 //
 // Restitution threshold. Box2D 2.4.1 makes impacts slower than a per-fixture
 // restitutionThreshold (default 1 Box2D unit/s, i.e. 1/sqrt(s) m/s physical: scale
@@ -48,7 +48,7 @@ class b2ContactListener;
 
 namespace hopper {
 
-// length_scale values that tests/box2d verified; outside them the engine refuses
+// length_scale values that tests/engines verified; outside them the engine refuses
 // the scene. Below 50 uncorrected overlaps (b2_linearSlop / (s r)) may exceed 10 %
 // of a 1 mm radius and the fat-AABB margin spans several grains, so the broad phase
 // reports tens of candidate pairs per grain (s = 20: 4x, s = 10: 20x slower; s = 5
