@@ -92,6 +92,17 @@ struct Scene {
   struct Box2d {  // the rigid-body baseline (SPEC 7); lengths are multiplied by length_scale inside Box2D
     double length_scale, dt_s, substeps, velocity_iterations, position_iterations;
   } box2d;
+  struct Measure {  // which measurements a hopper run makes, and their geometry (SPEC 6)
+    bool key_area;
+    double key_area_width_ds;        // sigma in units of d_S
+    std::int64_t key_area_sectors;   // N angular sectors over [0, pi]
+    bool fields;
+    double field_cell_m;
+    bool columns;
+    double column_width_m, column_height_m, column_cell_m;
+    double column_centre_m[5];       // A..E, distance of each column's centre from the hopper axis
+    double critical_height_threshold;  // relative |v_E - v_B| / |v_E| defining H_c
+  } measure;
   struct Domain {  // free scenes: the box grains must stay in (0 extent: derived)
     double xmin_m, xmax_m, ymin_m, ymax_m;
   } domain;

@@ -378,6 +378,14 @@ void validate_scene(const Scene& s) {
     if (s.recycle.check_interval_s > s.run.sample_interval_s)
       fail(f, "recycle.check_interval_s", fmt::format("{:g} s must not exceed run.sample_interval_s = {:g} s",
                                                       s.recycle.check_interval_s, s.run.sample_interval_s));
+    // [measure]: the field grid must stay a small part of memory and of a sample's cost.
+    const double cells = std::ceil(h.width_m / s.measure.field_cell_m) * std::ceil(h.height_m / s.measure.field_cell_m);
+    if (s.measure.fields && cells > 4e6)
+      fail(f, "measure.field_cell_mm", fmt::format("{:g} mm makes {:.3g} grid cells over the hopper (at most 4e6)",
+                                                   s.measure.field_cell_m * 1e3, cells));
+    if (s.measure.columns && s.measure.column_cell_m > s.measure.column_height_m)
+      fail(f, "measure.column_cell_mm", fmt::format("{:g} must not exceed measure.column_height_mm = {:g}",
+                                                    s.measure.column_cell_m * 1e3, s.measure.column_height_m * 1e3));
   } else {
     if (s.grains_init.empty()) fail(f, "grain", "a free scene needs at least one [[grain]] or scene.grains_csv");
     const auto& d = s.domain;

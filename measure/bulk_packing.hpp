@@ -2,6 +2,9 @@
 // rectangle `margin` away from the side walls, the floor at Hb and the free surface
 // (margin = min(5 d_max, W/4)). Taken once, from the settled pile: at the end of the
 // settle phase, or at the opening when the run starts from a saved pile.
+// Its error bar is a spatial spread, not a time error: the region is cut into up to 4 x 4
+// equal sub-boxes (fewer where a side holds less than 4 x 3 d_max; at least 2 in all), and
+// packing_fraction_err is the standard error of their packing fractions (sd / sqrt(n)).
 #pragma once
 #include "core/scene.hpp"
 #include "observer.hpp"
@@ -22,9 +25,9 @@ class BulkPacking final : public Observer {
 
  private:
   void take(const Snapshot& snap);
-  double width_, floor_, margin_;
+  double width_, floor_, margin_, d_max_;
   bool taken_ = false;
-  double packing_ = NAN;
+  double packing_ = NAN, packing_err_ = NAN;
   Rect region_{0, 0, 0, 0};
 };
 

@@ -1,16 +1,22 @@
 #include "observers.hpp"
 
 #include "bulk_packing.hpp"
+#include "columns.hpp"
+#include "fields.hpp"
+#include "key_area.hpp"
 #include "kinetic_energy.hpp"
 #include "outlet_flow.hpp"
 
 namespace hopper {
 
-std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s) {
+std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s, const std::string& out_dir) {
   std::vector<std::unique_ptr<Observer>> o;
   const bool hopper = s.kind == SceneKind::hopper;
   if (hopper) o.push_back(std::make_unique<OutletFlow>(s));
   if (hopper) o.push_back(std::make_unique<BulkPacking>(s));
+  if (hopper && s.measure.key_area) o.push_back(std::make_unique<KeyArea>(s));
+  if (hopper && s.measure.fields) o.push_back(std::make_unique<Fields>(s, out_dir));
+  if (hopper && s.measure.columns) o.push_back(std::make_unique<Columns>(s));
   o.push_back(std::make_unique<KineticEnergy>());
   return o;
 }

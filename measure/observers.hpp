@@ -1,7 +1,9 @@
-// The observers a scene asks for: one line each. Hopper scenes: the outlet flow rate and
-// the bulk packing of the settled pile; every scene: the kinetic energy series.
+// The observers a scene asks for: one line each. Hopper scenes: the outlet flow rate, the
+// bulk packing of the settled pile, and the [measure] section's key area, fields and
+// columns; every scene: the kinetic energy series.
 #pragma once
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/scene.hpp"
@@ -9,6 +11,7 @@
 
 namespace hopper {
 
-std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s);
+// out_dir: the run directory, for observers that write a sidecar file ("" = none: tests).
+std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s, const std::string& out_dir);
 
 }  // namespace hopper

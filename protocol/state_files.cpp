@@ -71,7 +71,7 @@ std::string fill_hash(const Scene& s, const std::string& engine) {
   std::string line, section, kept = "engine = " + engine + "\n";
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '[' && line[1] != '[') section = line;
-    if (section == "[run]" || section == "[output]") continue;
+    if (section == "[run]" || section == "[output]" || section == "[measure]") continue;  // not the fill
     if (section == "[hopper]" && line.rfind("outlet_mm", 0) == 0) continue;
     kept += line + "\n";
   }

@@ -1,0 +1,60 @@
+// Time-averaged fields on a grid over the hopper (paper Fig. 2 and 5; SPEC 6): square cells
+// of side c over [0, W] x [0, H] (nx = ceil(W / c), ny = ceil(H / c); the last column and row
+// are clipped to the hopper, and their packing uses the clipped area). Per measured sample,
+// with the exact area a_ic of grain i in cell c (measure/disk_area.hpp; only the few cells a
+// grain's bounding box touches):
+//   packing fraction  = time mean of sum_i a_ic / (cell area);
+//   velocity          = sum_{t,i} a_ic v_i / sum_{t,i} a_ic (area-weighted over grains and time);
+//   force             = sum_{t,i} a_ic F_i / sum_{t,i} a_ic, F_i = f_sum_i / (m_S g*): the
+//                       area-weighted mean of each grain's sum of contact-force magnitudes.
+// Cells no grain ever covered have NaN velocity and force. Errors of packing and v_y per cell:
+// the standard error over run.block_count blocks of consecutive samples (block b holds the
+// samples k with k B / N_planned = b, N_planned = run.duration_s / run.sample_interval_s;
+// blocks left empty by a shortened run are left out). The arrays go to RUN_DIR/fields.bin
+// (raw little-endian float64, one array after another, index iy * nx + ix, iy = 0 at y = 0);
+// results.json holds only their description.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/scene.hpp"
+#include "observer.hpp"
+
+namespace hopper {
+
+struct FieldArrays {
+  int nx = 0, ny = 0;
+  double cell_m = 0;
+  std::size_t samples = 0;
+  std::vector<double> packing, vx_m_s, vy_m_s, force_mS_gstar, packing_stderr, vy_stderr_m_s;
+};
+
+class Fields final : public Observer {
+ public:
+  // out_dir "": no sidecar file (tests read arrays()).
+  Fields(const Scene& s, std::string out_dir);
+  std::string name() const override { return "fields"; }
+  void observe(const Sample& s, Actions& out) override;
+  void save(std::ostream& out) const override;
+  void load(std::istream& in) override;
+  void write(Measurement& out) const override;
+
+  FieldArrays arrays() const;  // the time averages so far
+  static constexpr const char* kFile = "fields.bin";
+
+ private:
+  std::size_t cells() const { return std::size_t(nx_) * std::size_t(ny_); }
+  double cell_area(int ix, int iy) const;
+  std::string out_dir_;
+  double width_, height_, cell_, force_unit_;
+  int nx_, ny_, blocks_;
+  std::int64_t planned_;  // measured samples the scene plans (for the block of a sample)
+  std::uint64_t samples_ = 0;
+  std::vector<std::uint64_t> block_samples_;  // per block
+  // Per block (block-major: b * cells + c): sum a, sum a v_y. Totals over all samples:
+  // sum a v_x, sum a F.
+  std::vector<double> a_, avy_;
+  std::vector<double> avx_, af_;
+};
+
+}  // namespace hopper
