@@ -150,7 +150,7 @@ const std::array kParams = {
     REAL("measure", "column_e_mm", measure.column_centre_m[4], 0, 0, 1e4, mm,
          "centre of column E from the axis (0: on the axis, a single column)"),
     REAL("measure", "critical_height_threshold", measure.critical_height_threshold, 0.1, 1e-6, 100, 1.0,
-         "H_c: the height below which |v_y,E - v_y,B| exceeds this fraction of |v_y,E|"),
+         "H_c: below it, v_y in columns E and B differ by more than this fraction of v_y in E"),
 
     REAL("domain", "xmin_mm", domain.xmin_m, 0, -1e6, 1e6, mm, "free scenes: domain box (all four 0: derived)"),
     REAL("domain", "xmax_mm", domain.xmax_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),

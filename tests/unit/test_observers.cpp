@@ -172,7 +172,8 @@ TEST(Fields, SingleDiskInsideOneCell) {
   const Snapshot snap = snapshot_of(s, {{0.011, 0.031, 0.02, -0.03, r, fs}});  // cell (5, 15), centred
   feed(f, snap), feed(f, snap);
   const FieldArrays a = f.arrays();
-  EXPECT_EQ(a.nx, 50), EXPECT_EQ(a.ny, 225);
+  EXPECT_EQ(a.nx, 50);
+  EXPECT_EQ(a.ny, 225);
   const std::size_t c = 15 * 50 + 5;
   EXPECT_NEAR(a.packing[c], pi * r * r / (0.002 * 0.002), 1e-12);
   EXPECT_NEAR(a.vx_m_s[c], 0.02, 1e-15);
@@ -225,7 +226,11 @@ TEST(FieldsAndColumns, UniformVerticalVelocityEverywhere) {
   const FieldArrays a = f.arrays();
   int covered = 0;
   for (std::size_t c = 0; c < a.vy_m_s.size(); ++c)
-    if (std::isfinite(a.vy_m_s[c])) EXPECT_NEAR(a.vy_m_s[c], u, 1e-14), EXPECT_NEAR(a.vx_m_s[c], 0, 1e-14), ++covered;
+    if (std::isfinite(a.vy_m_s[c])) {
+      EXPECT_NEAR(a.vy_m_s[c], u, 1e-14);
+      EXPECT_NEAR(a.vx_m_s[c], 0, 1e-14);
+      ++covered;
+    }
   EXPECT_GT(covered, 2000);
   Measurement m;
   col.write(m);
@@ -257,8 +262,8 @@ TEST(Columns, MirrorPairsArePooled) {
 TEST(Columns, SkipsWhatDoesNotFitTheDefaultScene) {
   const Scene s = read_scene(std::string(HOPPER_SOURCE_DIR) + "/data/scenes/default.toml");
   Columns col(s);
-  EXPECT_FALSE(col.used(0)), EXPECT_FALSE(col.used(1)), EXPECT_FALSE(col.used(2));
-  EXPECT_TRUE(col.used(3)), EXPECT_TRUE(col.used(4));
+  for (int c : {0, 1, 2}) EXPECT_FALSE(col.used(c)) << c;
+  for (int c : {3, 4}) EXPECT_TRUE(col.used(c)) << c;
   EXPECT_EQ(col.cells(), 22);  // H 120 mm, Hb 10 mm: 22 cells of 5 mm fit below the top
   Measurement m;
   col.write(m);
@@ -312,8 +317,10 @@ TEST(Columns, CriticalHeightAndItsBlockError) {
   col.write(m);
   const double hc = m.values.at("critical_height_mm"), err = m.values.at("critical_height_err_mm");
   // The threshold 0.1 |v_E| is met within a cell of each sample's crossing (v_E rises 2.5 mm/s per mm).
-  EXPECT_GT(hc, 57.5), EXPECT_LT(hc, 62.5);  // the mean profile crosses between these cell centres
-  EXPECT_GT(err, 0), EXPECT_TRUE(std::isfinite(err));
+  EXPECT_GT(hc, 57.5);
+  EXPECT_LT(hc, 62.5);  // the mean profile crosses between these cell centres
+  EXPECT_GT(err, 0);
+  EXPECT_TRUE(std::isfinite(err));
   EXPECT_NEAR(m.profiles.at("vy_B").mean[10], -0.03, 1e-14);
 }
 
