@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/scene_reader.hpp"
 #include "engine/dem_engine.hpp"
 #include "measure/observers.hpp"
 #include "protocol/run.hpp"

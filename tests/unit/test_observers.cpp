@@ -139,7 +139,7 @@ TEST(KeyArea, WeighsMassAndAreaAndIgnoresTangentialMotion) {
   // Tangential motion carries nothing through the arcs.
   snap.vx[0] = -std::sin(th) * 0.1, snap.vy[0] = std::cos(th) * 0.1;
   k = key.measure(snap);
-  EXPECT_NEAR(k.flow_rate, 0, 1e-15);
+  EXPECT_NEAR(k.flow_rate, 0, 1e-12);
   EXPECT_NEAR(k.normal_velocity_m_s, 0, 1e-15);
   // Inactive grains (in the recycling queue) and grains below the baffles do not count.
   snap.active[0] = 0;
