@@ -156,7 +156,7 @@ void Columns::write(Measurement& m) const {
       for (double x : per_block) s2 += (x - mean) * (x - mean);
       hc_err = std::sqrt(s2 / double(per_block.size() - 1) / double(per_block.size()));
     }
-  } else {
+  } else if (!used_[kB] || !used_[kE]) {
     m.extra["critical_height_note"] = "needs columns B and E inside the hopper";
   }
   m.values["critical_height_mm"] = hc;

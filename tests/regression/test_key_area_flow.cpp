@@ -1,8 +1,11 @@
 // Mass conservation through the key area (SPEC 6, paper Eq. 5): in steady flow the key
 // area's Q (the annulus-averaged flux through arcs above the outlet) equals the outlet flow
-// rate counted at y = Hb. The default scene (data/scenes/default.toml) with a shortened
-// transient and measured window, one thread (about 50 s of CPU). The same check on the paper
-// scene is a long command, not in CI (docs/physics.md, "Measurements").
+// rate counted at y = Hb. The default scene (data/scenes/default.toml), one thread, transient
+// 0.3 s and 1.5 s measured: about 60 s of CPU on a loaded 2-core machine (a 1.2 s window is
+// not yet steady by the halves test). The full default run (2 s) gave key area 504.3 +- 13.2
+// against outlet 501.2 +- 10.4 m_S/s. The paper-size check is a long command, not in CI:
+//   build/hopper run data/scenes/paper.toml --out runs/paper_key_area --threads 16 --quiet
+// then compare measurements.key_area.estimates.flow_rate with outlet_flow's in results.json.
 #include <gtest/gtest.h>
 
 #include <chrono>
