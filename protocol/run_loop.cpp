@@ -79,7 +79,7 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   const bool hopper = s.kind == SceneKind::hopper;
   sim.set_stop_flag(opt.stop);
   Rng rng(s.seed);
-  auto observers = make_observers(s);
+  auto observers = make_observers(s, opt.out_dir);
   if (opt.extra_observers)
     for (auto& o : opt.extra_observers(s)) observers.push_back(std::move(o));
   SnapshotFiles* files = nullptr;

@@ -271,7 +271,7 @@ TEST_P(GrainEdits, OutletFlowDoesNotCountRemovedGrains) {
     sim->advance(dt);
     sim->snapshot(snap);
     Actions ignored;
-    const Sample smp{snap, PhaseKind::measure, dt, *sim};
+    const Sample smp{snap, PhaseKind::measure, dt, *sim, 0, 1};
     told.observe(smp, ignored), not_told.observe(smp, ignored);
   };
   sample();
