@@ -75,8 +75,8 @@ std::string emit_parallel(const SweepFile& f, const SweepOptions& o, const Sweep
                            "set -euo pipefail\n"
                            "cd {0}\n"
                            "jobs=${{JOBS:-{1}}}\n"
-                           "parallel ${{PARALLEL_OPTS:-}} --halt now,fail=1 -j \"$jobs\" < piles.jobs\n"
-                           "parallel ${{PARALLEL_OPTS:-}} -j \"$jobs\" < runs.jobs || true  # failed runs are listed by the merge\n"
+                           "parallel --will-cite ${{PARALLEL_OPTS:-}} --halt now,fail=1 -j \"$jobs\" < piles.jobs\n"
+                           "parallel --will-cite ${{PARALLEL_OPTS:-}} -j \"$jobs\" < runs.jobs || true  # failed runs are listed by the merge\n"
                            "{2}\n",
                            quote(dir), std::max(1, o.jobs), merge_line(f, o, exe)));
   return fmt::format("written: {0}/piles.jobs ({1} piles), {0}/runs.jobs ({2} runs), {0}/run_parallel.sh\n"

@@ -64,7 +64,7 @@ cli_error "scene: missing (the scene file (TOML) to check)" -- "$hopper" check
 cli_error "scene: missing" -- "$hopper" run --out "$tmp/o"
 cli_error "--seed: needs a value" -- "$hopper" check $d --seed
 cli_error "a command is required" -- "$hopper"
-cli_error "'frobnicate' is not a command (one of run, fill, check, tradeoff, params, movie, plot)" -- "$hopper" frobnicate
+cli_error "'frobnicate' is not a command (one of run, fill, check, tradeoff, sweep, params, movie, plot, compare)" -- "$hopper" frobnicate
 cli_error "--markdwn: unknown option" -- "$hopper" params --markdwn
 cli_error "--bogus: unknown option (the command comes first" -- "$hopper" --bogus
 cli_error "'extra': unexpected argument" -- "$hopper" run $two extra
@@ -153,5 +153,33 @@ if unshare -rm sh -c "mount --bind '$tmp/ro' '$tmp/ro' && mount -o remount,bind,
 else
   echo "skipped: read-only mount (unshare -rm not allowed here)"
 fi
+
+# Ctrl-C in every phase: the pour and the settling stop within about a second (exit 130,
+# the message says the fill restarts), a run's measurement stops with a checkpoint.
+interrupt_after() {  # interrupt_after SECONDS PATTERN -- command...
+  local wait=$1 pat=$2
+  shift 3
+  "$@" > "$tmp/int.log" 2>&1 &
+  local pid=$!
+  sleep "$wait"
+  local t0=$(date +%s%N)
+  kill -INT "$pid"
+  wait "$pid"
+  local rc=$? took_ms=$((($(date +%s%N) - t0) / 1000000))
+  [ "$rc" = 130 ] && grep -qF -- "$pat" "$tmp/int.log" && [ "$took_ms" -lt 3000 ] && ok ||
+    bad "interrupt ($pat): exit $rc after ${took_ms} ms: $(tail -1 "$tmp/int.log")"
+}
+interrupt_after 1 "interrupted during the pour" -- "$hopper" fill data/scenes/paper.toml --out "$tmp/int_fill" --quiet
+interrupt_after 1 "interrupted during the pour" -- "$hopper" run data/scenes/paper.toml --out "$tmp/int_run" --quiet
+"$hopper" fill tests/scenes/small_hopper.toml --out "$tmp/int_pile" --quiet > /dev/null 2>&1
+interrupt_after 2 "checkpoint written" -- "$hopper" run tests/scenes/small_hopper.toml --pile "$tmp/int_pile/pile.bin" \
+  --set run.duration_s=30 --out "$tmp/int_meas" --quiet
+[ -s "$tmp/int_meas/checkpoint.bin" ] && ok || bad "no checkpoint after Ctrl-C in the measurement"
+
+# An outlet narrower than any grain: a flow that never starts is a clog, not a steady flow.
+expect 0 "CLOGGED" -- "$hopper" run tests/scenes/small_hopper.toml --pile "$tmp/int_pile/pile.bin" \
+  --set hopper.outlet_mm=1 --set run.transient_s=0.02 --set run.duration_s=0.05 --out "$tmp/clog1" --quiet
+grep -q '"clogged": 1' "$tmp/clog1/results.json" && grep -q '"steady": false' "$tmp/clog1/results.json" && ok ||
+  bad "1 mm outlet not reported as clogged in results.json"
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
