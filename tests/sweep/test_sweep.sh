@@ -27,14 +27,14 @@ jobs = 3
 "run.transient_s" = 0.03
 "run.duration_s" = 0.06
 [axes]
-"hopper.outlet_mm" = [10, 12, 14]
+"hopper.outlet_mm" = [12, 14, 16]
 TOML
 
 # 1. Three runs at once, one pile for all (the outlet does not change the fill).
 "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/s1" --quiet > "$tmp/s1.log" 2>&1 && ok || { bad "sweep failed"; tail -5 "$tmp/s1.log"; }
 rows_ok "$tmp/s1/table.json" 3 && ok || bad "table of the local sweep"
 [ "$(ls -d "$tmp"/s1/piles/*/ | wc -l)" = 1 ] && ok || bad "not one shared pile: $(ls "$tmp/s1/piles")"
-for d in outlet_mm-10 outlet_mm-12 outlet_mm-14; do
+for d in outlet_mm-12 outlet_mm-14 outlet_mm-16; do
   [ -s "$tmp/s1/$d/results.json" ] && grep -q -- "--pile" "$tmp/s1/$d/log.txt" 2>/dev/null || grep -q '"pile_from": ".*pile.bin"' "$tmp/s1/$d/results.json" || bad "$d did not start from the shared pile"
 done
 ok
@@ -111,7 +111,7 @@ expect2 "scene: missing" '[axes]
 "hopper.outlet_mm" = [10]'
 expect2 "nope: unknown key" "scene = \"$root/tests/scenes/small_hopper.toml\"
 nope = 1"
-expect2 "hopper.outlet_mm: unknown key" "scene = \"$root/tests/scenes/small_hopper.toml\"
+expect2 "hopper.outlet_mmm: unknown key" "scene = \"$root/tests/scenes/small_hopper.toml\"
 [axes]
 \"hopper.outlet_mmm\" = [10]" 
 expect2 "must be a non-empty array" "scene = \"$root/tests/scenes/small_hopper.toml\"
@@ -124,6 +124,6 @@ engines = [\"bullet\"]
 expect2 "the sweep has no runs" "scene = \"$root/tests/scenes/small_hopper.toml\""
 expect2 "outlet_mm" "scene = \"$root/tests/scenes/small_hopper.toml\"
 [axes]
-\"hopper.outlet_mm\" = [10, 500]"
+\"hopper.outlet_mm\" = [12, 500]"
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
