@@ -3,20 +3,7 @@
 set -u
 hopper="$1"
 cd "$(dirname "$0")/../.."
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-expect() {  # expect CODE PATTERN -- command...
-  local code=$1 pat=$2
-  shift 3
-  out=$("$@" 2>&1)
-  rc=$?
-  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
-  echo "$out" | grep -qF -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
-  ok
-}
+source tests/harness.sh
 cli_error() {  # cli_error PATTERN -- command...: exit 2, "error: ..." naming PATTERN, then one hint line to --help
   local pat=$1
   shift 2
@@ -181,5 +168,4 @@ expect 0 "CLOGGED" -- "$hopper" run tests/scenes/small_hopper.toml --pile "$tmp/
   --set hopper.outlet_mm=1 --set run.transient_s=0.02 --set run.duration_s=0.05 --out "$tmp/clog1" --quiet
 grep -q '"clogged": 1' "$tmp/clog1/results.json" && grep -q '"steady": false' "$tmp/clog1/results.json" && ok ||
   bad "1 mm outlet not reported as clogged in results.json"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

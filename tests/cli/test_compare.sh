@@ -6,20 +6,7 @@
 set -u
 hopper="$1"
 cd "$(dirname "$0")/../.."
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-expect() {  # expect CODE PATTERN -- command...
-  local code=$1 pat=$2
-  shift 3
-  out=$("$@" 2>&1)
-  rc=$?
-  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -5; return; }
-  echo "$out" | grep -qF -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -5; return; }
-  ok
-}
+source tests/harness.sh
 one_line_error() {  # one_line_error PATTERN -- command...: exit 2, a single "error: ..." line naming PATTERN
   local pat=$1
   shift 2
@@ -123,5 +110,4 @@ expect 2 "b: missing" -- "$hopper" compare "$tmp/a"
 # 5. Two sweeps row by row (a one-row table against itself).
 expect 0 "r/outlet_flow.flow_rate" -- "$hopper" compare "$tmp/sweep" "$tmp/sweep"
 
-echo "test_compare: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -5,20 +5,8 @@
 set -u
 hopper="$1"
 cd "$(dirname "$0")/../.."
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-expect() {  # expect CODE PATTERN -- command...
-  local code=$1 pat=$2
-  shift 3
-  out=$("$@" 2>&1)
-  rc=$?
-  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
-  echo "$out" | grep -q -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
-  ok
-}
+EXPECT_REGEX=1
+source tests/harness.sh
 
 scene=data/scenes/default.toml
 set_n=(--set fill.grain_count=40)
@@ -63,5 +51,4 @@ expect 2 "x\[3\] is not finite" -- "$hopper" run "$scene" "${set_n[@]}" --pile "
 expect 2 "grain id 4000000000 at index 2 is out of range" -- "$hopper" run "$scene" "${set_n[@]}" --pile "$tmp/id.bin" --out "$tmp/r" --quiet
 expect 2 "truncated" -- "$hopper" run "$scene" "${set_n[@]}" --pile "$tmp/huge.bin" --out "$tmp/r" --quiet
 expect 2 "truncated" -- "$hopper" run "$scene" "${set_n[@]}" --pile "$tmp/short.bin" --out "$tmp/r" --quiet
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

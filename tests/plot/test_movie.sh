@@ -10,20 +10,8 @@ if ! $py -c "import matplotlib, numpy, PIL" 2>/dev/null; then
   echo "SKIP: $py lacks matplotlib/numpy/PIL (bash scripts/setup.sh)"
   exit 0
 fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-expect() {  # expect CODE PATTERN -- command...
-  local code=$1 pat=$2
-  shift 3
-  out=$("$@" 2>&1)
-  rc=$?
-  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
-  echo "$out" | grep -q -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
-  ok
-}
+EXPECT_REGEX=1
+source tests/harness.sh
 # GIF frames and size: "N W H"
 gif_info() { $py -c "from PIL import Image; im = Image.open('$1'); print(im.n_frames, *im.size)"; }
 
@@ -129,5 +117,4 @@ expect 2 "no snapshot of .* in that window" -- "$hopper" movie "$tmp/dem" --out 
 expect 2 "must end in .mp4 or .gif" -- "$hopper" movie "$tmp/dem" --out "$tmp/err/m.avi"
 expect 2 "run .bash scripts/setup.sh" -- env PYTHONPATH=scripts $py -S -m hopperplot.movie "$tmp/dem"  # no matplotlib
 [ -z "$(ls -A "$tmp/err")" ] && ok || bad "a refused movie wrote: $(ls -A "$tmp/err")"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -12,20 +12,8 @@ if ! $py -c "import matplotlib, numpy, PIL" 2>/dev/null; then
   echo "SKIP: $py lacks matplotlib/numpy/PIL (bash scripts/setup.sh)"
   exit 0
 fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-expect() {  # expect CODE PATTERN -- command...
-  local code=$1 pat=$2
-  shift 3
-  out=$("$@" 2>&1)
-  rc=$?
-  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
-  echo "$out" | grep -q -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
-  ok
-}
+EXPECT_REGEX=1
+source tests/harness.sh
 size() { $py -c "from PIL import Image; print(*Image.open('$1').size)"; }
 has_size() {  # has_size FILE "W H"
   [ -f "$1" ] || { bad "$1 was not written"; return; }
@@ -156,5 +144,4 @@ expect 2 "--out: .*afile exists and is not a directory" -- "$hopper" plot "$tmp/
 expect 2 "run .bash scripts/setup.sh" -- env PYTHONPATH=scripts $py -S -m hopperplot.plot "$tmp/fake" --out "$o"
 [ ! -e "$tmp/err" ] && ok || bad "a refused plot wrote: $(find "$tmp/err")"
 [ -z "$(find "$tmp/bad" -name '*.png')" ] && ok || bad "a refused plot wrote into a run directory: $(find "$tmp/bad" -name '*.png')"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

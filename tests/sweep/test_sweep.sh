@@ -6,11 +6,7 @@ set -u
 hopper="$1"
 cd "$(dirname "$0")/../.."
 root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source tests/harness.sh
 py=/usr/bin/python3
 rows_ok() {  # rows_ok TABLE N: N rows, all ok, with a flow rate
   $py -c "
@@ -125,5 +121,4 @@ expect2 "the sweep has no runs" "scene = \"$root/tests/scenes/small_hopper.toml\
 expect2 "outlet_mm" "scene = \"$root/tests/scenes/small_hopper.toml\"
 [axes]
 \"hopper.outlet_mm\" = [12, 500]"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish
