@@ -16,6 +16,7 @@
 #include "io/results_json.hpp"
 #include "protocol/derived.hpp"
 #include "protocol/engines.hpp"
+#include "protocol/clog_study.hpp"
 #include "protocol/run.hpp"
 #include "protocol/tradeoff.hpp"
 #include "version.hpp"
@@ -194,6 +195,22 @@ int main(int argc, char** argv) {
   run->add_flag("--resume", c.resume, "continue an interrupted run from OUT/checkpoint.bin (bit-identical)");
   run->add_flag("--pile-any-fill", c.pile_any_fill, "accept a --pile of another time step or material (trade studies)");
   run->add_flag("--no-snapshots", c.no_snapshots, "write no snapshot files");
+  // `hopper clog`: an ordinary run that unclogs (remove_arch unless --set says otherwise)
+  // and stops after N completed avalanches; run.duration_s (default 10^4 s here) is the cap.
+  std::int64_t avalanches = 0;
+  auto* clog = app.add_subcommand("clog", "run until N avalanches completed, removing each clogging arch");
+  add_common(clog, true);
+  clog->add_option("--avalanches", avalanches, "completed avalanches to measure")->required()->check(cli::integer_in(1, 1000000000));
+  clog->add_option("--pile", c.pile, "start from a settled pile");
+  clog->add_flag("--resume", c.resume, "continue an interrupted run from OUT/checkpoint.bin (bit-identical)");
+  ClogStudy study;
+  auto* cstudy = app.add_subcommand("clog-study", "clogging over D/d, X_B and engines (a resumable sweep of `clog` runs)");
+  add_common(cstudy, true);
+  cstudy->add_option("--avalanches", study.avalanches, "completed avalanches per run")->check(cli::integer_in(2, 1000000));
+  cstudy->add_option("--cap-s", study.cap_s, "simulated seconds per run at most")->check(cli::positive_number());
+  cstudy->add_option("--ratios", study.ratios, "outlet sizes D/d (d: mass-mean diameter)")->check(cli::positive_number());
+  cstudy->add_option("--mixtures", study.mixtures, "big-grain mass fractions X_B");
+  cstudy->add_option("--engines", study.engines, "dem and/or box2d");
   auto* fill = app.add_subcommand("fill", "pour and settle; write the pile that runs with any outlet start from");
   add_common(fill, true);
   auto* check = app.add_subcommand("check", "validate a scene and print its derived quantities");
@@ -245,7 +262,19 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return cmd_run(c, false);
+    if (*clog) {
+      c.sets.insert(c.sets.begin(), {"clog.unclog=remove_arch", "run.duration_s=10000",
+                                     fmt::format("clog.avalanches={}", avalanches)});
+      return cmd_run(c, false);
+    }
     if (*fill) return cmd_run(c, true);
+    if (*cstudy) {
+      SweepOptions so{c.scene_path, overrides(c), c.out.empty() ? "out/clog_study" : c.out, 1, c.threads, !c.quiet};
+      so.stop = &g_stop;
+      std::signal(SIGINT, on_signal);
+      fmt::print("{}", run_clog_study(study, so));
+      return 0;
+    }
     if (*check) return cmd_check(c);
     if (*params) return cmd_params(markdown);
     if (*trade) return cmd_tradeoff(c);

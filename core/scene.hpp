@@ -74,6 +74,19 @@ struct Scene {
   struct Recycle {
     double check_interval_s;
   } recycle;
+  // Clogging (SPEC 6, measure/clogging.hpp): detection, the unclogging action, avalanche counts.
+  enum class Unclog : int { none, remove_arch, kick };
+  struct Clog {
+    bool detect;              // hopper scenes: detect clogs and record arches and avalanches
+    double interval_tau;      // a clog: no grain left for this long, in tau = sqrt(d_S / g*)
+    double rest_speed_ratio;  // ... and grains near the outlet slower than this x sqrt(g* d_S)
+    double outlet_radius_d;   // "near the outlet": within this many d_S of its centre
+    Unclog unclog;
+    double kick_speed_ratio, kick_radius_d;  // kick: upward speed (x sqrt(g* d_S)) within this radius (d_S)
+    double transient_s;       // discarded after an unclogging action
+    std::int64_t avalanches;  // stop measuring after this many completed avalanches (0: no limit)
+    double target_rel_error;  // stop once <s> is known to this relative error (0: off)
+  } clog;
   struct Safety {
     double max_overlap_fraction, max_speed_m_s, check_interval_s;
   } safety;

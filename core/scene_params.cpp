@@ -112,6 +112,32 @@ const std::array kParams = {
     REAL("recycle", "check_interval_s", recycle.check_interval_s, 1e-4, 1e-9, 1, 1.0,
          "how often grains below y = 0 are moved to the top"),
 
+    BOOL("clog", "detect", clog.detect, 1,
+         "hopper scenes: detect clogs (no outflow for interval_tau, grains at the outlet at rest), record each arch "
+         "and avalanche (measurement \"clogging\")"),
+    REAL("clog", "interval_tau", clog.interval_tau, 20, 1, 1e6, 1.0,
+         "a clog: no grain left for this long, in units of tau = sqrt(d_S / g*) (about 26 ms for the paper's grains)"),
+    REAL("clog", "rest_speed_ratio", clog.rest_speed_ratio, 0.1, 0, 1e3, 1.0,
+         "a clog also needs every grain within outlet_radius_d slower than this x sqrt(g* d_S) (0: no rest test)"),
+    REAL("clog", "outlet_radius_d", clog.outlet_radius_d, 5, 0.5, 1e3, 1.0,
+         "the outlet region of the rest test, radius in d_S around the outlet centre (W/2, Hb)"),
+    ParamSpec{"clog", "unclog", ParamKind::choice, 0, 0, 2, 1.0, "none|remove_arch|kick",
+              "after a clog: none (detection only), remove_arch (the arch grains re-enter at the top), kick "
+              "(grains near the outlet get an upward velocity)",
+              nullptr, nullptr, nullptr, [](Scene& s, int v) { s.clog.unclog = static_cast<Scene::Unclog>(v); },
+              [](const Scene& s) { return static_cast<int>(s.clog.unclog); }},
+    REAL("clog", "kick_speed_ratio", clog.kick_speed_ratio, 2, 0, 1e3, 1.0,
+         "kick: the upward speed given, x sqrt(g* d_S)"),
+    REAL("clog", "kick_radius_d", clog.kick_radius_d, 4, 0.5, 1e3, 1.0,
+         "kick: grains within this many d_S of the outlet centre are kicked"),
+    REAL("clog", "transient_s", clog.transient_s, 0.1, 0, 1e4, 1.0,
+         "discarded after an unclogging action: grains leaving in it count toward no avalanche"),
+    INT("clog", "avalanches", clog.avalanches, 0, 0, 1e9,
+        "stop measuring after this many completed avalanches (0: no limit; run.duration_s stays the cap)"),
+    REAL("clog", "target_rel_error", clog.target_rel_error, 0, 0, 1, 1.0,
+         "stop measuring once the mean avalanche size is known to this relative error (95 % CI half-width / mean; "
+         "0: off; at least 10 avalanches)"),
+
     REAL("safety", "max_overlap_fraction", safety.max_overlap_fraction, 0.2, 0.001, 1, 1.0,
          "stop when an overlap exceeds this fraction of the smaller radius"),
     REAL("safety", "max_speed_m_s", safety.max_speed_m_s, 0, 0, 1e6, 1.0,

@@ -2,17 +2,19 @@
 
 #include "adaptive_stop.hpp"
 #include "bulk_packing.hpp"
+#include "clogging.hpp"
 #include "kinetic_energy.hpp"
 #include "outlet_flow.hpp"
 
 namespace hopper {
 
-std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s) {
+std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s, const std::string& out_dir) {
   std::vector<std::unique_ptr<Observer>> o;
   const bool hopper = s.kind == SceneKind::hopper;
   if (hopper) o.push_back(std::make_unique<OutletFlow>(s));
   if (hopper) o.push_back(std::make_unique<BulkPacking>(s));
   o.push_back(std::make_unique<KineticEnergy>());
+  if (hopper && s.clog.detect) o.push_back(std::make_unique<Clogging>(s, out_dir));
   const bool adaptive = s.run.target_rel_error > 0 || s.run.max_transient_s > s.run.transient_s;
   if (hopper && adaptive) o.push_back(std::make_unique<AdaptiveStop>(s));  // last: it reads the others
   return o;

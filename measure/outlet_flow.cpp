@@ -7,6 +7,7 @@ namespace hopper {
 
 double OutletFlowCounter::update(const Snapshot& s) {
   const std::size_t n = s.size();
+  last_grains_ = 0;
   if (first_ || above_.size() != n) {
     above_.resize(n), generation_.resize(n);
     for (std::size_t k = 0; k < n; ++k) above_[k] = s.active[k] && s.y[k] >= hb_, generation_[k] = s.generation[k];
@@ -17,12 +18,12 @@ double OutletFlowCounter::update(const Snapshot& s) {
   for (std::size_t k = 0; k < n; ++k) {
     const bool above = s.active[k] && s.y[k] >= hb_;
     if (s.generation[k] != generation_[k]) {
-      if (above_[k]) mass += s.mass[k];  // went down through the outlet, then was recycled
+      if (above_[k]) mass += s.mass[k], ++last_grains_;  // went down through the outlet, then was recycled
       generation_[k] = s.generation[k];
     } else if (above_[k] && !above) {
-      mass += s.mass[k];
+      mass += s.mass[k], ++last_grains_;
     } else if (!above_[k] && above) {
-      mass -= s.mass[k];  // came back up through the outlet
+      mass -= s.mass[k], --last_grains_;  // came back up through the outlet
     }
     above_[k] = above;
   }

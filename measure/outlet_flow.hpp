@@ -19,6 +19,8 @@ class OutletFlowCounter {
   explicit OutletFlowCounter(double baffle_height_m) : hb_(baffle_height_m) {}
   // Returns the net mass (kg) that crossed downwards since the previous snapshot.
   double update(const Snapshot& s);
+  // The net number of grains in that mass (for avalanche sizes in grains).
+  std::int64_t last_grains() const { return last_grains_; }
   // Grains taken out by an edit (not through the outlet): seen afresh, never counted.
   void resync(const Snapshot& s, std::span<const std::uint32_t> ids);
   void save(std::ostream& out) const;  // for checkpoints
@@ -27,6 +29,7 @@ class OutletFlowCounter {
  private:
   double hb_;
   bool first_ = true;
+  std::int64_t last_grains_ = 0;  // of the last update only: not part of a checkpoint
   std::vector<std::uint8_t> above_;
   std::vector<std::uint32_t> generation_;
 };

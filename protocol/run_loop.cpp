@@ -79,7 +79,7 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   const bool hopper = s.kind == SceneKind::hopper;
   sim.set_stop_flag(opt.stop);
   Rng rng(s.seed);
-  auto observers = make_observers(s);
+  auto observers = make_observers(s, opt.out_dir);
   SnapshotFiles* files = nullptr;
   if (!opt.out_dir.empty() && opt.write_snapshots &&
       (s.output.snapshot_interval_s > 0 || s.output.dense_window_on())) {

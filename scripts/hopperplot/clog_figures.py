@@ -1,0 +1,168 @@
+"""Figures of a clogging study (`hopper clog-study`): python3 -m hopperplot.clog_figures STUDY_DIR [--out DIR]
+
+- survival_<engine>_xb<X_B>.png: avalanche-size survival functions P(S >= s) per D/d on
+  semilog axes, each with its exponential-tail fit (the geometric maximum-likelihood scale
+  of measure/avalanche_stats, drawn from the tail start on);
+- mean_size.png: <s> against D/d for both engines and mixtures with 95 % intervals and both
+  fits (power-law divergence A (R_c - R)^-gamma and B exp(a R^2)) from clogging_study.json;
+- arch_<run>.png: the first clog's snapshot (disks to scale) with the arch grains outlined.
+
+Reads STUDY_DIR/clogging_study.json and the run directories beside it (results.json,
+clogs/clog_0001.csv). Every figure uses style.py.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import style
+
+MARKERS = {"dem": "o", "box2d": "s"}
+MIX_COLORS = {0.0: style.SPECIES_COLORS[0], 0.5: style.SPECIES_COLORS[1]}
+
+
+def _clogging(run_dir: Path) -> tuple[dict, dict]:
+    r = style.read_results_json(run_dir / "results.json")
+    return r, r.get("measurements", {}).get("clogging", {})
+
+
+def survival_figure(study: dict, root: Path, engine: str, xb: float):
+    fig, axes = style.new_figure(width_in=style.SINGLE_COLUMN_IN * 1.5, height_in=3.4)
+    ax = axes[0, 0]
+    rows = [r for r in study["rows"] if r["engine"] == engine and r["big_mass_fraction"] == xb]
+    cmap = __import__("matplotlib").colormaps["viridis"]
+    drawn = 0
+    for k, row in enumerate(sorted(rows, key=lambda r: r["d_over_dm"])):
+        _, m = _clogging(root / row["name"])
+        sv = m.get("extra", {}).get("survival")
+        if not sv or len(sv["size"]) < 2:
+            continue
+        c = cmap(k / max(1, len(rows) - 1))
+        s, p = np.array(sv["size"], float), np.array(sv["probability"], float)
+        ax.step(s, p, where="post", color=c, label=f"D/d = {row['d_over_dm']:g} (n = {int(row['avalanches'])})")
+        v = m.get("values", {})
+        if v.get("tail_scale") and v.get("tail_start") is not None:
+            s0, lam = v["tail_start"], v["tail_scale"]
+            p0 = p[np.searchsorted(s, s0)] if np.any(s >= s0) else 1.0
+            xs = np.linspace(s0, s.max(), 50)
+            ax.plot(xs, p0 * np.exp(-(xs - s0) / lam), color=c, ls="--", lw=1)
+        drawn += 1
+    if not drawn:
+        return None
+    ax.set_yscale("log")
+    ax.set_xlabel("avalanche size s (grains)")
+    ax.set_ylabel("P(S >= s)")
+    ax.set_title(f"{style.engine_title(engine)}, X_B = {xb:g}")
+    ax.legend(fontsize=8, title="dashed: exponential tail", title_fontsize=8)
+    return fig
+
+
+def mean_size_figure(study: dict):
+    fig, axes = style.new_figure(width_in=style.SINGLE_COLUMN_IN * 1.6, height_in=3.6)
+    ax = axes[0, 0]
+    groups: dict = {}
+    for r in study["rows"]:
+        if r["mean_size"] is not None and r["avalanches"] >= 2:
+            groups.setdefault((r["engine"], r["big_mass_fraction"]), []).append(r)
+    if not groups:
+        return None
+    fits = {(f["engine"], f["big_mass_fraction"]): f for f in study.get("fits", [])}
+    for (engine, xb), rows in sorted(groups.items()):
+        rows.sort(key=lambda r: r["d_over_dm"])
+        R = np.array([r["d_over_dm"] for r in rows])
+        s = np.array([r["mean_size"] for r in rows])
+        lo = np.array([r["mean_size_ci"][0] for r in rows])
+        hi = np.array([r["mean_size_ci"][1] for r in rows])
+        c = MIX_COLORS.get(xb, "gray")
+        ax.errorbar(R, s, yerr=[s - np.maximum(lo, 1e-3), hi - s], fmt=MARKERS.get(engine, "o"), color=c,
+                    mfc="white" if engine == "box2d" else c, capsize=3,
+                    label=f"{style.engine_title(engine).split(' ')[0]}, X_B = {xb:g}")
+        f = fits.get((engine, xb), {})
+        xs = np.linspace(R.min(), R.max(), 100)
+        if "exponential" in f:
+            e = f["exponential"]
+            ax.plot(xs, e["b"] * np.exp(e["a"] * xs**2), color=c, ls=":" if engine == "box2d" else "--", lw=1)
+        if "power_law" in f and not f["power_law"].get("r_c_at_bound"):
+            p = f["power_law"]
+            xp = xs[xs < p["r_c"]]
+            ax.plot(xp, p["a"] * (p["r_c"] - xp) ** (-p["gamma"]), color=c, ls="-", lw=0.8, alpha=0.7)
+    ax.set_yscale("log")
+    ax.set_xlabel("outlet size D/d (d: mass-mean diameter)")
+    ax.set_ylabel("mean avalanche size <s> (grains)")
+    ax.set_title("dashed/dotted: B exp(a R^2); thin: A (R_c - R)^-gamma", fontsize=9)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def arch_figure(root: Path, row: dict):
+    run = root / row["name"]
+    csv = run / "clogs" / "clog_0001.csv"
+    if not csv.exists():
+        return None
+    r, m = _clogging(run)
+    arches = m.get("extra", {}).get("arches", [])
+    if not arches:
+        return None
+    h = style.read_hopper(r["scene"]["resolved_toml"], str(run))
+    snap = style.read_snapshot(csv)
+    on = np.isin(snap.id, arches[0]["grain_ids"])
+    fig, axes = style.new_figure(width_in=style.SINGLE_COLUMN_IN * 1.4, height_in=3.4)
+    ax = axes[0, 0]
+    colors = np.array(style.SPECIES_COLORS)[np.clip(snap.species, 0, 1)]
+    style.grain_disks(ax, snap.x_m, snap.y_m, snap.radius_m, facecolors=colors, edgecolor="white", lw=0.3)
+    style.grain_disks(ax, snap.x_m[on], snap.y_m[on], snap.radius_m[on], facecolors="none",
+                      edgecolor=style.ARCH_COLOR, lw=2.0, zorder=5)
+    style.draw_hopper(ax, h, key_area=False)
+    W, Hb, D = h.width_m * style.MM, h.baffle_height_m * style.MM, h.outlet_m * style.MM
+    half = max(3 * D, 12.0)
+    ax.set_xlim(W / 2 - half, W / 2 + half)
+    ax.set_ylim(Hb - 0.4 * half, Hb + 1.1 * half)
+    ax.set_aspect("equal")
+    ax.set_xlabel(style.LABELS["x"])
+    ax.set_ylabel(style.LABELS["y"])
+    ax.set_title(f"{row['name']}: arch of {int(on.sum())} grains at t = {arches[0]['t_s']:.2f} s", fontsize=9)
+    return fig
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python3 -m hopperplot.clog_figures", description=__doc__.split("\n")[0])
+    p.add_argument("study", help="the study folder (clogging_study.json)")
+    p.add_argument("--out", help="figure folder (default STUDY/figures)")
+    p.add_argument("--dpi", type=int, default=150)
+    a = p.parse_args(sys.argv[1:] if argv is None else argv)
+    root = Path(a.study)
+    try:
+        study = json.loads((root / "clogging_study.json").read_text())
+    except (OSError, ValueError) as e:
+        print(f"error: {root}/clogging_study.json: {e}", file=sys.stderr)
+        return 2
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(a.out) if a.out else root / "figures"
+    out.mkdir(parents=True, exist_ok=True)
+    figs = {"mean_size": mean_size_figure(study)}
+    for engine, xb in sorted({(r["engine"], r["big_mass_fraction"]) for r in study["rows"]}):
+        figs[f"survival_{engine}_xb{xb:g}"] = survival_figure(study, root, engine, xb)
+        rows = sorted((r for r in study["rows"] if r["engine"] == engine and r["big_mass_fraction"] == xb),
+                      key=lambda r: r["d_over_dm"])
+        if rows:
+            figs[f"arch_{rows[0]['name']}"] = arch_figure(root, rows[0])
+    for name, fig in figs.items():
+        if fig is None:
+            print(f"skipped {name}.png: no data")
+            continue
+        fig.savefig(out / f"{name}.png", dpi=a.dpi)
+        plt.close(fig)
+        print(f"wrote {out / name}.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
