@@ -249,6 +249,8 @@ def read_arches(results: dict, where: str) -> list[Arch]:
     forever for the last one). Frames in [t_s, end_s) outline the arch's grains.
     """
     clog = results.get("clogging")
+    if clog is None:  # schema 2: the clogging measurement's extra
+        clog = results.get("measurements", {}).get("clogging", {}).get("extra")
     if clog is None or "arches" not in clog:
         return []
     raw = clog["arches"]

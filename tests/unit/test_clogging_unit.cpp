@@ -66,8 +66,9 @@ TEST(FindArch, PicksTheLowestChainAcrossTheOutlet) {
   ASSERT_EQ(ids, (std::vector<std::uint32_t>{0, 1, 2, 3}));
   // Break a link (move grain 2 away): the chain through the top grain 4 is then the lowest.
   g[2].x_mm += 0.3;
-  g[4] = {12.2, 9.0 + dy + 1.75};
+  g[4] = {12.15, 9.0 + dy + std::sqrt(4 - 1.15 * 1.15)};  // touching grains 1 and 2
   const auto ids2 = find_arch(make_snapshot(g, 0), OutletGeometry::of(sc));
+  ASSERT_EQ(ids2, (std::vector<std::uint32_t>{0, 1, 4, 2, 3}));
   EXPECT_EQ(ids2.front(), 0u);
   EXPECT_EQ(ids2.back(), 3u);
   EXPECT_NE(std::find(ids2.begin(), ids2.end(), 4u), ids2.end());
