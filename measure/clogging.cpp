@@ -306,7 +306,9 @@ void Clogging::write(Measurement& m) const {
                          {"contact_tolerance_d", kContactTolerance},
                          {"tip_region_dmax", kTipRegion}};
   try {
-    const AvalancheSummary s = summarize_avalanches(sizes, durations);
+    // A zero-size avalanche has no flow duration: rates per second only when all have one.
+    const bool timed = std::all_of(durations.begin(), durations.end(), [](double d) { return d > 0; });
+    const AvalancheSummary s = summarize_avalanches(sizes, timed ? std::span<const double>(durations) : std::span<const double>{});
     m.values["mean_size"] = s.mean_size;
     m.values["mean_size_ci_lower"] = s.mean_ci.lower, m.values["mean_size_ci_upper"] = s.mean_ci.upper;
     m.values["mean_size_rel_error"] = 0.5 * (s.mean_ci.upper - s.mean_ci.lower) / s.mean_size;
@@ -316,8 +318,7 @@ void Clogging::write(Measurement& m) const {
     m.values["clog_probability_per_grain"] = s.clog_probability_per_grain.estimate;
     m.values["clog_probability_per_grain_lower"] = s.clog_probability_per_grain.lower;
     m.values["clog_probability_per_grain_upper"] = s.clog_probability_per_grain.upper;
-    m.values["mean_duration_s"] = s.mean_duration_s.estimate;
-    m.values["clog_rate_per_s"] = s.clog_rate_per_s.estimate;
+    if (timed) m.values["mean_duration_s"] = s.mean_duration_s.estimate, m.values["clog_rate_per_s"] = s.clog_rate_per_s.estimate;
     nlohmann::json sz = nlohmann::json::array(), pr = nlohmann::json::array();
     for (const auto& p : s.survival) sz.push_back(p.size), pr.push_back(p.probability);
     m.extra["survival"] = {{"size", sz}, {"probability", pr}};

@@ -45,6 +45,21 @@ double val(const Measurement& m, const char* k) {
   const auto it = m.values.find(k);
   return it == m.values.end() ? NAN : it->second;
 }
+// The statistics again from the sizes (the runs' own values may predate a fix).
+Measurement with_stats(Measurement m) {
+  std::vector<std::int64_t> sizes = m.extra.value("avalanche_sizes", std::vector<std::int64_t>{});
+  try {
+    const AvalancheSummary s = summarize_avalanches(sizes);
+    m.values["mean_size"] = s.mean_size, m.values["size_sd"] = s.size_sd;
+    m.values["mean_size_ci_lower"] = s.mean_ci.lower, m.values["mean_size_ci_upper"] = s.mean_ci.upper;
+    m.values["mean_size_rel_error"] = 0.5 * (s.mean_ci.upper - s.mean_ci.lower) / s.mean_size;
+    m.values["clog_probability_per_grain"] = s.clog_probability_per_grain.estimate;
+    m.values["clog_probability_per_grain_lower"] = s.clog_probability_per_grain.lower;
+    m.values["clog_probability_per_grain_upper"] = s.clog_probability_per_grain.upper;
+  } catch (const std::invalid_argument&) {
+  }
+  return m;
+}
 nlohmann::json finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 }  // namespace
 
@@ -57,7 +72,7 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
     if (!r.ok && !r.reused) continue;
     const auto it = r.results.measurements.find("clogging");
     if (it == r.results.measurements.end()) continue;
-    const Measurement& m = it->second;
+    const Measurement m = with_stats(it->second);
     char engine[32] = {};
     double xb = NAN, ratio = NAN;
     if (std::sscanf(r.row.name.c_str(), "%31[a-z0-9]_xb%lf_r%lf", engine, &xb, &ratio) != 3) continue;

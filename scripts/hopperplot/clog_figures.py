@@ -1,4 +1,4 @@
-"""Figures of a clogging study (`hopper clog-study`): python3 -m hopperplot.clog_figures STUDY_DIR [--out DIR]
+"""Figures of a clogging study (`hopper clog-study`): python3 -m hopperplot.clog_figures STUDY_DIR... [--out DIR]
 
 - survival_<engine>_xb<X_B>.png: avalanche-size survival functions P(S >= s) per D/d on
   semilog axes, each with its exponential-tail fit (the geometric maximum-likelihood scale
@@ -7,7 +7,7 @@
   fits (power-law divergence A (R_c - R)^-gamma and B exp(a R^2)) from clogging_study.json;
 - arch_<run>.png: the first clog's snapshot (disks to scale) with the arch grains outlined.
 
-Reads STUDY_DIR/clogging_study.json and the run directories beside it (results.json,
+Reads each STUDY_DIR/clogging_study.json (several are merged) and the run directories beside it (results.json,
 clogs/clog_0001.csv). Every figure uses style.py.
 """
 from __future__ import annotations
@@ -30,16 +30,20 @@ def _clogging(run_dir: Path) -> tuple[dict, dict]:
     return r, r.get("measurements", {}).get("clogging", {})
 
 
-def survival_figure(study: dict, root: Path, engine: str, xb: float):
+def survival_figure(study: dict, engine: str, xb: float):
     fig, axes = style.new_figure(width_in=style.SINGLE_COLUMN_IN * 1.5, height_in=3.4)
     ax = axes[0, 0]
     rows = [r for r in study["rows"] if r["engine"] == engine and r["big_mass_fraction"] == xb]
     cmap = __import__("matplotlib").colormaps["viridis"]
     drawn = 0
     for k, row in enumerate(sorted(rows, key=lambda r: r["d_over_dm"])):
-        _, m = _clogging(root / row["name"])
+        _, m = _clogging(Path(row["_root"]) / row["name"])
         sv = m.get("extra", {}).get("survival")
-        if not sv or len(sv["size"]) < 2:
+        if not sv:  # from the sizes: P(S >= s) at each distinct size
+            sizes = np.sort(np.array(m.get("extra", {}).get("avalanche_sizes", []), float))
+            u = np.unique(sizes)
+            sv = {"size": list(u), "probability": [float(np.mean(sizes >= x)) for x in u]}
+        if len(sv["size"]) < 2:
             continue
         c = cmap(k / max(1, len(rows) - 1))
         s, p = np.array(sv["size"], float), np.array(sv["probability"], float)
@@ -91,6 +95,7 @@ def mean_size_figure(study: dict):
             xp = xs[xs < p["r_c"]]
             ax.plot(xp, p["a"] * (p["r_c"] - xp) ** (-p["gamma"]), color=c, ls="-", lw=0.8, alpha=0.7)
     ax.set_yscale("log")
+    ax.set_ylim(bottom=1.0)  # an interval reaching below one grain runs off the bottom
     ax.set_xlabel("outlet size D/d (d: mass-mean diameter)")
     ax.set_ylabel("mean avalanche size <s> (grains)")
     ax.set_title("dashed/dotted: B exp(a R^2); thin: A (R_c - R)^-gamma", fontsize=9)
@@ -98,8 +103,8 @@ def mean_size_figure(study: dict):
     return fig
 
 
-def arch_figure(root: Path, row: dict):
-    run = root / row["name"]
+def arch_figure(row: dict):
+    run = Path(row["_root"]) / row["name"]
     csv = run / "clogs" / "clog_0001.csv"
     if not csv.exists():
         return None
@@ -130,16 +135,22 @@ def arch_figure(root: Path, row: dict):
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m hopperplot.clog_figures", description=__doc__.split("\n")[0])
-    p.add_argument("study", help="the study folder (clogging_study.json)")
-    p.add_argument("--out", help="figure folder (default STUDY/figures)")
+    p.add_argument("study", nargs="+", help="study folders (clogging_study.json)")
+    p.add_argument("--out", help="figure folder (default: the first STUDY/figures)")
     p.add_argument("--dpi", type=int, default=150)
     a = p.parse_args(sys.argv[1:] if argv is None else argv)
-    root = Path(a.study)
-    try:
-        study = json.loads((root / "clogging_study.json").read_text())
-    except (OSError, ValueError) as e:
-        print(f"error: {root}/clogging_study.json: {e}", file=sys.stderr)
-        return 2
+    study: dict = {"rows": [], "fits": []}
+    for root in map(Path, a.study):
+        try:
+            part = json.loads((root / "clogging_study.json").read_text())
+        except (OSError, ValueError) as e:
+            print(f"error: {root}/clogging_study.json: {e}", file=sys.stderr)
+            return 2
+        for r in part["rows"]:
+            r["_root"] = str(root)
+        study["rows"] += part["rows"]
+        study["fits"] += part.get("fits", [])
+    root = Path(a.study[0])
     import matplotlib
 
     matplotlib.use("Agg")
@@ -149,11 +160,11 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     figs = {"mean_size": mean_size_figure(study)}
     for engine, xb in sorted({(r["engine"], r["big_mass_fraction"]) for r in study["rows"]}):
-        figs[f"survival_{engine}_xb{xb:g}"] = survival_figure(study, root, engine, xb)
+        figs[f"survival_{engine}_xb{xb:g}"] = survival_figure(study, engine, xb)
         rows = sorted((r for r in study["rows"] if r["engine"] == engine and r["big_mass_fraction"] == xb),
                       key=lambda r: r["d_over_dm"])
         if rows:
-            figs[f"arch_{rows[0]['name']}"] = arch_figure(root, rows[0])
+            figs[f"arch_{rows[0]['name']}"] = arch_figure(rows[0])
     for name, fig in figs.items():
         if fig is None:
             print(f"skipped {name}.png: no data")

@@ -164,7 +164,8 @@ TEST(Clogging, CountsAvalanchesBetweenClogsAndSkipsTheTransient) {
   };
   const auto times_c = finish(sc, c), times_d = finish(sc2, d);
   EXPECT_EQ(times_c, times_d);
-  ASSERT_GE(times_c.size(), 2u);
+  ASSERT_GE(times_c.size(), 1u);
+  ASSERT_GE(c.arches().size(), 3u);  // later clogs: no arch left, nothing near the outlet to kick
   EXPECT_NEAR(times_c[0], 0.37, 1e-9);  // the clock says 0.33, the moving grain says 0.37
   ASSERT_EQ(c.avalanches().size(), 2u);
   const AvalancheRecord& b = c.avalanches()[1];
