@@ -23,6 +23,7 @@ namespace {
 std::string tmpdir(const std::string& name) {
   auto p = std::filesystem::temp_directory_path() / ("hopper_test_clog_" + name);
   std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);  // as the command's OutputFolder does
   return p.string();
 }
 
@@ -58,6 +59,7 @@ const std::string& pile(const std::string& engine) {
 RunOutcome run(const Scene& s, const std::string& engine, const std::string& out = "") {
   RunOptions o;
   o.pile_in = pile(engine);
+  o.pile_any_fill = true;  // the pile was poured with other [clog] settings (part of the fill hash)
   o.out_dir = out;
   o.write_snapshots = false;
   auto e = make_engine(s, engine, 1);
@@ -72,9 +74,10 @@ void expect_spans_outlet(const Scene& s, const Snapshot& snap, const std::vector
   ASSERT_GE(ids.size(), 2u);
   const auto g = OutletGeometry::of(s);
   const double d = s.grains.small_diameter_m, tol = kContactTolerance * d;
+  const double reach = (kTipRegion + 0.5) * s.max_diameter();  // a grain on a tip region, radius included
   for (auto id : ids) {
-    EXPECT_GT(snap.x[id], g.x_left_m - d) << id;
-    EXPECT_LT(snap.x[id], g.x_right_m + d) << id;
+    EXPECT_GT(snap.x[id], g.x_left_m - reach) << id;
+    EXPECT_LT(snap.x[id], g.x_right_m + reach) << id;
     EXPECT_GT(snap.y[id], g.y_m - d) << id;
   }
   EXPECT_LT(std::hypot(snap.x[ids.front()] - g.x_left_m, snap.y[ids.front()] - g.y_m), 2 * d);
@@ -189,6 +192,7 @@ TEST(Clogging, ResumeInTheMiddleOfAClogCycleIsBitIdentical) {
   s.run.duration_s = 0.45;
   RunOptions whole_opt;
   whole_opt.pile_in = pile("dem");
+  whole_opt.pile_any_fill = true;
   whole_opt.out_dir = tmpdir("resume_whole"), whole_opt.write_snapshots = false;  // the same sidecar names
   DemEngine whole(s, 1);
   const RunOutcome rw = run_scene(s, whole, whole_opt);
@@ -202,6 +206,7 @@ TEST(Clogging, ResumeInTheMiddleOfAClogCycleIsBitIdentical) {
   volatile std::sig_atomic_t stop = 0;
   RunOptions opt;
   opt.out_dir = dir, opt.pile_in = pile("dem"), opt.stop = &stop, opt.write_snapshots = false;
+  opt.pile_any_fill = true;
   int interruptions = 0;
   RunOutcome rr;
   for (bool first = true;; first = false) {
