@@ -1,6 +1,6 @@
 // The observers a scene asks for: one line each. Hopper scenes: the outlet flow rate, the
-// bulk packing of the settled pile, and the [measure] section's key area, fields and
-// columns; every scene: the kinetic energy series.
+// bulk packing of the settled pile, the [measure] section's key area, fields and columns,
+// clogging (clog.detect); every scene: the kinetic energy series.
 #pragma once
 #include <memory>
 #include <string>
