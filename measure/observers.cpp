@@ -2,6 +2,7 @@
 
 #include "adaptive_stop.hpp"
 #include "bulk_packing.hpp"
+#include "clogging.hpp"
 #include "columns.hpp"
 #include "fields.hpp"
 #include "key_area.hpp"
@@ -19,6 +20,7 @@ std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s, const std:
   if (hopper && s.measure.fields) o.push_back(std::make_unique<Fields>(s, out_dir));
   if (hopper && s.measure.columns) o.push_back(std::make_unique<Columns>(s));
   o.push_back(std::make_unique<KineticEnergy>());
+  if (hopper && s.clog.detect) o.push_back(std::make_unique<Clogging>(s, out_dir));
   const bool adaptive = s.run.target_rel_error > 0 || s.run.max_transient_s > s.run.transient_s;
   if (hopper && adaptive) o.push_back(std::make_unique<AdaptiveStop>(s));  // last: it reads the others
   return o;
