@@ -1,0 +1,230 @@
+#include "replay.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include "core/input_error.hpp"
+#include "core/material.hpp"
+#include "core/scene_reader.hpp"
+#include "derived.hpp"
+#include "io/sha256.hpp"
+#include "measure/observers.hpp"
+#include "state_files.hpp"
+#include "version.hpp"
+
+namespace hopper {
+namespace {
+
+// What observers may ask of the engine, answered from the snapshot being replayed.
+class ReplayedRun final : public Simulator {
+ public:
+  explicit ReplayedRun(double dt) : dt_(dt) {}
+  void set(const Snapshot* s) { snap_ = s; }
+  std::string engine_name() const override { return "lammps"; }
+  void add_grains(std::span<const GrainSpec>) override { refuse("add grains"); }
+  void remove_grains(std::span<const std::uint32_t>, RemoveMode) override { refuse("remove grains"); }
+  void kick_grains(std::span<const GrainKick>) override { refuse("kick grains"); }
+  void set_outlet_open(bool) override {}
+  void advance(double) override { refuse("advance"); }
+  double time_step() const override { return dt_; }
+  void snapshot(Snapshot& out) const override { out = *snap_; }
+  double time() const override { return snap_->time_s; }
+  std::uint64_t step() const override { return snap_->step; }
+  std::size_t grain_count() const override { return snap_->size(); }
+  double kinetic_energy() const override {  // disks: I = m r^2 / 2
+    double e = 0;
+    for (std::size_t k = 0; k < snap_->size(); ++k) {
+      const double m = snap_->mass[k], r = snap_->radius[k], w = snap_->omega[k];
+      e += 0.5 * m * (snap_->vx[k] * snap_->vx[k] + snap_->vy[k] * snap_->vy[k]) + 0.25 * m * r * r * w * w;
+    }
+    return e;
+  }
+  double max_grain_top() const override {
+    double t = -HUGE_VAL;
+    for (std::size_t k = 0; k < snap_->size(); ++k) t = std::max(t, snap_->y[k] + snap_->radius[k]);
+    return t;
+  }
+  void save_state(std::ostream&) const override { refuse("save state"); }
+  void load_state(std::istream&) override { refuse("load state"); }
+
+ private:
+  [[noreturn]] static void refuse(const char* what) {
+    throw std::logic_error(fmt::format("a replayed run cannot {}", what));
+  }
+  double dt_;
+  const Snapshot* snap_ = nullptr;
+};
+
+}  // namespace
+
+Snapshot snapshot_from_dump(const Scene& s, const LammpsDumpFrame& f, const Snapshot* prev) {
+  const std::size_t n = f.size();
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return f.id[a] < f.id[b]; });
+  for (std::size_t k = 1; k < n; ++k)
+    if (f.id[order[k]] == f.id[order[k - 1]])
+      throw InputError(fmt::format("{}: atom id {} appears twice", f.file, f.id[order[k]]));
+  if (prev && prev->size() != n)
+    throw InputError(fmt::format("{}: {} atoms, the previous dump has {} (grains lost or added)", f.file, n,
+                                 prev->size()));
+  const double r_small = s.small_radius(), r_big = 0.5 * s.big_diameter();
+  const double tol = 1e-6 * r_small, H = s.hopper.height_m, g = s.gravity.effective();
+  Snapshot out;
+  out.resize(n);
+  out.step = std::uint64_t(f.step);
+  out.time_s = f.time_s ? *f.time_s : double(f.step) * s.time.dt_s;
+  out.outlet_open = true;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t j = order[k];
+    out.id[k] = std::uint32_t(k);
+    const double r = f.radius[j];
+    const bool big = std::abs(r - r_big) < std::abs(r - r_small);
+    if (std::abs(r - (big ? r_big : r_small)) > tol)
+      throw InputError(fmt::format("{}: atom {}: radius {:.9g} m is neither the scene's small ({:.9g}) nor big "
+                                   "({:.9g}) grain",
+                                   f.file, f.id[j], r, r_small, r_big));
+    out.species[k] = big && s.grains.size_ratio != 1.0 ? 1 : 0;
+    out.x[k] = f.x[j], out.y[k] = f.y[j], out.vx[k] = f.vx[j], out.vy[k] = f.vy[j];
+    out.omega[k] = f.omegaz.empty() ? 0.0 : f.omegaz[j];
+    out.radius[k] = r;
+    out.mass[k] = disk_mass(s, r);
+    out.active[k] = 1;
+    if (f.fx.empty()) {
+      out.fx[k] = out.fy[k] = out.f_sum[k] = NAN;
+    } else {  // LAMMPS's f holds gravity too (fix gravity adds m g to it)
+      out.fx[k] = f.fx[j], out.fy[k] = f.fy[j] + out.mass[k] * g;
+      out.f_sum[k] = std::hypot(out.fx[k], out.fy[k]);
+    }
+    out.generation[k] = 0;
+    if (prev) {
+      if (prev->radius[k] != r)
+        throw InputError(fmt::format("{}: atom {} has radius {:g} m, {:g} m in the previous dump (ids are not "
+                                     "consistent across the dumps)",
+                                     f.file, f.id[j], r, prev->radius[k]));
+      // Periodic y: out through the bottom, in at the top (a jump up by about H).
+      out.generation[k] = prev->generation[k] + (out.y[k] - prev->y[k] > 0.5 * H ? 1 : 0);
+    }
+  }
+  return out;
+}
+
+ReplayInfo lammps_replay_info(const std::string& dump_dir) {
+  namespace fs = std::filesystem;
+  ReplayInfo info;
+  for (const fs::path p : {fs::path(dump_dir) / "log.lammps", fs::path(dump_dir).parent_path() / "log.lammps"}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) continue;
+    const LammpsLogInfo log = read_lammps_log(p.string());
+    info.version = log.version.empty() ? "unknown" : "LAMMPS " + log.version;
+    info.loop_wall_s = log.loop_s;
+    break;
+  }
+  if (info.version.empty()) info.version = "LAMMPS (no log.lammps found)";
+  return info;
+}
+
+Results replay_dumps(const Scene& scene, const std::string& dump_dir, const ReplayInfo& info) {
+  if (scene.kind != SceneKind::hopper) throw InputError("import: needs a hopper scene");
+  Scene s = scene;
+  s.run.target_rel_error = 0, s.run.max_transient_s = 0;  // a finished run cannot be stopped early
+  const auto files = list_lammps_dumps(dump_dir);
+  if (files.size() < 2) throw InputError(dump_dir + ": one dump only; a run needs the opening and samples after it");
+  const std::int64_t every = std::max<std::int64_t>(1, std::llround(s.run.sample_interval_s / s.time.dt_s));
+  const std::int64_t n_tr = std::llround(s.run.transient_s / s.run.sample_interval_s);
+  const std::int64_t n_me = std::llround(s.run.duration_s / s.run.sample_interval_s);
+
+  ReplayedRun sim(s.time.dt_s);
+  auto observers = make_observers(s);
+  for (auto& o : observers) o->bind(observers);
+  Snapshot snap = snapshot_from_dump(s, read_lammps_dump(files[0]), nullptr), prev;
+  const std::int64_t step0 = std::int64_t(snap.step);
+  sim.set(&snap);
+  for (auto& o : observers) o->begin_phase(PhaseKind::open, snap);
+  for (auto& o : observers) o->end_phase(PhaseKind::open, snap);
+  PhaseKind phase = n_tr > 0 ? PhaseKind::transient : PhaseKind::measure;
+  for (auto& o : observers) o->begin_phase(phase, snap);
+
+  Results r;
+  FillInfo& fill = r.fill;
+  double m_big = 0, m_all = 0, top = 0;
+  for (std::size_t k = 0; k < snap.size(); ++k) {
+    (snap.species[k] ? fill.n_big : fill.n_small) += 1;
+    m_all += snap.mass[k], m_big += snap.species[k] ? snap.mass[k] : 0;
+    top = std::max(top, snap.y[k] + snap.radius[k]);
+  }
+  fill.mass_fraction_big = m_all > 0 ? m_big / m_all : 0;
+  fill.pile_top_m = top, fill.settled = true, fill.pile_from = info.pile_from;
+
+  std::int64_t last_k = 0, measured = 0;
+  double t_prev = snap.time_s;
+  std::uint64_t recycled = 0;
+  for (std::size_t i = 1; i < files.size(); ++i) {
+    const LammpsDumpFrame f = read_lammps_dump(files[i]);
+    if ((f.step - step0) % every != 0 || f.step <= step0 + last_k * every)
+      throw InputError(fmt::format("{}: step {} is not a sample after step {}: dumps must come every {} steps "
+                                   "(run.sample_interval_s / time.dt_s) from the first, {}",
+                                   f.file, f.step, step0 + last_k * every, every, files[0]));
+    prev = std::move(snap);
+    snap = snapshot_from_dump(s, f, &prev);
+    sim.set(&snap);
+    const std::int64_t k = (f.step - step0) / every;
+    if (k > n_tr + n_me) {
+      fmt::print(stderr, "import: {}: after the planned {} samples, ignored (and every later dump)\n", f.file,
+                 n_tr + n_me);
+      break;
+    }
+    if (phase == PhaseKind::transient && k > n_tr) {
+      for (auto& o : observers) o->end_phase(phase, prev);
+      phase = PhaseKind::measure;
+      for (auto& o : observers) o->begin_phase(phase, prev);
+    }
+    const std::int64_t index = phase == PhaseKind::transient ? k - 1 : k - 1 - n_tr;
+    const Sample smp{snap, phase, snap.time_s - t_prev, sim, index, phase == PhaseKind::transient ? n_tr : n_me};
+    Actions act;
+    for (auto& o : observers) o->observe(smp, act);
+    if (!act.remove.empty() || !act.kick.empty() || act.insert_transient_s > 0)
+      fmt::print(stderr, "import: {}: an observer asked for an action ({}); a finished run cannot be edited\n",
+                 f.file, act.why);
+    if (is_measured(phase)) r.t_s.push_back(snap.time_s), ++measured;
+    t_prev = snap.time_s;
+    last_k = k;
+  }
+  for (auto& o : observers) o->end_phase(phase, snap);
+  if (measured == 0)
+    throw InputError(fmt::format("{}: no measured sample: the dumps end at step {}, the transient ({} samples of {} "
+                                 "steps) at step {}",
+                                 dump_dir, snap.step, n_tr, every, step0 + n_tr * every));
+  if (measured < n_me)
+    fmt::print(stderr, "import: {}: {} of the {} planned measured samples (the LAMMPS run ended early?)\n", dump_dir,
+               measured, n_me);
+  for (auto gen : snap.generation) recycled += gen;
+
+  r.engine = info.engine, r.version = info.version, r.git = kGitDescribe, r.seed = s.seed, r.threads = 1;
+  const std::string canon = canonical_toml(scene);
+  r.hopper = true;
+  r.scene = {scene.source, "hopper", sha256_hex(canon), fill_hash(scene, "dem"), canon};
+  for (const auto& q : derived_quantities(scene)) r.derived.push_back({q.name, q.value, q.unit});
+  r.grains = snap.size();
+  for (const auto& o : observers) {
+    Measurement m;
+    o->write(m);
+    if (!(m.estimates.empty() && m.values.empty() && m.profiles.empty() && m.series.empty() && m.extra.empty()))
+      r.measurements[o->name()] = std::move(m);
+  }
+  r.timing.steps = snap.step - std::uint64_t(step0);
+  r.timing.recycled = recycled;
+  r.timing.measured_sim_s = double(measured) * double(every) * s.time.dt_s;
+  r.timing.wall_s = info.loop_wall_s;
+  if (info.loop_wall_s > 0) {
+    r.timing.particle_steps_per_s = double(r.timing.steps) * double(snap.size()) / info.loop_wall_s;
+    r.timing.measured_wall_s = info.loop_wall_s * r.timing.measured_sim_s / (double(r.timing.steps) * s.time.dt_s);
+  }
+  return r;
+}
+
+}  // namespace hopper
