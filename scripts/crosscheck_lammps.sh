@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Ours vs LAMMPS on the same scene, pile, contact law and time step (docs/lammps.md,
+# data/crosscheck/lammps/REPORT.md). For each case: our pile (`hopper fill`, once per
+# mixture), the LAMMPS deck of it (`hopper export lammps`), LAMMPS on one core, its dumps
+# measured by our observers (`hopper import lammps`), then our own run from the same pile
+# (`hopper run --pile`); ONE simulation at a time. Keeps the two results.json per case in
+# data/crosscheck/lammps/CASE/ and writes comparison.md there (flow rates, ratio, z).
+#
+#   scripts/crosscheck_lammps.sh CASE...      (CASE: default, paper_mono_D20, paper_xb05_D30, ...; all: every case)
+#   WORK=dir (default out/crosscheck_lammps): piles, decks, dumps (deleted after import), run folders
+set -euo pipefail
+cd "$(dirname "$0")/.."
+hopper=${HOPPER:-build/hopper}
+work=${WORK:-out/crosscheck_lammps}
+dest=data/crosscheck/lammps
+
+lmp_bin=$(command -v lmp || command -v lmp_serial || true)
+if [ -z "$lmp_bin" ]; then  # Debian 12's package: LAMMPS 29 Sep 2021 update 2 (GRANULAR included)
+  echo "crosscheck_lammps: installing Debian's lammps package" >&2
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends lammps >/dev/null
+  lmp_bin=$(command -v lmp)
+fi
+# Open MPI refuses root unless told; one rank, one thread.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self OMP_NUM_THREADS=1
+
+# The common settings: dt = 2.5 us (0.16 t_R, under the 0.2 t_R stability limit; the trade
+# study data/tradeoff/REPORT.md finds the flow rate within its error bar up to 0.2 t_R),
+# the same in both codes. Paper geometry (W 100, Hb 25 mm, D swept) with a reduced fill:
+# H 160 mm, fill 120 mm (about a hopper width of pile above the baffles), 0.3 s transient,
+# 0.8 s measured.
+common="time.dt_s=2.5e-6"
+paper="hopper.height_mm=160 fill.fill_height_mm=120 run.transient_s=0.3 run.duration_s=0.8 run.block_count=8"
+case_args() {  # -> scene, mixture tag, overrides
+  case $1 in
+    default) echo "data/scenes/default.toml xb05 $common" ;;
+    paper_mono_D*) echo "data/scenes/paper.toml mono $common $paper grains.big_mass_fraction=0 hopper.outlet_mm=${1#paper_mono_D}" ;;
+    paper_xb05_D*) echo "data/scenes/paper.toml xb05 $common $paper grains.big_mass_fraction=0.5 hopper.outlet_mm=${1#paper_xb05_D}" ;;
+    *) echo "crosscheck_lammps: unknown case $1" >&2; exit 2 ;;
+  esac
+}
+cases=("$@")
+[ "${1:-}" = all ] && cases=(default paper_mono_D20 paper_mono_D25 paper_mono_D30 paper_xb05_D20 paper_xb05_D25 paper_xb05_D30)
+[ ${#cases[@]} -gt 0 ] || { echo "usage: $0 CASE... | all" >&2; exit 2; }
+
+for c in "${cases[@]}"; do
+  read -r scene mix rest < <(case_args "$c")
+  sets=()
+  for kv in $rest; do sets+=(--set "$kv"); done
+  # The pile does not depend on the outlet: one per (scene, mixture).
+  pile_dir=$work/piles/$(basename "$scene" .toml)_$mix
+  if [ ! -f "$pile_dir/pile.bin" ]; then
+    echo "== $c: fill -> $pile_dir" >&2
+    /usr/bin/time -f "fill wall %e s" "$hopper" fill "$scene" "${sets[@]}" --out "$pile_dir" --quiet
+  fi
+  d=$work/$c
+  rm -rf "$d"
+  echo "== $c: export + LAMMPS" >&2
+  "$hopper" export lammps "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin" --out "$d/lammps" --quiet
+  (cd "$d/lammps" && /usr/bin/time -f "LAMMPS wall %e s, peak RSS %M kB" "$lmp_bin" -in in.hopper -log log.lammps \
+     -screen none -nocite)
+  "$hopper" import lammps "$d/lammps/dump" --scene "$scene" "${sets[@]}" --out "$d/lammps_run"
+  du -sh "$d/lammps/dump" >&2
+  rm -rf "$d/lammps/dump"
+  echo "== $c: ours" >&2
+  "$hopper" run "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin" --out "$d/ours" --no-snapshots --quiet
+  mkdir -p "$dest/$c"
+  cp "$d/ours/results.json" "$dest/$c/ours.results.json"
+  cp "$d/lammps_run/results.json" "$dest/$c/lammps.results.json"
+  cp "$d/lammps/in.hopper" "$dest/$c/in.hopper"
+  grep -E "^(Loop time|LAMMPS \()" "$d/lammps/log.lammps" >"$dest/$c/lammps_log_summary.txt" || true
+  echo "$hopper $(printf '%q ' run "$scene" "${sets[@]}")" >"$dest/$c/commands.txt"
+  echo "$hopper $(printf '%q ' export lammps "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin")" >>"$dest/$c/commands.txt"
+  /usr/bin/python3 scripts/crosscheck_table.py "$dest/$c" >"$dest/$c/comparison.md"
+  cat "$dest/$c/comparison.md"
+done
