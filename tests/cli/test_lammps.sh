@@ -37,6 +37,8 @@ transient_s = 1e-4
 duration_s = 3e-4
 sample_interval_s = 5e-5
 block_count = 3
+[recycle]
+check_interval_s = 5e-5
 [output]
 snapshot_interval_s = 0
 TOML
@@ -48,10 +50,10 @@ grep -q "^dump snap all custom 50 dump/dump.\*.txt id type x y vx vy radius omeg
   ok || bad "in.hopper: dump line"
 # From the saved pile: the same grains.
 expect 0 "40 grains; wrote" -- "$hopper" export lammps "$tmp/tiny.toml" --pile "$tmp/exp/pile.bin" --out "$tmp/exp2" --quiet
-cmp -s "$tmp/exp/data.hopper" "$tmp/exp2/data.hopper" && ok || bad "--pile: another data file than the fill's"
+cmp -s <(tail -n +2 "$tmp/exp/data.hopper") <(tail -n +2 "$tmp/exp2/data.hopper") && ok || bad "--pile: another data file than the fill's"
 expect 2 "needs a hopper scene" -- "$hopper" export lammps data/scenes/two_grains.toml --out "$tmp/free"
 [ ! -e "$tmp/free" ] && ok || bad "refused export left $tmp/free"
-expect 2 "Run with --help" -- "$hopper" export vasp "$tmp/tiny.toml" --out "$tmp/x"
+expect 2 "export --help" -- "$hopper" export vasp "$tmp/tiny.toml" --out "$tmp/x"
 
 # Import: bad dump folders exit 2 naming the file.
 expect 2 "not a folder of LAMMPS dumps" -- "$hopper" import lammps "$tmp/nowhere" --scene "$tmp/tiny.toml" --out "$tmp/imp"

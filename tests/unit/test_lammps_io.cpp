@@ -15,7 +15,7 @@
 #include "io/lammps_dump.hpp"
 #include "protocol/lammps_export.hpp"
 #include "protocol/replay.hpp"
-#include "test_util.hpp"
+#include "tests/test_util.hpp"
 
 using namespace hopper;
 namespace fs = std::filesystem;
