@@ -69,8 +69,13 @@ for c in "${cases[@]}"; do
   cp "$d/lammps_run/results.json" "$dest/$c/lammps.results.json"
   cp "$d/lammps/in.hopper" "$dest/$c/in.hopper"
   grep -E "^(Loop time|LAMMPS \()" "$d/lammps/log.lammps" >"$dest/$c/lammps_log_summary.txt" || true
-  echo "$hopper $(printf '%q ' run "$scene" "${sets[@]}")" >"$dest/$c/commands.txt"
-  echo "$hopper $(printf '%q ' export lammps "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin")" >>"$dest/$c/commands.txt"
+  {
+    echo "$hopper $(printf '%q ' fill "$scene" "${sets[@]}" --out "$pile_dir")"
+    echo "$hopper $(printf '%q ' export lammps "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin" --out "$d/lammps")"
+    echo "(cd $d/lammps && lmp -in in.hopper -log log.lammps -screen none -nocite)"
+    echo "$hopper $(printf '%q ' import lammps "$d/lammps/dump" --scene "$scene" "${sets[@]}" --out "$d/lammps_run")"
+    echo "$hopper $(printf '%q ' run "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin" --out "$d/ours" --no-snapshots)"
+  } >"$dest/$c/commands.txt"
   /usr/bin/python3 scripts/crosscheck_table.py "$dest/$c" >"$dest/$c/comparison.md"
   cat "$dest/$c/comparison.md"
 done
