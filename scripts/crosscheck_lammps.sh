@@ -76,6 +76,9 @@ for c in "${cases[@]}"; do
     echo "$hopper $(printf '%q ' import lammps "$d/lammps/dump" --scene "$scene" "${sets[@]}" --out "$d/lammps_run")"
     echo "$hopper $(printf '%q ' run "$scene" "${sets[@]}" --pile "$pile_dir/pile.bin" --out "$d/ours" --no-snapshots)"
   } >"$dest/$c/commands.txt"
+  if "$hopper" --help 2>/dev/null | grep -qw compare; then  # `hopper compare` (issue 10): every shared metric
+    "$hopper" compare "$dest/$c/ours.results.json" "$dest/$c/lammps.results.json" >"$dest/$c/compare.txt" 2>&1 || true
+  fi
   /usr/bin/python3 scripts/crosscheck_table.py "$dest/$c" >"$dest/$c/comparison.md"
   cat "$dest/$c/comparison.md"
 done
