@@ -31,9 +31,12 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=se
 # 0.8 s measured.
 common="time.dt_s=2.5e-6"
 paper="hopper.height_mm=160 fill.fill_height_mm=120 run.transient_s=0.3 run.duration_s=0.8 run.block_count=8"
-case_args() {  # -> scene, mixture tag, overrides
+case_args() {  # -> scene, mixture tag, overrides; CASE_long: the same with 2.0 s measured
   case $1 in
+    *_long) echo "$(case_args "${1%_long}") run.duration_s=2.0 run.block_count=10" ;;
     default) echo "data/scenes/default.toml xb05 $common" ;;
+    # the first 20 ms after the opening, sampled every ms: how long the two codes stay together
+    short) echo "data/scenes/default.toml xb05 $common run.transient_s=0 run.duration_s=0.02 run.sample_interval_s=0.001 run.block_count=4" ;;
     paper_mono_D*) echo "data/scenes/paper.toml mono $common $paper grains.big_mass_fraction=0 hopper.outlet_mm=${1#paper_mono_D}" ;;
     paper_xb05_D*) echo "data/scenes/paper.toml xb05 $common $paper grains.big_mass_fraction=0.5 hopper.outlet_mm=${1#paper_xb05_D}" ;;
     *) echo "crosscheck_lammps: unknown case $1" >&2; exit 2 ;;

@@ -35,6 +35,9 @@ def main(d):
     kb = lmp["measurements"]["kinetic_energy"]["series"]["kinetic_energy"]["values"]
     ma, mb = sum(ka) / len(ka), sum(kb) / len(kb)
     print(f"| mean kinetic energy, measured window (J) | {ma:.4g} | {mb:.4g} | {mb / ma:.4f} | |")
+    n = min(len(ka), len(kb), 5)
+    diffs = ", ".join(f"{(kb[i] - ka[i]) / ka[i]:+.1e}" for i in range(n))
+    print(f"| kinetic energy, first {n} samples: (LAMMPS - ours) / ours | {diffs} | | | |")
     ta, tb = ours["timing"], lmp["timing"]
     print(f"| recycled grains | {ta['recycled']} | {tb['recycled']} | | |")
     print(f"| particle-steps/s (1 core, shared machine) | {ta['particle_steps_per_s']:.3g} | "
