@@ -8,8 +8,10 @@
 #include <optional>
 
 #include "app/cli_errors.hpp"
+#include "app/cmd_sweep.hpp"
 #include "app/input_checks.hpp"
 #include "app/python_tool.hpp"
+#include "compare/compare_command.hpp"
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
@@ -159,8 +161,10 @@ int cmd_import_lammps(const Common& c, const std::string& dump_dir) {
   if (c.out.empty()) throw SceneError("import lammps: --out RUN_DIR is required");
   ReplayInfo info = lammps_replay_info(dump_dir);
   info.pile_from = dump_dir;
-  Results r = replay_dumps(s, dump_dir, info);  // reads and checks every dump before writing
-  const OutputFolder folder(c.out);
+  if (!std::filesystem::is_directory(dump_dir))
+    throw SceneError(fmt::format("import lammps: {}: not a folder of LAMMPS dumps", dump_dir));
+  const OutputFolder folder(c.out);  // fields.bin is written beside results.json
+  Results r = replay_dumps(s, dump_dir, info, c.out);  // reads and checks every dump before writing
   write_results(c.out + "/results.json", r);
   const Estimate& f = r.outlet_flow();
   fmt::print("{}: {} grains, {} ({}), outlet flow rate {:.2f} +- {:.2f} m_S/s ({}), {} recycled; results in "
@@ -241,6 +245,19 @@ int main(int argc, char** argv) {
       ->check(cli::positive_number());
   trade->add_flag("--recompute", c.recompute, "recompute deviations, Pareto front and probes of OUT/tradeoff.json");
   trade->add_flag("--no-snapshot-row", c.no_snapshot_row, "leave out the snapshot-cost row (large scenes)");
+  SweepArgs sw;
+  auto* sweep = app.add_subcommand("sweep", "run a sweep file: every run in parallel processes, merged table, Beverloo fits");
+  sweep->add_option("sweep", sw.file, "sweep file (TOML; see protocol/sweep_file.hpp and README)")->required();
+  sweep->add_option("--out", sw.out, "output folder (default out/<sweep name>)");
+  sweep->add_option("--set", sw.sets, "override a parameter of every run: section.key=value (repeatable)");
+  sweep->add_option("--jobs", sw.jobs, "runs at once (default: the sweep file's, else the number of cores)")
+      ->check(cli::integer_in(1, 1024));
+  sweep->add_option("--threads", sw.threads, "threads per run (default: the sweep file's, else 1)")
+      ->check(cli::integer_in(1, 256));
+  sweep->add_option("--emit", sw.emit, "write the sweep out instead of running it: slurm or parallel")
+      ->check(cli::one_of({"slurm", "parallel"}));
+  sweep->add_flag("--merge", sw.merge, "only merge the finished runs into the table (after --emit)");
+  sweep->add_flag("--quiet", sw.quiet, "no progress output");
   // `hopper export lammps SCENE` / `hopper import lammps DUMP_DIR --scene SCENE` (docs/lammps.md).
   std::string xformat, dump_dir;
   auto* exp = app.add_subcommand("export", "write a scene and its settled pile as another code's input (lammps)");
@@ -282,6 +299,12 @@ int main(int argc, char** argv) {
     plot->add_option_function<std::string>(
         flag, [&plot_flags, flag](const std::string& v) { plot_flags.insert(plot_flags.end(), {flag, v}); }, doc)
         ->trigger_on_parse();  // once per occurrence: --only repeats
+  CompareRequest cmp;
+  auto* compare = app.add_subcommand("compare", "compare two runs (or two sweeps): every shared metric against tolerances");
+  compare->add_option("a", cmp.a, "results.json, a run directory or a sweep directory (table.json)")->required();
+  compare->add_option("b", cmp.b, "the same for the other side")->required();
+  compare->add_option("--tolerances", cmp.tolerances, "tolerance set (TOML; default by engines and scene hash)");
+  compare->add_option("--report", cmp.report_dir, "write REPORT.md, plots and verdict.json into this folder");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -303,6 +326,13 @@ int main(int argc, char** argv) {
     if (*trade) return cmd_tradeoff(c);
     if (*exp) return cmd_export_lammps(c);
     if (*imp) return cmd_import_lammps(c, dump_dir);
+    if (*sweep) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      return cmd_sweep(sw, &g_stop);
+    }
+    if (*compare)
+      return run_compare(cmp, [](const std::string& plan) { return run_python_tool("hopperplot.compare_plots", {plan}); });
   } catch (const InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

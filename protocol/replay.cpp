@@ -128,7 +128,8 @@ ReplayInfo lammps_replay_info(const std::string& dump_dir) {
   return info;
 }
 
-Results replay_dumps(const Scene& scene, const std::string& dump_dir, const ReplayInfo& info) {
+Results replay_dumps(const Scene& scene, const std::string& dump_dir, const ReplayInfo& info,
+                     const std::string& out_dir) {
   if (scene.kind != SceneKind::hopper) throw InputError("import: needs a hopper scene");
   Scene s = scene;
   s.run.target_rel_error = 0, s.run.max_transient_s = 0;  // a finished run cannot be stopped early
@@ -139,7 +140,7 @@ Results replay_dumps(const Scene& scene, const std::string& dump_dir, const Repl
   const std::int64_t n_me = std::llround(s.run.duration_s / s.run.sample_interval_s);
 
   ReplayedRun sim(s.time.dt_s);
-  auto observers = make_observers(s);
+  auto observers = make_observers(s, out_dir);
   for (auto& o : observers) o->bind(observers);
   Snapshot snap = snapshot_from_dump(s, read_lammps_dump(files[0]), nullptr), prev;
   const std::int64_t step0 = std::int64_t(snap.step);

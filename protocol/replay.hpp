@@ -32,8 +32,10 @@ struct ReplayInfo {
 
 // Reads every dump of `dump_dir` (list_lammps_dumps), checks them (same ids throughout,
 // dumps every run.sample_interval_s from the first), and measures them. Throws InputError
-// naming the file for bad input.
-Results replay_dumps(const Scene& s, const std::string& dump_dir, const ReplayInfo& info);
+// naming the file for bad input. `out_dir` is the observers' (sidecar files such as
+// fields.bin; "" writes none).
+Results replay_dumps(const Scene& s, const std::string& dump_dir, const ReplayInfo& info,
+                     const std::string& out_dir = "");
 
 // The ReplayInfo of a LAMMPS run folder: the version and loop time from log.lammps in
 // `dump_dir` or its parent, when there is one.
