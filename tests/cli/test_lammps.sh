@@ -8,20 +8,7 @@
 set -u
 hopper="$1"
 cd "$(dirname "$0")/../.."
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-expect() {  # expect CODE PATTERN -- command...
-  local code=$1 pat=$2
-  shift 3
-  out=$("$@" 2>&1)
-  rc=$?
-  [ "$rc" = "$code" ] || { bad "exit $rc (wanted $code): $*"; echo "$out" | tail -3; return; }
-  echo "$out" | grep -qF -- "$pat" || { bad "no '$pat' in output of: $*"; echo "$out" | tail -3; return; }
-  ok
-}
+source tests/harness.sh
 
 # 40 grains in a narrow hopper; samples every 50 steps, 100 steps of transient, 300 measured.
 cat >"$tmp/tiny.toml" <<'TOML'
@@ -94,5 +81,4 @@ assert r["fill"]["grains_small"] + r["fill"]["grains_big"] == 40
 PY
 fi
 
-echo "test_lammps: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish
