@@ -34,6 +34,7 @@ paper="hopper.height_mm=160 fill.fill_height_mm=120 run.transient_s=0.3 run.dura
 case_args() {  # -> scene, mixture tag, overrides; CASE_long: the same with 2.0 s measured
   case $1 in
     *_long) echo "$(case_args "${1%_long}") run.duration_s=2.0 run.block_count=10" ;;
+    *_seed2) read -r sc mix rest < <(case_args "${1%_seed2}"); echo "$sc ${mix}_seed2 $rest scene.seed=2" ;;  # another pile
     default) echo "data/scenes/default.toml xb05 $common" ;;
     # the first 20 ms after the opening, sampled every ms: how long the two codes stay together
     short) echo "data/scenes/default.toml xb05 $common run.transient_s=0 run.duration_s=0.02 run.sample_interval_s=0.001 run.block_count=4" ;;
