@@ -116,7 +116,7 @@ Snapshot snapshot_from_dump(const Scene& s, const LammpsDumpFrame& f, const Snap
 ReplayInfo lammps_replay_info(const std::string& dump_dir) {
   namespace fs = std::filesystem;
   ReplayInfo info;
-  for (const fs::path p : {fs::path(dump_dir) / "log.lammps", fs::path(dump_dir).parent_path() / "log.lammps"}) {
+  for (const fs::path& p : {fs::path(dump_dir) / "log.lammps", fs::path(dump_dir).parent_path() / "log.lammps"}) {
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) continue;
     const LammpsLogInfo log = read_lammps_log(p.string());
