@@ -41,7 +41,7 @@ assert v["metrics"], "no metrics"
 for m in v["metrics"]:
     for k in ("difference", "rms", "max_abs", "relative"):
         assert m[k] in (0, None), (m["name"], k, m[k])
-    assert m["verdict"] == "PASS" or m["reason"].startswith("NaN in both"), (m["name"], m["reason"])
+    assert m["verdict"] in ("PASS", "info"), (m["name"], m["reason"])  # info: NaN in both, too few avalanches
 names = {m["name"] for m in v["metrics"]}
 assert {"outlet_flow.flow_rate", "bulk_packing.packing_fraction"} <= names, names
 EOF
