@@ -64,8 +64,9 @@ for n in "${single[@]}"; do  # every figure is either drawn or skipped with its 
   [ -f "$tmp/real/$n.png" ] || echo "$out" | grep -q "^skipped $n.png: " && ok || bad "$n neither drawn nor reported"
 done
 
-# --- schema 1 (data/runs/paper_D30): the flow series only ----------------------------------
-expect 0 "skipped fig2_force_map.png: .*schema 1" -- "$hopper" plot data/runs/paper_D30/results.json --out "$tmp/v1"
+# --- schema 1 (data/runs/paper_D30/results_v1_dt1us_5s.json): the flow series only ----------
+mkdir -p "$tmp/v1run" && cp data/runs/paper_D30/results_v1_dt1us_5s.json "$tmp/v1run/results.json"
+expect 0 "skipped fig2_force_map.png: .*schema 1" -- "$hopper" plot "$tmp/v1run/results.json" --out "$tmp/v1"
 [ "$(ls "$tmp/v1")" = "flow_series.png" ] && ok || bad "schema 1 wrote: $(ls "$tmp/v1")"
 
 # --- a sweep of fakes: X_B 0, 0.5, 1 x D 10..22 mm (DEM), Box2D at X_B 0.5, one clogged ------
@@ -133,7 +134,7 @@ expect 2 "results.json: missing" -- "$hopper" plot "$tmp/bad/empty" --out "$o"
 expect 2 "nowhere.json: no such file or directory" -- "$hopper" plot "$tmp/nowhere.json" --out "$o"
 expect 2 "not a hopper-results file" -- "$hopper" plot "$tmp/fake" "$tmp/bad/other" --out "$o"  # one bad of several
 expect 2 "--only fig8_columns: cannot draw it: .*no \"columns\" measurement" -- \
-  "$hopper" plot data/runs/paper_D30 --out "$o" --only fig8_columns
+  "$hopper" plot "$tmp/v1run" --out "$o" --only fig8_columns
 expect 2 "--only fig9: no such figure" -- "$hopper" plot "$tmp/fake" --out "$o" --only fig9
 expect 2 "--only sweep_Q_vs_D: needs several runs" -- "$hopper" plot "$tmp/fake" --out "$o" --only sweep_Q_vs_D
 expect 2 "--only fig2_force_map: needs one run" -- "$hopper" plot "$tmp/fake" "$tmp/fake" --out "$o" --only fig2_force_map

@@ -345,7 +345,7 @@ TEST(Observers, CheckpointThenContinueIsBitIdentical) {
   s.run.duration_s = 0.12, s.run.block_count = 3;
   const auto snaps = flowing_snapshots(s, 12);
   auto all = make_observers(s, ""), first = make_observers(s, ""), second = make_observers(s, "");
-  ASSERT_EQ(all.size(), 6u);  // outlet flow, bulk packing, key area, fields, columns, kinetic energy
+  ASSERT_EQ(all.size(), 7u);  // outlet flow, bulk packing, key area, fields, columns, kinetic energy, clogging
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (all[i]->name() == "kinetic_energy") continue;  // asks the engine, not the snapshot
     all[i]->begin_phase(PhaseKind::open, snaps[0]), first[i]->begin_phase(PhaseKind::open, snaps[0]);
@@ -363,6 +363,10 @@ TEST(Observers, TheMeasureSectionTurnsThemOff) {
   Scene s = paper_scene();
   s.measure.key_area = s.measure.fields = s.measure.columns = false;
   std::vector<std::string> names;
+  for (const auto& o : make_observers(s, "")) names.push_back(o->name());
+  EXPECT_EQ(names, (std::vector<std::string>{"outlet_flow", "bulk_packing", "kinetic_energy", "clogging"}));
+  s.clog.detect = false;  // [clog] detect = false: no clogging observer either
+  names.clear();
   for (const auto& o : make_observers(s, "")) names.push_back(o->name());
   EXPECT_EQ(names, (std::vector<std::string>{"outlet_flow", "bulk_packing", "kinetic_energy"}));
 }
