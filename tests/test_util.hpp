@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <string>
+#include <sstream>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -75,6 +76,13 @@ inline std::string pile_for(const Scene& s, const std::string& engine) {
 inline FillInfo load_pile_of(const Scene& s, Simulator& sim) {
   Rng rng(s.seed);
   return load_pile(pile_for(s, sim.engine_name()), s, sim, rng, false);
+}
+
+// Everything an engine holds, as bytes (bit-identity checks).
+inline std::string state_bytes(const Simulator& s) {
+  std::ostringstream o;
+  s.save_state(o);
+  return o.str();
 }
 
 // The outlet flow-rate series of a run (m_S/s per measured sample).

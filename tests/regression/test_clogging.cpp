@@ -183,11 +183,6 @@ class StopAt final : public Simulator {
   volatile std::sig_atomic_t* flag_;
 };
 
-std::string state_bytes(const Simulator& s) {
-  std::ostringstream o;
-  s.save_state(o);
-  return o.str();
-}
 }  // namespace
 
 TEST(Clogging, ResumeInTheMiddleOfAClogCycleIsBitIdentical) {
@@ -218,7 +213,7 @@ TEST(Clogging, ResumeInTheMiddleOfAClogCycleIsBitIdentical) {
     StopAt e(s, kills, &stop);
     try {
       rr = run_scene(s, e, opt);
-      EXPECT_EQ(state_bytes(e), state_bytes(whole));
+      EXPECT_EQ(test::state_bytes(e), test::state_bytes(whole));
       break;
     } catch (const Interrupted&) {
       ASSERT_LT(++interruptions, 3);

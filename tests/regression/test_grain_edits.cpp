@@ -23,11 +23,6 @@ using namespace hopper;
 
 namespace {
 
-std::string state_bytes(const Simulator& s) {
-  std::ostringstream o;
-  s.save_state(o);
-  return o.str();
-}
 
 std::string tmpdir(const std::string& name) {
   auto p = std::filesystem::temp_directory_path() / ("hopper_test_" + name + "_" + std::to_string(::getpid()));
@@ -462,7 +457,7 @@ TEST_P(LoopActions, ResumedRightAfterAnEditEqualsTheWholeRun) {
   EXPECT_EQ(rr.final_state.generation, rw.final_state.generation);
   EXPECT_EQ(rr.final_state.active, rw.final_state.active);
   if (engine == "dem") {
-    EXPECT_EQ(state_bytes(*resumed), state_bytes(*whole));
+    EXPECT_EQ(test::state_bytes(*resumed), test::state_bytes(*whole));
     EXPECT_EQ(test::flow_series(rr), test::flow_series(rw));
   } else {
     double worst = 0;

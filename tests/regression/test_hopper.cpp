@@ -16,11 +16,6 @@
 using namespace hopper;
 
 namespace {
-std::string state_bytes(const Simulator& s) {
-  std::ostringstream o;
-  s.save_state(o);
-  return o.str();
-}
 std::string tmpdir(const char* name) {
   auto p = std::filesystem::temp_directory_path() / (std::string("hopper_test_") + name);
   std::filesystem::remove_all(p);
@@ -62,13 +57,13 @@ TEST(Hopper, SameSeedAndThreadsGiveBitIdenticalState) {
   RunOptions opt;
   const auto ra = run_scene(s, a, opt);
   const auto rb = run_scene(s, b, opt);
-  EXPECT_EQ(state_bytes(a), state_bytes(b));
+  EXPECT_EQ(test::state_bytes(a), test::state_bytes(b));
   EXPECT_EQ(test::flow_series(ra), test::flow_series(rb));
   Scene s2 = s;
   s2.seed = 2;
   DemEngine d(s2, 1);
   run_scene(s2, d, opt);
-  EXPECT_NE(state_bytes(a), state_bytes(d));
+  EXPECT_NE(test::state_bytes(a), test::state_bytes(d));
 }
 
 TEST(Hopper, ThreadCountDoesNotChangeTheBits) {
@@ -79,7 +74,7 @@ TEST(Hopper, ThreadCountDoesNotChangeTheBits) {
   DemEngine a(s, 1), c(s, 2);
   run_scene(s, a, RunOptions{});
   run_scene(s, c, RunOptions{});
-  EXPECT_EQ(state_bytes(a), state_bytes(c));
+  EXPECT_EQ(test::state_bytes(a), test::state_bytes(c));
 }
 
 TEST(Hopper, RunFromSavedPileEqualsRunInOneGo) {
@@ -100,7 +95,7 @@ TEST(Hopper, RunFromSavedPileEqualsRunInOneGo) {
   DemEngine resumed(s);
   const auto rr = run_scene(s, resumed, from);
   EXPECT_EQ(test::flow_series(rw), test::flow_series(rr));
-  EXPECT_EQ(state_bytes(whole), state_bytes(resumed));
+  EXPECT_EQ(test::state_bytes(whole), test::state_bytes(resumed));
   // Another outlet may start from the same pile; another mixture may not.
   Scene other = s;
   other.hopper.outlet_m = 0.010;
@@ -192,7 +187,7 @@ TEST(Hopper, ResumeFromCheckpointsIsBitIdentical) {
     DemEngine e(s);
     try {
       rr = run_scene(s, e, opt);
-      EXPECT_EQ(state_bytes(e), state_bytes(whole));
+      EXPECT_EQ(test::state_bytes(e), test::state_bytes(whole));
       break;
     } catch (const Interrupted&) {
       ++interruptions;
