@@ -10,18 +10,7 @@ cd "$(dirname "$0")/.."
 secs=${1:-600}
 
 # clang, its libFuzzer/sanitizer runtime and its OpenMP (Debian 12), only if missing.
-pkgs=(clang libclang-rt-14-dev libomp-14-dev)
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "fuzz: installing ${missing[*]}"
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+bash scripts/setup.sh clang libclang-rt-14-dev libomp-14-dev
 
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHOPPER_FUZZ=ON >/dev/null
 cmake --build build-fuzz -j "${JOBS:-1}" --target fuzz_scene fuzz_state
