@@ -116,7 +116,7 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
     if (p.kind == PhaseKind::pour) pour(s, sim, rng, pr, st.fill);
     if (p.kind == PhaseKind::settle) settle(s, sim, pr, st.fill);
     if (is_sampled(p.kind))
-      pr.phase(p.kind == PhaseKind::measure && !hopper ? "run" : phase_name(p.kind), sim.time(),
+      pr.phase(phase_name(p.kind), sim.time(),
                sim.time() + double(p.samples - cur.k) * dt_sample, sim.step());
     while (cur.k < p.samples) {
       const auto w0 = std::chrono::steady_clock::now();
