@@ -42,12 +42,14 @@ find_package(GTest REQUIRED)
 find_package(box2d REQUIRED)
 find_package(benchmark QUIET)
 
-execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE HOPPER_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT HOPPER_GIT)
-  set(HOPPER_GIT "unknown")
-endif()
-configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
+# generated/version.hpp: the version and `git describe`, written now and refreshed at every build.
+execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.hpp
+                -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(hopper_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.hpp
+          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.hpp
+  COMMENT "version.hpp from git describe")
 
 # core/: what every engine and every measurement shares: the scene (reader, defaults
 # table), the contact law and material, walls, recycling placement, the Simulator
@@ -56,6 +58,7 @@ file(GLOB CORE_SRC CONFIGURE_DEPENDS core/*.cpp)
 add_library(hopper_core STATIC ${CORE_SRC})
 target_include_directories(hopper_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(hopper_core PUBLIC fmt::fmt tomlplusplus::tomlplusplus Eigen3::Eigen)
+add_dependencies(hopper_core hopper_version)
 
 # engine/: the DEM engine: grain state, neighbour search, integrator, force passes.
 file(GLOB ENGINE_SRC CONFIGURE_DEPENDS engine/*.cpp)

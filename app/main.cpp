@@ -251,6 +251,9 @@ int main(int argc, char** argv) {
   cstudy->add_option("--ratios", study.ratios, "outlet sizes D/d (d: mass-mean diameter)")->check(cli::positive_number());
   cstudy->add_option("--mixtures", study.mixtures, "big-grain mass fractions X_B");
   cstudy->add_option("--engines", study.engines, "dem and/or box2d");
+  int cstudy_jobs = 1;
+  cstudy->add_option("--jobs", cstudy_jobs, "runs at once (processes, one thread each by default)")
+      ->check(cli::integer_in(1, 1024));
   auto* fill = app.add_subcommand("fill", "pour and settle; write the pile that runs with any outlet start from");
   add_common(fill, true);
   auto* check = app.add_subcommand("check", "validate a scene and print its derived quantities");
@@ -344,7 +347,8 @@ int main(int argc, char** argv) {
     }
     if (*fill) return cmd_run(c, true);
     if (*cstudy) {
-      SweepOptions so{c.scene_path, overrides(c), c.out.empty() ? "out/clog_study" : c.out, 1, c.threads, !c.quiet};
+      SweepOptions so{c.scene_path, overrides(c), c.out.empty() ? "out/clog_study" : c.out, cstudy_jobs, c.threads,
+                      !c.quiet, ""};
       so.stop = &g_stop;
       std::signal(SIGINT, on_signal);
       fmt::print("{}", run_clog_study(study, so));

@@ -13,7 +13,8 @@
 // negative gaps, and above Box2D's linear slop of 0.005 m / length_scale, about 0.01
 // d_S at the default scale, so a resting contact of either engine is seen); a grain
 // touches a baffle when its centre is within r + tolerance of the baffle segment at a
-// point no farther than kTipRegion d_max from the tip. Among the chains, Dijkstra picks
+// point no farther than kTipRegion d_max from the tip (3 d_max: at D/d = 2 an arch can rest
+// on a buttress of grains whose foot is 1.85 d from the tip, so 1.5 d_max missed it). Among the chains, Dijkstra picks
 // the one with the least sum of (y_i - Hb + 2 r_max) over its grains: the lowest and
 // shortest, i.e. the grains that actually bear the load over the gap, not a chain
 // running higher in the pile. Candidates: grains within D/2 + kSearch d_max of the
@@ -40,7 +41,7 @@
 namespace hopper {
 
 inline constexpr double kContactTolerance = 0.05;  // x d_S, see above
-inline constexpr double kTipRegion = 1.5;          // x d_max
+inline constexpr double kTipRegion = 3.0;          // x d_max
 inline constexpr double kSearch = 4.0;             // x d_max
 
 struct OutletGeometry {

@@ -80,8 +80,8 @@ void expect_spans_outlet(const Scene& s, const Snapshot& snap, const std::vector
     EXPECT_LT(snap.x[id], g.x_right_m + reach) << id;
     EXPECT_GT(snap.y[id], g.y_m - d) << id;
   }
-  EXPECT_LT(std::hypot(snap.x[ids.front()] - g.x_left_m, snap.y[ids.front()] - g.y_m), 2 * d);
-  EXPECT_LT(std::hypot(snap.x[ids.back()] - g.x_right_m, snap.y[ids.back()] - g.y_m), 2 * d);
+  EXPECT_LT(std::hypot(snap.x[ids.front()] - g.x_left_m, snap.y[ids.front()] - g.y_m), reach);
+  EXPECT_LT(std::hypot(snap.x[ids.back()] - g.x_right_m, snap.y[ids.back()] - g.y_m), reach);
   for (std::size_t k = 1; k < ids.size(); ++k) {
     const auto a = ids[k - 1], b = ids[k];
     EXPECT_LT(std::hypot(snap.x[a] - snap.x[b], snap.y[a] - snap.y[b]), snap.radius[a] + snap.radius[b] + tol);
@@ -90,10 +90,9 @@ void expect_spans_outlet(const Scene& s, const Snapshot& snap, const std::vector
 
 }  // namespace
 
-// DISABLED (issue 11 open): at D/d = 2 the clog is detected and reported (clogs >= 1, first_clog_s),
-// but find_arch returns no chain for this pile, so the arch assertions fail; the unclog tests
-// below pass because remove_arch falls back to the kick. To be fixed with the arch finder.
-TEST(Clogging, DISABLED_NarrowOutletClogsAndTheArchSpansIt) {
+// At D/d = 2 this pile's arch rests on the right on a buttress whose foot is 1.85 d from the
+// tip: the reason kTipRegion is 3 d_max (at 1.5 no chain was found).
+TEST(Clogging, NarrowOutletClogsAndTheArchSpansIt) {
   const Scene s = clog_scene(2);
   const std::string out = tmpdir("narrow");
   const RunOutcome r = run(s, "dem", out);
