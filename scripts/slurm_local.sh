@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# Runs the files of `hopper sweep --emit slurm` through a real single-node Slurm (Debian 12's
+# slurm-wlm + munge) on this machine, then checks the merged table:
+#   HOPPER=build/hopper bash scripts/slurm_local.sh [--keep]
+# Everything Slurm writes (slurm.conf, state, spool, logs, the sweep) goes to $SLURM_LOCAL_DIR
+# (default /tmp/hopper-slurm); the daemons and clients find the config through SLURM_CONF, so
+# /etc/slurm is not touched. Needs root (daemons as root, no systemd). --keep leaves them up.
+# On a busy machine run it under `nice -n 19`: the jobs inherit slurmd's nice value.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+keep=0; [ "${1:-}" = --keep ] && keep=1
+d=${SLURM_LOCAL_DIR:-/tmp/hopper-slurm}
+hopper=$(realpath -m "${HOPPER:-build/hopper}")
+[ -x "$hopper" ] || { echo "slurm_local: FAIL: no hopper binary at $hopper (HOPPER=path)"; exit 1; }
+[ "$(id -u)" = 0 ] || { echo "slurm_local: FAIL: needs root (it starts munged, slurmctld, slurmd)"; exit 1; }
+
+bash scripts/setup.sh slurm-wlm munge
+host=$(hostname -s)
+mem=$(awk '/MemTotal/ {print int($2 / 1024)}' /proc/meminfo)  # as slurmd -C counts it: more would drain the node
+for p in slurmd slurmctld munged; do  # left by an earlier --keep run (they would hold the ports)
+  [ -s "$d/$p.pid" ] && kill "$(cat "$d/$p.pid")" 2>/dev/null && sleep 1 || true
+done
+rm -rf "$d/state" "$d/spool" "$d/sweep" "$d"/slurm*.log; mkdir -p "$d/state" "$d/spool"  # not all of $d: it may be user-given
+export SLURM_CONF=$d/slurm.conf
+# No accounting database; cgroup-free (no delegated cgroup tree in a container): linuxproc tracks jobs.
+# Dependencies as Slurm's defaults: no DependencyParameters=kill_invalid_depend (submit.sh asks
+# for it per job), so a failed pile job must not leave the runs pending forever here either.
+cat > "$SLURM_CONF" <<EOF
+ClusterName=hopper-local
+SlurmctldHost=$host
+SlurmUser=root
+AuthType=auth/munge
+StateSaveLocation=$d/state
+SlurmdSpoolDir=$d/spool
+SlurmctldPidFile=$d/slurmctld.pid
+SlurmdPidFile=$d/slurmd.pid
+SlurmctldLogFile=$d/slurmctld.log
+SlurmdLogFile=$d/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+MailProg=/bin/true
+MpiDefault=none
+ReturnToService=2
+MinJobAge=600
+NodeName=$host CPUs=$(nproc) RealMemory=$mem State=UNKNOWN
+PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
+EOF
+
+started=()
+stop() {
+  [ "$keep" = 1 ] && { echo "slurm_local: --keep: daemons left running (SLURM_CONF=$SLURM_CONF)"; return; }
+  for p in slurmd slurmctld munged; do  # only those this script started
+    case " ${started[*]:-} " in *" $p "*) [ -s "$d/$p.pid" ] && kill "$(cat "$d/$p.pid")" 2>/dev/null || true ;; esac
+  done
+}
+trap stop EXIT
+fail() { echo "slurm_local: FAIL: $1"; shift; for log in "$@"; do echo "--- last lines of $log"; tail -15 "$log" 2>/dev/null; done; exit 1; }
+
+# munged: reuse a running one (its socket answers), else start one as the munge user.
+if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
+  [ -s /etc/munge/munge.key ] || mungekey --create 2>/dev/null || create-munge-key
+  mkdir -p /run/munge /var/log/munge /var/lib/munge
+  chown munge:munge /run/munge /var/log/munge /var/lib/munge /etc/munge/munge.key
+  runuser -u munge -- munged --pid-file=/run/munge/munged.pid || fail "munged did not start" /var/log/munge/munged.log
+  ln -sf /run/munge/munged.pid "$d/munged.pid"; started+=(munged)
+  sleep 1
+  munge -n | unmunge >/dev/null || fail "munge credentials do not round-trip" /var/log/munge/munged.log
+fi
+slurmctld || fail "slurmctld did not start" "$d/slurmctld.log"; started+=(slurmctld)
+slurmd || fail "slurmd did not start" "$d/slurmd.log"; started+=(slurmd)
+for _ in $(seq 1 60); do  # until the node registers idle
+  [ "$(sinfo -h -n "$host" -o %t 2>/dev/null)" = idle ] && break
+  sleep 1
+done
+[ "$(sinfo -h -n "$host" -o %t 2>/dev/null)" = idle ] ||
+  fail "node $host not idle: $(sinfo -h -N -o '%N %t %E' 2>&1)" "$d/slurmctld.log" "$d/slurmd.log"
+echo "slurm_local: $(sinfo -V) up: $(sinfo -h -N -o '%N %t, %c CPUs, %m MB')"
+
+# The sweep of tests/sweep/test_sweep.sh: one shared pile, 3 runs, the merge.
+cat > "$d/tiny.toml" <<TOML
+scene = "$root/tests/scenes/small_hopper.toml"
+[set]
+"run.transient_s" = 0.03
+"run.duration_s" = 0.06
+[axes]
+"hopper.outlet_mm" = [12, 14, 16]
+TOML
+"$hopper" sweep "$d/tiny.toml" --out "$d/sweep" --emit slurm || fail "hopper sweep --emit slurm"
+t0=$(date +%s)
+(cd /; bash "$d/sweep/submit.sh") || fail "submit.sh" "$d/slurmctld.log"  # from elsewhere: it must cd itself
+for _ in $(seq 1 "${SLURM_LOCAL_TIMEOUT:-300}"); do
+  [ -z "$(squeue -h -o %i)" ] && break
+  sleep 1
+done
+[ -z "$(squeue -h -o %i)" ] && echo "slurm_local: queue empty after $(($(date +%s) - t0)) s" ||
+  fail "jobs still queued: $(squeue -h -o '%i %j %t %r' | tr '\n' ';')" "$d/slurmctld.log" "$d/slurmd.log"
+scontrol -o show job | awk '{ for (i = 1; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
+  print "  job " f["JobId"] (f["ArrayTaskId"] != "" ? " (array " f["ArrayJobId"] "_" f["ArrayTaskId"] ")" : "") " " f["JobName"] ": " f["JobState"] ", exit " f["ExitCode"] ", " f["RunTime"]; delete f }' | sort -k2n
+python3 - "$d/sweep/table.json" <<'PY' || fail "table $d/sweep/table.json (the runs' logs: $d/sweep/*/log.txt)" "$d"/sweep/slurm-*.out
+import json, sys
+t = json.load(open(sys.argv[1]))
+assert len(t) == 3, f"{len(t)} rows, not 3"
+for r in t:
+    assert r["ok"] and (r["flow_mS_per_s"] or 0) > 0, r
+    print(f"  {r['name']}: Q = {r['flow_mS_per_s']:.4g}")
+PY
+echo "slurm_local: PASS: 3 array tasks and the merge ran on Slurm $(sinfo -V | cut -d' ' -f2), table merged ($d/sweep/table.json)"
