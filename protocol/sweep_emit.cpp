@@ -114,7 +114,10 @@ std::string emit_slurm(const SweepFile& f, const SweepOptions& o, const SweepPla
                                    "has ended.\nset -euo pipefail\ncd {}\n",
                                    quote(dir));
   if (!plan.piles.empty())
-    submit += "p=$(sbatch --parsable piles.sbatch)\nr=$(sbatch --parsable --dependency=afterok:${p%%;*} runs.sbatch)\n";
+    // --kill-on-invalid-dep: a failed pile job cancels the runs (Slurm's default leaves them pending
+    // forever, DependencyNeverSatisfied, and the merge with them); the merge then lists them as not run.
+    submit += "p=$(sbatch --parsable piles.sbatch)\n"
+              "r=$(sbatch --parsable --kill-on-invalid-dep=yes --dependency=afterok:${p%%;*} runs.sbatch)\n";
   else
     submit += "r=$(sbatch --parsable runs.sbatch)\n";
   submit += "sbatch --dependency=afterany:${r%%;*} merge.sbatch\n";

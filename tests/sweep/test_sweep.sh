@@ -81,7 +81,7 @@ cat > "$tmp/bin/sbatch" <<'SB'
 # Stand-in for Slurm's sbatch: honours --parsable and --dependency (by running in order),
 # runs the script once per index of its "#SBATCH --array=1-N" line, and prints a job id.
 parsable=0; script=""
-for a in "$@"; do case "$a" in --parsable) parsable=1 ;; --dependency=*) ;; *) script="$a" ;; esac; done
+for a in "$@"; do case "$a" in --parsable) parsable=1 ;; --dependency=*|--kill-on-invalid-dep=*) ;; *) script="$a" ;; esac; done
 n=$(sed -n 's/^#SBATCH --array=1-\([0-9]*\).*/\1/p' "$script")
 id=$((RANDOM + 1000))
 if [ -n "$n" ]; then
@@ -93,7 +93,7 @@ fi
 SB
 chmod +x "$tmp/bin/sbatch"
 "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/sl" --emit slurm > "$tmp/sl.log" 2>&1 && ok || bad "--emit slurm"
-grep -q "^#SBATCH --array=1-3" "$tmp/sl/runs.sbatch" && grep -q "afterok" "$tmp/sl/submit.sh" && ok || bad "sbatch files"
+grep -q "^#SBATCH --array=1-3" "$tmp/sl/runs.sbatch" && grep -q -- "--kill-on-invalid-dep=yes --dependency=afterok" "$tmp/sl/submit.sh" && ok || bad "sbatch files"
 PATH="$tmp/bin:$PATH" bash "$tmp/sl/submit.sh" > "$tmp/sl_run.log" 2>&1 && ok || { bad "submit.sh"; tail -5 "$tmp/sl_run.log"; }
 rows_ok "$tmp/sl/table.json" 3 && ok || bad "table after the Slurm stand-in"
 
