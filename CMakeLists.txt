@@ -43,12 +43,17 @@ find_package(box2d REQUIRED)
 find_package(benchmark QUIET)
 
 # generated/version.hpp: the version and `git describe`, written now and refreshed at every build.
-execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.hpp
-                -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+get_directory_property(HOPPER_OPTIONS COMPILE_OPTIONS)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" HOPPER_BT)
+string(JOIN " " HOPPER_BUILD ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_SYSTEM_PROCESSOR}
+       ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${HOPPER_BT}} ${HOPPER_OPTIONS})
+set(HOPPER_VERSION_ARGS -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.hpp
+    -DPROJECT_VERSION=${PROJECT_VERSION} "-DHOPPER_BUILD=${HOPPER_BUILD}" -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${HOPPER_VERSION_ARGS})
 add_custom_target(hopper_version ALL
-  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.hpp
-          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  COMMAND ${CMAKE_COMMAND} ${HOPPER_VERSION_ARGS}
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.hpp
+  VERBATIM
   COMMENT "version.hpp from git describe")
 
 # core/: what every engine and every measurement shares: the scene (reader, defaults

@@ -48,6 +48,7 @@ void add_provenance(const Results& a, const Results& b, const std::string& row, 
   };
   line("engine", a.engine, b.engine);
   line("version", a.version + " (" + a.git + ")", b.version + " (" + b.git + ")");
+  if (!a.build.empty() || !b.build.empty()) line("build", a.build, b.build);
   line("scene sha256", a.scene.sha256, b.scene.sha256);
   line("fill hash", a.scene.fill_hash, b.scene.fill_hash);
   line("seed", std::to_string(a.seed), std::to_string(b.seed));
@@ -111,6 +112,7 @@ const char* kind_name(MetricKind k) {
     case MetricKind::field: return "field";
     case MetricKind::distribution: return "distribution";
     case MetricKind::rate: return "rate";
+    case MetricKind::series: return "series";
   }
   return "?";
 }
@@ -161,6 +163,30 @@ Metric compare_value(const std::string& name, double a, double b) {
   m.difference = a - b;
   m.relative = relative_difference(a, b);
   m.test = fmt::format("relative difference {:.3g}", m.relative);
+  return m;
+}
+
+Metric compare_series(const std::string& name, const std::vector<double>& t_a, const std::vector<double>& a,
+                      const std::vector<double>& t_b, const std::vector<double>& b) {
+  Metric m;
+  m.name = name, m.kind = MetricKind::series;
+  if (t_a != t_b || a.size() != t_a.size() || b.size() != t_b.size() || a.empty()) {
+    m.not_compared = fmt::format("sample times differ ({} and {} samples)", a.size(), b.size());
+    return m;
+  }
+  double sa = 0, sb = 0, scale = 0, worst = 0;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sa += a[i], sb += b[i];
+    scale = std::max({scale, std::abs(a[i]), std::abs(b[i])});
+    if (std::abs(a[i] - b[i]) > worst) worst = std::abs(a[i] - b[i]), at = i;
+  }
+  m.a = sa / double(a.size()), m.b = sb / double(b.size());
+  m.difference = m.a - m.b;
+  m.max_abs = worst;
+  m.relative = scale > 0 ? worst / scale : 0;
+  m.test = worst == 0 ? fmt::format("{} samples identical", a.size())
+                      : fmt::format("largest difference {:.3g} at t = {:.6g} s (of {} samples)", worst, t_a[at], a.size());
   return m;
 }
 
@@ -358,10 +384,14 @@ void compare_runs(const RunData& a, const RunData& b, const std::string& row, Co
       push(compare_profile(name + "." + k, pa, pb));
       if (pa.x == pb.x) out.profiles.push_back({row, name + "." + k, pa, pb});
     }
-    for (const auto& [k, sa] : ma.series)
-      if (mb.series.contains(k))
-        out.series.push_back({row, name + "." + k, sa.unit, a.results.t_s, sa.values, b.results.t_s,
-                              mb.series.at(k).values});
+    for (const auto& [k, sa] : ma.series) {
+      if (!mb.series.contains(k)) continue;
+      const auto& vb = mb.series.at(k).values;
+      Metric m = compare_series(name + "." + k, a.results.t_s, sa.values, b.results.t_s, vb);
+      m.unit = sa.unit;
+      push(std::move(m));
+      out.series.push_back({row, name + "." + k, sa.unit, a.results.t_s, sa.values, b.results.t_s, vb});
+    }
     if (name == "fields" && ma.extra.contains("file") && mb.extra.contains("file")) {
       const FieldSet fa = read_field_set(ma, a.dir), fb = read_field_set(mb, b.dir);
       for (std::size_t i = 0; i < fa.names.size(); ++i) {

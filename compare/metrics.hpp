@@ -9,9 +9,12 @@
 // | field        | fields.bin (extra.file) array K        | grid; A, B = mean over cells     | RMS, max; chi^2 when K_stderr is there |
 // | distribution | clogging.extra.avalanche_sizes         | integer sizes                    | two-sample Kolmogorov-Smirnov |
 // | rate         | clogging.extra.arches per measured s   | count / exposure                 | conditional binomial (Poisson rates) |
+// | series       | measurements.M.series.K, same t_s      | sample by sample; A, B = means   | none: largest relative difference |
 //
-// Series are chaotic sample by sample and are not compared: their means are, through the
-// estimates (a series' observer writes its block-averaged mean as an estimate). Each
+// Series are chaotic sample by sample: between two physics settings they are compared
+// through their means (a series' observer writes its block-averaged mean as an estimate),
+// and the shipped sets leave them as information. Only a regression of one build judges
+// them (data/tolerances/identical.toml: every sample bit for bit). Each
 // metric is named "M.K", the name tolerance patterns match. Provenance (engines,
 // versions, scene hashes, seeds, threads) is listed as information, never judged.
 //
@@ -27,7 +30,7 @@
 
 namespace hopper {
 
-enum class MetricKind { estimate, value, profile, field, distribution, rate };
+enum class MetricKind { estimate, value, profile, field, distribution, rate, series };
 enum class Verdict { pass, fail, info };
 
 const char* kind_name(MetricKind k);     // "estimate", "value", ...
@@ -127,6 +130,8 @@ double relative_difference(double a, double b);
 Metric compare_estimate(const std::string& name, const Estimate& a, const Estimate& b);
 Metric compare_value(const std::string& name, double a, double b);
 Metric compare_profile(const std::string& name, const Profile& a, const Profile& b);
+Metric compare_series(const std::string& name, const std::vector<double>& t_a, const std::vector<double>& a,
+                      const std::vector<double>& t_b, const std::vector<double>& b);
 Metric compare_field(const std::string& name, const FieldSet& a, const FieldSet& b, std::size_t ia,
                      std::size_t ib);
 // Avalanche sizes: the KS test of the distributions and the Welch test of the means

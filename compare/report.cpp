@@ -270,7 +270,7 @@ std::string markdown_report(const Comparison& c, const ToleranceSet& set, const 
     section("profiles", "Profiles: A and B on the same axes");
     section("fields", "Fields: A, B and the difference map A - B");
     section("sizes", "Avalanche sizes");
-    section("series", "Time series (drawn, not judged: they are compared through their means)");
+    section("series", "Time series (judged sample by sample only by a regression set such as identical.toml; otherwise compared through their means)");
   }
   return md;
 }

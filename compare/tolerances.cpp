@@ -14,7 +14,8 @@ namespace hopper {
 namespace {
 
 constexpr MetricKind kAllKinds[] = {MetricKind::estimate, MetricKind::value,        MetricKind::profile,
-                                    MetricKind::field,    MetricKind::distribution, MetricKind::rate};
+                                    MetricKind::field,    MetricKind::distribution, MetricKind::rate,
+                                    MetricKind::series};
 constexpr const char* kRuleKeys = "match, kind, max_z, max_rel, max_abs, min_p, max_rel_rms, require, ignore, note";
 
 [[noreturn]] void fail(const std::string& file, const std::string& key, const std::string& what) {
@@ -47,6 +48,7 @@ bool limit_applies(std::string_view key, MetricKind k) {
     case K::field: return key == "max_rel_rms" || key == "max_abs" || key == "min_p" || key == "max_z";
     case K::distribution: return key == "min_p";
     case K::rate: return key == "min_p" || key == "max_rel";
+    case K::series: return key == "max_rel" || key == "max_abs";
   }
   return false;
 }

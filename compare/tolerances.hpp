@@ -4,7 +4,7 @@
 //
 //   [[rule]]
 //   match = "outlet_flow.flow_rate"   # glob on "measurement.key": * any run, ? one char, [a-z] [!x] classes
-//   kind = "estimate"                 # optional: estimate, value, profile, field, distribution, rate
+//   kind = "estimate"                 # optional: estimate, value, profile, field, distribution, rate, series
 //   max_z = 3                         # |a - b| / sqrt(ea^2 + eb^2) (profiles, fields: the worst point's pull)
 //   max_rel = 0.02                    # |a - b| / max(|a|, |b|) (profiles: largest point difference / profile scale)
 //   max_abs = 0.05                    # |a - b| (profiles, fields: the largest point/cell difference)
@@ -17,7 +17,8 @@
 // A rule applies when its pattern matches, its kind (if given) is the metric's, and it
 // sets a limit that kind has (estimate: max_z, max_rel, max_abs, min_p; value: max_rel,
 // max_abs; profile: min_p, max_z, max_abs, max_rel; field: max_rel_rms, max_abs, min_p, max_z;
-// distribution: min_p; rate: min_p, max_rel) or is `ignore`. So `match = "*"` with
+// distribution: min_p; rate: min_p, max_rel; series: max_rel, max_abs, the largest sample
+// difference) or is `ignore`. So `match = "*"` with
 // `max_z` covers the metrics with error bars and lets plain values fall through to the
 // next rule. A metric no rule applies to is information only.
 //

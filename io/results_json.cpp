@@ -151,6 +151,7 @@ json to_json(const Results& r) {
   j["engine"] = r.engine;
   j["version"] = r.version;
   j["git"] = r.git;
+  if (!r.build.empty()) j["build"] = r.build;
   j["seed"] = r.seed;
   j["threads"] = r.threads;
   j["scene"] = {{"source", r.scene.source},
@@ -190,6 +191,7 @@ Results results_from_json(const json& j, const std::string& where) {
   try {
     r.schema_version = version;
     r.engine = j.at("engine"), r.version = j.at("version"), r.git = j.value("git", "");
+    r.build = j.value("build", "");
     r.seed = j.at("seed"), r.threads = j.at("threads");
     const auto& sc = j.at("scene");
     r.scene = {sc.at("source"), sc.at("kind"), sc.at("sha256"), sc.value("fill_hash", ""), sc.at("resolved_toml")};

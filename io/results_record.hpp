@@ -73,7 +73,7 @@ struct Timing {
 
 struct Results {
   int schema_version = kResultsSchemaVersion;
-  std::string engine, version, git;
+  std::string engine, version, git, build;  // build: compiler, target, flags (version.hpp kBuild)
   std::int64_t seed = 0;
   int threads = 1;
   SceneInfo scene;

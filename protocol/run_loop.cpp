@@ -29,7 +29,7 @@ double elapsed(std::chrono::steady_clock::time_point t0) {
 // Who made these results, from what.
 Results results_header(const Scene& s, const std::string& engine, int threads) {
   Results r;
-  r.engine = engine, r.version = kVersion, r.git = kGitDescribe, r.seed = s.seed, r.threads = threads;
+  r.engine = engine, r.version = kVersion, r.git = kGitDescribe, r.build = kBuild, r.seed = s.seed, r.threads = threads;
   const std::string canon = canonical_toml(s);
   r.hopper = s.kind == SceneKind::hopper;
   r.scene = {s.source, r.hopper ? "hopper" : "free", sha256_hex(canon), fill_hash(s, engine), canon};

@@ -21,3 +21,4 @@ add_test(NAME cli_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_lammp
 add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_plot.sh $<TARGET_FILE:hopper>)
 add_test(NAME compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare.sh $<TARGET_FILE:hopper>)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:hopper>)
+add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/test_golden.sh $<TARGET_FILE:hopper>)

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Regression goldens (issue 10): every case of data/golden/cases.tsv is rerun and compared
+# with its golden results through `hopper compare`. The same build (compiler, target,
+# flags: the results' "build") must reproduce every number and every sample bit for bit
+# (data/tolerances/identical.toml); another build is held to data/tolerances/regression.toml
+# (the case's own tolerances.toml where it has one). Then the check that cannot pass by
+# accident: the same cases with a force term perturbed by 1 % must fail, under both sets.
+#   HOPPER_REGEN_GOLDEN=1 bash tests/golden/test_golden.sh build/hopper   # rewrite the goldens
+set -u
+hopper="$1"
+cd "$(dirname "$0")/../.."
+source tests/harness.sh
+py=/usr/bin/python3
+build_of() { $py -c "import json,sys; print(json.load(open(sys.argv[1])).get('build', ''))" "$1/results.json"; }
+
+declare -A args
+while IFS=$'\t' read -r name a; do
+  [ -z "$name" ] || [ "${name:0:1}" = "#" ] && continue
+  args[$name]="$a"
+done < data/golden/cases.tsv
+
+run_case() {  # run_case NAME OUT [extra --set ...]
+  local name=$1 out=$2; shift 2
+  # shellcheck disable=SC2086
+  "$hopper" run ${args[$name]} "$@" --threads 1 --no-snapshots --quiet --out "$out" > "$out.log" 2>&1
+}
+set_for() {  # the tolerance set for comparing RUN with the golden of NAME
+  local name=$1 run=$2
+  if [ "$(build_of "data/golden/$name")" = "$(build_of "$run")" ]; then echo data/tolerances/identical.toml
+  elif [ -e "data/golden/$name/tolerances.toml" ]; then echo "data/golden/$name/tolerances.toml"
+  else echo data/tolerances/regression.toml; fi
+}
+
+for name in two_grains dem_short box2d_short clog_short; do
+  run_case "$name" "$tmp/$name" && ok || { bad "$name: hopper run failed"; tail -3 "$tmp/$name.log"; continue; }
+  if [ -n "${HOPPER_REGEN_GOLDEN:-}" ]; then
+    mkdir -p "data/golden/$name" && rm -f "data/golden/$name/results.json" "data/golden/$name/fields.bin"
+    cp "$tmp/$name/results.json" "data/golden/$name/"
+    [ -e "$tmp/$name/fields.bin" ] && cp "$tmp/$name/fields.bin" "data/golden/$name/"
+    echo "regenerated data/golden/$name"
+    continue
+  fi
+  set=$(set_for "$name" "$tmp/$name")
+  "$hopper" compare "data/golden/$name" "$tmp/$name" --tolerances "$set" > "$tmp/$name.cmp" 2>&1
+  rc=$?
+  [ "$rc" = 0 ] && ok || { bad "$name differs from its golden under $set (exit $rc)"; grep FAIL "$tmp/$name.cmp" | head -5; }
+  [ "$set" = data/tolerances/identical.toml ] && echo "$name: bit-identical to data/golden/$name (same build)" \
+    || echo "$name: golden made by another build ($(build_of "data/golden/$name")): compared under $set"
+done
+[ -n "${HOPPER_REGEN_GOLDEN:-}" ] && { finish; exit; }
+
+# 1 % on a force term. E x 1.01 scales the Hertz normal force at a given overlap by exactly
+# 1.01 (F = (4/3) E* sqrt(R) delta^1.5; the tangential stiffness and the damping follow);
+# mu x 1.01 raises the Coulomb cap of the tangential force by 1 %.
+E=$("$hopper" params | sed -n 's/^material.youngs_modulus_pa = \([^ ]*\) .*/\1/p')
+mu=$("$hopper" params | sed -n 's/^material.friction = \([^ ]*\) .*/\1/p')
+E1=$($py -c "print(repr(float('$E') * 1.01))"); mu1=$($py -c "print(repr(float('$mu') * 1.01))")
+perturbed() {  # perturbed NAME LABEL --set ...: must fail against the golden, under both sets
+  local name=$1 label=$2; shift 2
+  run_case "$name" "$tmp/${name}_$label" "$@" || { bad "$name $label: run failed"; return; }
+  for set in data/tolerances/identical.toml "$( [ -e data/golden/$name/tolerances.toml ] && echo data/golden/$name/tolerances.toml || echo data/tolerances/regression.toml)"; do
+    "$hopper" compare "data/golden/$name" "$tmp/${name}_$label" --tolerances "$set" > "$tmp/p.cmp" 2>&1
+    rc=$?
+    [ "$rc" = 1 ] && ok || { bad "$name with $label passed $set (exit $rc): the golden test cannot see a 1 % force change"; continue; }
+    echo "$name with $label fails under $set: $(grep -c FAIL "$tmp/p.cmp") metrics, e.g. $(grep -m1 FAIL "$tmp/p.cmp" | tr -s ' ' | cut -c1-110)"
+  done
+}
+perturbed two_grains E+1% --set "material.youngs_modulus_pa=$E1"
+perturbed dem_short E+1% --set "material.youngs_modulus_pa=$E1"
+perturbed dem_short mu+1% --set "material.friction=$mu1"
+perturbed clog_short E+1% --set "material.youngs_modulus_pa=$E1"
+finish
