@@ -387,7 +387,7 @@ void compare_runs(const RunData& a, const RunData& b, const std::string& row, Co
     for (const auto& [k, sa] : ma.series) {
       if (!mb.series.contains(k)) continue;
       const auto& vb = mb.series.at(k).values;
-      Metric m = compare_series(name + "." + k, a.results.t_s, sa.values, b.results.t_s, vb);
+      Metric m = compare_series(name + "." + k + ".series", a.results.t_s, sa.values, b.results.t_s, vb);
       m.unit = sa.unit;
       push(std::move(m));
       out.series.push_back({row, name + "." + k, sa.unit, a.results.t_s, sa.values, b.results.t_s, vb});

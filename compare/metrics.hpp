@@ -14,7 +14,8 @@
 // Series are chaotic sample by sample: between two physics settings they are compared
 // through their means (a series' observer writes its block-averaged mean as an estimate),
 // and the shipped sets leave them as information. Only a regression of one build judges
-// them (data/tolerances/identical.toml: every sample bit for bit). Each
+// them (data/tolerances/identical.toml: every sample bit for bit); a series metric is named
+// "M.K.series", apart from the estimate "M.K" of its mean. Each
 // metric is named "M.K", the name tolerance patterns match. Provenance (engines,
 // versions, scene hashes, seeds, threads) is listed as information, never judged.
 //

@@ -64,6 +64,7 @@ double quantity(const Metric& m, const Limit& l) {
 bool rule_applies(const ToleranceRule& r, const Metric& m) {
   if (!glob_match(r.match, m.name)) return false;
   if (r.kind && *r.kind != m.kind) return false;
+  if (!r.kind && m.kind == MetricKind::series) return false;  // only a rule naming series judges them
   if (r.ignore) return true;
   for (const auto& l : kLimits)
     if (!std::isnan(r.*(l.bound)) && limit_applies(l.key, m.kind)) return true;

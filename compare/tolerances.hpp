@@ -18,7 +18,7 @@
 // sets a limit that kind has (estimate: max_z, max_rel, max_abs, min_p; value: max_rel,
 // max_abs; profile: min_p, max_z, max_abs, max_rel; field: max_rel_rms, max_abs, min_p, max_z;
 // distribution: min_p; rate: min_p, max_rel; series: max_rel, max_abs, the largest sample
-// difference) or is `ignore`. So `match = "*"` with
+// difference; only rules that name kind = "series" apply to series) or is `ignore`. So `match = "*"` with
 // `max_z` covers the metrics with error bars and lets plain values fall through to the
 // next rule. A metric no rule applies to is information only.
 //

@@ -136,7 +136,8 @@ TEST(CompareMetrics, RunsShareOnlyWhatBothHave) {
   std::vector<std::string> names;
   for (const auto& m : c.metrics) names.push_back(m.name);
   EXPECT_EQ(names, (std::vector<std::string>{"bulk_packing.packing_fraction", "key_area.normal_velocity",
-                                             "outlet_flow.flow_rate", "outlet_flow.clogged"}));
+                                             "outlet_flow.flow_rate", "outlet_flow.clogged",
+                                             "outlet_flow.flow_rate.series"}));
   EXPECT_NEAR(find(c, "outlet_flow.flow_rate").z, 20 / std::sqrt(200.0), 1e-12);
   EXPECT_NEAR(find(c, "bulk_packing.packing_fraction").difference, 0.01, 1e-15);
   ASSERT_EQ(c.notes.size(), 1u);
@@ -355,9 +356,20 @@ TEST(CompareTolerances, ShippedSetsParseAndJudgeAsDocumented) {
   compare_runs({hand_made(), "."}, {hand_made(), "."}, "", same);
   apply_tolerances(same.metrics, reg);
   for (const auto& m : same.metrics) {
-    EXPECT_EQ(m.verdict, Verdict::pass) << m.name << ": " << m.reason;
+    // Series are information in every set but identical.toml.
+    EXPECT_EQ(m.verdict, m.kind == MetricKind::series ? Verdict::info : Verdict::pass) << m.name << ": " << m.reason;
     EXPECT_EQ(m.difference, 0.0) << m.name;
   }
+  // Identical: the same runs pass every metric, series included; one sample moved fails.
+  const ToleranceSet ident = read_tolerances(dir + "identical.toml");
+  apply_tolerances(same.metrics, ident);
+  for (const auto& m : same.metrics) EXPECT_EQ(m.verdict, Verdict::pass) << m.name << ": " << m.reason;
+  Metric sr = compare_series("outlet_flow.flow_rate.series", {0.1, 0.2}, {500, 510}, {0.1, 0.2},
+                             {500, std::nextafter(510.0, 600.0)});
+  judge(sr, ident);
+  EXPECT_EQ(sr.verdict, Verdict::fail) << sr.reason;
+  judge(sr, reg);
+  EXPECT_EQ(sr.verdict, Verdict::info);
   Metric v = compare_value("bulk_packing.packing_fraction", 0.81, 0.81 * (1 + 1e-6));
   judge(v, reg);
   EXPECT_EQ(v.verdict, Verdict::fail);
@@ -432,7 +444,7 @@ TEST(CompareReport, TableMarkdownAndVerdictFiles) {
   const std::string table = terminal_table(c);
   EXPECT_NE(table.find("outlet_flow.flow_rate [m_S/s]"), std::string::npos);
   EXPECT_NE(table.find("FAIL (|z| 4.24 > 3 and relative 0.107 > 1e-09)"), std::string::npos) << table;
-  EXPECT_NE(table.find("FAIL: 3 pass, 1 fail, 0 info"), std::string::npos) << table;
+  EXPECT_NE(table.find("FAIL: 3 pass, 1 fail, 1 info"), std::string::npos) << table;  // the series: info
   std::string plan_seen;
   write_report(c, set, (t.path / "rep").string(), [&](const std::string& plan) {
     plan_seen = plan;
