@@ -260,6 +260,8 @@ int main(int argc, char** argv) {
   add_common(check, false);
   auto* trade = app.add_subcommand("tradeoff", "run the scene at a ladder of cheaper settings: cost vs error, Pareto front");
   add_common(trade, true);
+  // The study runs the DEM ladder and a Box2D row itself: an --engine would be ignored.
+  trade->remove_option(trade->get_option("--engine"));
   trade->add_option("--pile", c.pile, "the reference's settled pile (default: the reference pours its own)");
   trade->add_option("--dt-fractions", c.dt_fractions, "time steps as fractions of the Rayleigh time (default 0.02 0.05 0.1 0.2 0.4)")
       ->check(cli::positive_number());

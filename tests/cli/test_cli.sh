@@ -47,6 +47,7 @@ cli_error "--threads: 100000 is outside [1, 256]" -- "$hopper" tradeoff $d --thr
 cli_error "--threads: 'two' is not an integer in [1, 256]" -- "$hopper" run $two --threads two --out "$tmp/o"
 cli_error "--bogus: unknown option" -- "$hopper" check $d --bogus
 expect 2 "run 'hopper check --help' for the options" -- "$hopper" check $d --bogus
+expect 2 "--engine: unknown option" -- "$hopper" tradeoff $d --engine box2d --out "$tmp/trade_engine"
 cli_error "scene: missing (the scene file (TOML) to check)" -- "$hopper" check
 cli_error "scene: missing" -- "$hopper" run --out "$tmp/o"
 cli_error "--seed: needs a value" -- "$hopper" check $d --seed

@@ -1,0 +1,27 @@
+#!/bin/sh
+# The reduced validation campaign (issue 9) and everything committed from it in
+# data/validation/. Resumable: run it again after an interruption (finished runs are
+# reused, interrupted ones resume from their checkpoints).
+#   HOPPER=path/to/hopper data/validation/run_campaign.sh     (default build/hopper)
+# The full-scale study for a cluster: README.md, "The validation campaign".
+set -e
+cd "$(dirname "$0")/../.."
+H=${HOPPER:-build/hopper}
+V=data/validation
+O=out/validation
+# 5 mixtures x 6 outlets, 2 at a time, one pile per mixture; table.{json,csv,md}, beverloo.json.
+$H sweep $V/campaign.toml --out $O --quiet
+# The committed part: the merged table, the fits, every run's results.json.
+cp $O/table.json $O/table.csv $O/table.md $O/beverloo.json $V/
+for r in $O/*/results.json; do
+  n=$(basename "$(dirname "$r")"); mkdir -p $V/runs/$n; cp "$r" $V/runs/$n/
+done
+# The sweep figures (Q vs D with the fits, Q vs X_B, key area v_n and phi vs X_B, H_c vs X_B).
+$H plot $O/*/results.json --out $V/figures
+# Every reduction at once, measured at one point (X_B 0.5, D 30 mm) against the full
+# setting: the paper's fill (425 mm) at the same dt (data/runs/paper_D30, 2 s measured),
+# and the paper's fill, dt = 1 us and 5 s windows (results_v1_dt1us_5s.json).
+$H compare data/runs/paper_D30 $O/big_mass_fraction-0.5_outlet_mm-30 --tolerances data/tolerances/timestep.toml \
+    --report $V/reduction_vs_full > $V/reduction_vs_full.txt || true
+$H compare data/runs/paper_D30/results_v1_dt1us_5s.json $O/big_mass_fraction-0.5_outlet_mm-30 \
+    --tolerances data/tolerances/timestep.toml > $V/reduction_vs_paper_dt.txt || true
