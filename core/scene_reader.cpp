@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <array>
 #include <cerrno>
 #include <charconv>
@@ -414,6 +415,20 @@ void validate_scene(const Scene& s) {
     fail(f, "run.sample_interval_s", fmt::format("must be at least time.dt_s = {:g}", s.time.dt_s));
 }
 
+namespace {
+// The shortest decimal of `si` in a unit of `to_si` SI units that reads back (x to_si, as
+// the reader converts) to exactly `si`: the canonical text is then a fixed point
+// (write -> read -> write gives the same text and the same hash), and 2 mm prints as 2,
+// not as 2.0000000000000004.
+std::string in_unit(double si, double to_si) {
+  for (int digits = 1; digits <= 17; ++digits) {
+    const double v = std::strtod(fmt::format("{:.{}g}", si / to_si, digits).c_str(), nullptr);
+    if (v * to_si == si) return fmt::format("{}", v);  // shortest text of v: "100", not "1e+02"
+  }
+  return fmt::format("{:.17g}", si / to_si);
+}
+}  // namespace
+
 std::string canonical_toml(const Scene& s) {
   std::string out;
   std::string_view section;
@@ -432,17 +447,17 @@ std::string canonical_toml(const Scene& s) {
         out += fmt::format("{} = \"{}\"\n", p.key, rest.substr(0, rest.find('|')));
         break;
       }
-      case ParamKind::real: out += fmt::format("{} = {:.17g}\n", p.key, v); break;
+      case ParamKind::real: out += fmt::format("{} = {}\n", p.key, in_unit(*p.real(const_cast<Scene&>(s)), p.to_si)); break;
     }
   }
   for (const auto& w : s.walls)
-    out += fmt::format("\n[[wall]]\nx0_mm = {:.17g}\ny0_mm = {:.17g}\nx1_mm = {:.17g}\ny1_mm = {:.17g}\n",
-                       w.x0_m * 1e3, w.y0_m * 1e3, w.x1_m * 1e3, w.y1_m * 1e3);
+    out += fmt::format("\n[[wall]]\nx0_mm = {}\ny0_mm = {}\nx1_mm = {}\ny1_mm = {}\n", in_unit(w.x0_m, 1e-3),
+                       in_unit(w.y0_m, 1e-3), in_unit(w.x1_m, 1e-3), in_unit(w.y1_m, 1e-3));
   for (const auto& g : s.grains_init)
     out += fmt::format(
-        "\n[[grain]]\nx_mm = {:.17g}\ny_mm = {:.17g}\nvx_m_s = {:.17g}\nvy_m_s = {:.17g}\nomega_rad_s = {:.17g}\n"
-        "diameter_mm = {:.17g}\n",
-        g.x_m * 1e3, g.y_m * 1e3, g.vx_m_s, g.vy_m_s, g.omega_rad_s, g.diameter_m * 1e3);
+        "\n[[grain]]\nx_mm = {}\ny_mm = {}\nvx_m_s = {}\nvy_m_s = {}\nomega_rad_s = {}\ndiameter_mm = {}\n",
+        in_unit(g.x_m, 1e-3), in_unit(g.y_m, 1e-3), in_unit(g.vx_m_s, 1), in_unit(g.vy_m_s, 1), in_unit(g.omega_rad_s, 1),
+        in_unit(g.diameter_m, 1e-3));
   return out;
 }
 

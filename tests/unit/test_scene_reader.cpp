@@ -93,6 +93,25 @@ TEST(SceneReader, OverridesAndCanonicalRoundTrip) {
   EXPECT_EQ(canonical_toml(r), canonical_toml(s));
 }
 
+// The canonical text reads back to the same doubles, so writing it again gives the same text
+// (and hash): also for values in mm that are not exact in m, and for SI values set in code.
+TEST(SceneReader, CanonicalTextIsAFixedPointForEveryLength) {
+  for (const char* mm : {"0.1", "0.3", "0.7", "1.1", "2.7", "12.3456789", "37.5", "0.123456789012345"}) {
+    const Scene s = parse_scene("", "x.toml", {std::string("hopper.thickness_mm=") + mm});
+    const Scene r = parse_scene(canonical_toml(s), "canon.toml");
+    EXPECT_EQ(r.hopper.thickness_m, s.hopper.thickness_m) << mm;
+    EXPECT_EQ(canonical_toml(r), canonical_toml(s)) << mm;
+  }
+  Scene s = parse_scene("", "x.toml");
+  s.hopper.outlet_m = 0.0123456789012345678, s.grains.small_diameter_m = 2.1e-3 * (1 + 1e-15);
+  validate_scene(s);
+  const Scene r = parse_scene(canonical_toml(s), "canon.toml");
+  EXPECT_EQ(r.hopper.outlet_m, s.hopper.outlet_m);
+  EXPECT_EQ(r.grains.small_diameter_m, s.grains.small_diameter_m);
+  EXPECT_EQ(canonical_toml(r), canonical_toml(s));
+  EXPECT_NE(canonical_toml(s).find("width_mm = 100\n"), std::string::npos) << "short decimals where exact";
+}
+
 TEST(SceneReader, ShippedScenesAreValid) {
   for (const char* f : {"data/scenes/default.toml", "data/scenes/paper.toml"}) {
     EXPECT_NO_THROW(read_scene(std::string(HOPPER_SOURCE_DIR) + "/" + f)) << f;
