@@ -185,7 +185,12 @@ void Clogging::on_clog(const Snapshot& snap, PhaseKind, Actions& out) {
     pending_stop_ = 1;  // the run ends clogged; the measure phase stops (now, or when it starts)
     return;
   }
-  if (p_.unclog == Scene::Unclog::none) return;
+  if (p_.unclog == Scene::Unclog::none) {
+    // With the rest test on, the arch and the grains around it are at rest: nothing will
+    // move again, so an ordinary run ends here, clogged, instead of simulating a still pile.
+    if (p_.rest_speed_ratio > 0) pending_stop_ = 1, out.why += ": the run ends clogged (clog.unclog = none)";
+    return;
+  }
   if (p_.unclog == Scene::Unclog::remove_arch && !arch.ids.empty()) {
     out.remove = arch.ids, out.remove_mode = RemoveMode::reenter;
     out.why += ", removed (re-enter at the top)";

@@ -35,7 +35,8 @@ std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const st
     if (r.ok) {
       const Results& res = r.results;
       const Estimate& q = res.outlet_flow();
-      w.q = q.mean, w.q_err = q.stderr_, w.steady = q.steady, w.clogged = res.value("outlet_flow", "clogged") > 0;
+      w.q = q.mean, w.q_err = q.stderr_, w.steady = q.steady, w.clogged = res.value("outlet_flow", "clogged") > 0 ||
+                                                                 res.value("clogging", "clogged_at_end") > 0;
       const Estimate& kq = res.estimate("key_area", "flow_rate");
       w.kq = kq.mean, w.kq_err = kq.stderr_;
       w.phi_key = res.estimate("key_area", "packing_fraction").mean;

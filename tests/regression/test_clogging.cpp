@@ -99,6 +99,9 @@ TEST(Clogging, NarrowOutletClogsAndTheArchSpansIt) {
   const Measurement& m = clogging(r);
   ASSERT_GE(m.values.at("clogs"), 1);
   EXPECT_EQ(m.values.at("clogged_at_end"), 1);  // unclog none: it stays clogged
+  // ... and the run ends at the clog instead of simulating a still pile to the end.
+  EXPECT_NEAR(r.final_state.time_s, m.values.at("first_clog_s"), 0.011);
+  EXPECT_LT(r.final_state.time_s, s.run.transient_s + s.run.duration_s - 0.1);
   // Reported as a clog, with its time, not as a steady flow of zero.
   EXPECT_GT(m.values.at("first_clog_s"), 0);
   const auto& arch = m.extra["arches"][0];
