@@ -1,4 +1,5 @@
-"""Figures of a clogging study (`hopper clog-study`): python3 -m hopperplot.clog_figures STUDY_DIR... [--out DIR]
+"""Figures of a clogging study (`hopper clog-study`): hopper plot STUDY_DIR... [--out DIR] [--dpi N]
+(also python3 -m hopperplot.clog_figures STUDY_DIR... [--out DIR])
 
 - survival_<engine>_xb<X_B>.png: avalanche-size survival functions P(S >= s) per D/d on
   semilog axes, each with its exponential-tail fit (the geometric maximum-likelihood scale
@@ -133,31 +134,40 @@ def arch_figure(row: dict):
     return fig
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python3 -m hopperplot.clog_figures", description=__doc__.split("\n")[0])
-    p.add_argument("study", nargs="+", help="study folders (clogging_study.json)")
-    p.add_argument("--out", help="figure folder (default: the first STUDY/figures)")
-    p.add_argument("--dpi", type=int, default=150)
-    a = p.parse_args(sys.argv[1:] if argv is None else argv)
+def read_studies(roots: list[str]) -> dict:
+    """Merges STUDY/clogging_study.json of every root; PlotInputError naming the file if one is bad."""
     study: dict = {"rows": [], "fits": []}
-    for root in map(Path, a.study):
+    for root in map(Path, roots):
+        path = root / "clogging_study.json"
         try:
-            part = json.loads((root / "clogging_study.json").read_text())
-        except (OSError, ValueError) as e:
-            print(f"error: {root}/clogging_study.json: {e}", file=sys.stderr)
-            return 2
-        for r in part["rows"]:
-            r["_root"] = str(root)
-        study["rows"] += part["rows"]
+            part = json.loads(path.read_text())
+            rows = part["rows"]
+            for r in rows:
+                r["_root"] = str(root)
+                float(r["d_over_dm"]), float(r["big_mass_fraction"]), str(r["engine"]), str(r["name"])
+        except OSError as e:
+            raise style.PlotInputError(f"{path}: cannot read it ({e.strerror})") from None
+        except ValueError as e:
+            raise style.PlotInputError(f"{path}: not JSON ({e})") from None
+        except (KeyError, TypeError) as e:
+            raise style.PlotInputError(f"{path}: not a clogging study (rows need name, engine, big_mass_fraction, "
+                                       f"d_over_dm; missing or wrong: {e})") from None
+        study["rows"] += rows
         study["fits"] += part.get("fits", [])
-    root = Path(a.study[0])
+    return study
+
+
+def draw(roots: list[str], out: str | None, dpi: int) -> int:
+    """`hopper plot STUDY...`: every figure prepared first, then written atomically."""
+    from .plot import save
+
+    study = read_studies(roots)
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = Path(a.out) if a.out else root / "figures"
-    out.mkdir(parents=True, exist_ok=True)
+    dest = Path(out) if out else Path(roots[0]) / "figures"
+    if dest.exists() and not dest.is_dir():
+        raise style.PlotInputError(f"--out: {dest} exists and is not a directory")
     figs = {"mean_size": mean_size_figure(study)}
     for engine, xb in sorted({(r["engine"], r["big_mass_fraction"]) for r in study["rows"]}):
         figs[f"survival_{engine}_xb{xb:g}"] = survival_figure(study, engine, xb)
@@ -165,14 +175,27 @@ def main(argv: list[str] | None = None) -> int:
                       key=lambda r: r["d_over_dm"])
         if rows:
             figs[f"arch_{rows[0]['name']}"] = arch_figure(rows[0])
+    dest.mkdir(parents=True, exist_ok=True)
     for name, fig in figs.items():
         if fig is None:
             print(f"skipped {name}.png: no data")
             continue
-        fig.savefig(out / f"{name}.png", dpi=a.dpi)
-        plt.close(fig)
-        print(f"wrote {out / name}.png")
+        w, h = save(fig, dest / f"{name}.png", dpi)
+        print(f"wrote {dest / name}.png ({w} x {h} px)")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python3 -m hopperplot.clog_figures", description=__doc__.split("\n")[0])
+    p.add_argument("study", nargs="+", help="study folders (clogging_study.json)")
+    p.add_argument("--out", help="figure folder (default: the first STUDY/figures)")
+    p.add_argument("--dpi", type=int, default=150)
+    a = p.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        return draw(a.study, a.out, a.dpi)
+    except style.PlotInputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -8,7 +8,9 @@ RESULTS: results.json files or run directories. One run: its figures (figures.py
 fig2_force_map, snapshot_species, fig5_packing_map, fig5_velocity_map,
 fig7_key_area_profiles, fig8_columns, flow_series) into the run directory (default).
 Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
-sweep_key_area_vs_XB, sweep_Hc_vs_XB) into ./plots (default).
+sweep_key_area_vs_XB, sweep_Hc_vs_XB) into ./plots (default). Clogging study folders
+(`hopper clog-study` output, clogging_study.json): clog_figures.py (mean_size,
+survival_<engine>_xb<X_B>, arch_<run>) into the first STUDY/figures (default).
 
 A figure the results cannot support is skipped with one line saying why; `--only NAME`
 (repeatable or comma-separated) draws only those and refuses one it cannot draw. Every
@@ -108,6 +110,14 @@ def save(fig, path: Path, dpi: int) -> tuple[int, int]:
 def main(argv: list[str] | None = None) -> int:
     try:
         a, opt = parse_args(sys.argv[1:] if argv is None else argv)
+        studies = [r for r in a.results if (Path(r) / "clogging_study.json").is_file()]
+        if studies:  # clogging studies (hopper clog-study): their own figures (clog_figures.py)
+            if len(studies) != len(a.results) or a.only:
+                raise PlotInputError("clogging study folders (clogging_study.json) are drawn on their own: "
+                                     "give only study folders, without --only")
+            from . import clog_figures
+
+            return clog_figures.draw(studies, a.out, opt.dpi)
         rfs = [style.read_results(r) for r in a.results]
         figures = select(a.only, len(rfs))
         dest = out_dir(a.out, rfs)

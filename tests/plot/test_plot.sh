@@ -145,4 +145,20 @@ expect 2 "--out: .*afile exists and is not a directory" -- "$hopper" plot "$tmp/
 expect 2 "run .bash scripts/setup.sh" -- env PYTHONPATH=scripts $py -S -m hopperplot.plot "$tmp/fake" --out "$o"
 [ ! -e "$tmp/err" ] && ok || bad "a refused plot wrote: $(find "$tmp/err")"
 [ -z "$(find "$tmp/bad" -name '*.png')" ] && ok || bad "a refused plot wrote into a run directory: $(find "$tmp/bad" -name '*.png')"
+# --- a clogging study folder (hopper clog-study): its own figures; a malformed one exits 2 ----
+mkdir -p "$tmp/study" && cp -r data/golden/clog_short "$tmp/study/dem_xb0_r2.5"
+$py - "$tmp/study" <<'PY'
+import json, sys
+rows = [{"name": "dem_xb0_r2.5", "engine": "dem", "big_mass_fraction": 0.0, "d_over_dm": 2.5, "avalanches": 2,
+         "avalanche_sizes": [2, 2], "mean_size": 2.0, "mean_size_ci": [1.0, 3.0], "mean_size_stderr": 0.5}]
+json.dump({"rows": rows, "fits": []}, open(sys.argv[1] + "/clogging_study.json", "w"))
+PY
+expect 0 "wrote $tmp/study_fig/mean_size.png" -- "$hopper" plot "$tmp/study" --out "$tmp/study_fig"
+# Two avalanches of the same size: no survival curve to draw, said so.
+echo "$out" | grep -q "skipped survival_dem_xb0.png: no data" && ok || bad "survival of one distinct size: $out"
+mkdir -p "$tmp/badstudy" && echo '{"rows": [{"name": "x"}]}' > "$tmp/badstudy/clogging_study.json"
+expect 2 "badstudy/clogging_study.json: not a clogging study" -- "$hopper" plot "$tmp/badstudy" --out "$tmp/badstudy_fig"
+[ ! -e "$tmp/badstudy_fig" ] && ok || bad "a bad study wrote $tmp/badstudy_fig"
+expect 2 "are drawn on their own" -- "$hopper" plot "$tmp/study" data/golden/dem_short --out "$tmp/mixed"
+
 finish
