@@ -33,5 +33,5 @@ for d in $O/*/; do
     [ -e "$r" ] && mkdir -p data/clogging/$n/$(basename "$(dirname "$r")") && cp "$r" data/clogging/$n/$(basename "$(dirname "$r")")/
   done
 done
-PYTHONPATH=scripts python3 -m hopperplot.clog_figures $O/box2d_xb0 $O/dem_xb0 $O/box2d_xb0.5 $O/dem_xb0.5 \
+$H plot $O/box2d_xb0 $O/dem_xb0 $O/box2d_xb0.5 $O/dem_xb0.5 \
     --out data/clogging/figures
