@@ -51,6 +51,7 @@ class Point:
     vn: tuple[float, float] | None
     phi: tuple[float, float] | None
     hc: tuple[float, float] | None  # mm
+    hc_at_top: bool = False  # E and B differ up to the column top: H_c is only a lower bound
 
     @property
     def d_mass_mean_m(self) -> float:
@@ -74,7 +75,8 @@ def to_point(rf: style.ResultsFile) -> Point:
     cols = (rf.measurement("columns") or {}).get("values", {})
     hc = cols.get("critical_height_mm")
     hc_err = cols.get("critical_height_err_mm")
-    return Point(rf=rf, d_mm=rf.hopper.outlet_m * MM, x_b=x_b, gamma=rf.hopper.size_ratio, engine=rf.engine, q=q,
+    at_top = bool(((rf.measurement("columns") or {}).get("extra", {}) or {}).get("critical_height_at_top"))
+    return Point(hc_at_top=at_top, rf=rf, d_mm=rf.hopper.outlet_m * MM, x_b=x_b, gamma=rf.hopper.size_ratio, engine=rf.engine, q=q,
                  q_source=source, clogged=clogged, vn=estimate(key, "normal_velocity"),
                  phi=estimate(key, "packing_fraction"),
                  hc=(float(hc), float(hc_err) if hc_err is not None else float("nan"))
@@ -339,11 +341,15 @@ def draw_key_vs_xb(d: dict, opt: Options):
 
 
 def prepare_hc_vs_xb(rfs, opt: Options, cache: dict) -> dict:
-    pts = [p for p in cache["points"] if p.hc is not None]
+    with_hc = [p for p in cache["points"] if p.hc is not None]
+    pts = [p for p in with_hc if not p.hc_at_top]
     if not pts:
+        if with_hc:
+            raise Skip(f"H_c is at the column top in all {len(with_hc)} runs (columns E and B differ up to the "
+                       "top: a lower bound only, the pile is too shallow for the transition)")
         raise Skip("no run has a \"columns\" measurement with a critical height H_c")
     _need_xb(pts, "a critical height H_c")
-    return {"points": pts}
+    return {"points": pts, "at_top": len(with_hc) - len(pts)}
 
 
 def draw_hc_vs_xb(d: dict, opt: Options):
@@ -352,6 +358,9 @@ def draw_hc_vs_xb(d: dict, opt: Options):
     pts = d["points"]
     marks = Marks(pts, _d_gamma)
     handles = _vs_xb(pts, lambda p: p.hc, ax, marks, lambda v: f"D = {v:g} mm")
+    if d["at_top"]:
+        ax.text(0.02, 0.02, f"{d['at_top']} runs with H_c at the column top (lower bounds) not drawn",
+                transform=ax.transAxes, fontsize=style.FONT_SIZE - 3)
     ax.set_xlabel(style.LABELS["XB"])
     ax.set_ylabel(style.LABELS["Hc"])
     ax.legend(handles=handles, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
