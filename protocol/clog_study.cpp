@@ -119,9 +119,7 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
       fj["exponential"] = {{"b", e.b}, {"b_err", e.b_err}, {"a", e.a}, {"a_err", e.a_err}, {"chi2", e.chi2},
                            {"ndf", e.ndf}, {"p_value", finite(e.p_value)}};
       fj["summary"] = lf.summary;
-      md += fmt::format("power law <s> = A (R_c - R)^-gamma: R_c = {:.2f} +- {:.2f}, gamma = {:.2f} +- {:.2f}, "
-                        "chi2/ndf = {:.2f}/{}; exp(a R^2): a = {:.3f} +- {:.3f}, chi2/ndf = {:.2f}/{}. {}\n\n",
-                        p.r_c, p.r_c_err, p.gamma, p.gamma_err, p.chi2, p.ndf, e.a, e.a_err, e.chi2, e.ndf, lf.summary);
+      md += lf.summary + "\n\n";  // both fits with their chi^2 and which fits better
     } catch (const std::invalid_argument& ex) {
       fj["error"] = ex.what();
       md += fmt::format("no fit ({})\n\n", ex.what());
