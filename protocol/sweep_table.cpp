@@ -83,10 +83,17 @@ std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const st
   write_atomic_text(out_dir + "/table.json", table.dump(1) + "\n");
   write_atomic_text(out_dir + "/table.csv", csv);
 
-  // Beverloo: groups that differ only in D (engine, X_B, gamma; seeds pooled).
-  std::map<std::tuple<std::string, double, double>, std::vector<const Row*>> groups;
-  for (const Row& w : rows)
-    groups[{w.run->row.engine, w.scene.grains.big_mass_fraction, w.scene.grains.size_ratio}].push_back(&w);
+  // Beverloo: groups of runs that differ only in D (and the seed: seeds are pooled), i.e.
+  // the same engine and the same scene once the outlet, the seed and the run windows are
+  // set aside. Anything else that differs (W, fill, dt, material, the measurements made)
+  // makes another group: runs of two widths are two curves, not one.
+  std::map<std::tuple<std::string, double, double, std::string>, std::vector<const Row*>> groups;
+  for (const Row& w : rows) {
+    Scene rest = w.scene;
+    rest.hopper.outlet_m = 0, rest.seed = 0, rest.run = Scene{}.run, rest.output = Scene{}.output;
+    groups[{w.run->row.engine, w.scene.grains.big_mass_fraction, w.scene.grains.size_ratio, canonical_toml(rest)}]
+        .push_back(&w);
+  }
   json fits = json::array();
   std::string bmd = "\n| engine | X_B | gamma | d (mm) | C | k | chi2/ndf | n (free exponent) | excluded |\n"
                     "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
