@@ -83,14 +83,7 @@ done
 echo "slurm_local: $(sinfo -V) up: $(sinfo -h -N -o '%N %t, %c CPUs, %m MB')"
 
 # The sweep of tests/sweep/test_sweep.sh: one shared pile, 3 runs, the merge.
-cat > "$d/tiny.toml" <<TOML
-scene = "$root/tests/scenes/small_hopper.toml"
-[set]
-"run.transient_s" = 0.03
-"run.duration_s" = 0.06
-[axes]
-"hopper.outlet_mm" = [12, 14, 16]
-TOML
+sed "s|^scene = .*|scene = \"$root/tests/scenes/small_hopper.toml\"|" "$root/tests/sweep/tiny.toml" > "$d/tiny.toml"
 "$hopper" sweep "$d/tiny.toml" --out "$d/sweep" --emit slurm || fail "hopper sweep --emit slurm"
 t0=$(date +%s)
 (cd /; bash "$d/sweep/submit.sh") || fail "submit.sh" "$d/slurmctld.log"  # from elsewhere: it must cd itself

@@ -16,15 +16,8 @@ assert len(t) == n, len(t)
 for r in t: assert r['ok'] and r['flow_mS_per_s'] is not None and r['flow_mS_per_s'] > 0, r
 " "$1" "$2"
 }
-cat > "$tmp/tiny.toml" <<TOML
-scene = "$root/tests/scenes/small_hopper.toml"
-jobs = 3
-[set]
-"run.transient_s" = 0.03
-"run.duration_s" = 0.06
-[axes]
-"hopper.outlet_mm" = [12, 14, 16]
-TOML
+# The committed tiny sweep, its scene made absolute so that copies elsewhere still find it.
+sed "s|^scene = .*|scene = \"$root/tests/scenes/small_hopper.toml\"|" tests/sweep/tiny.toml > "$tmp/tiny.toml"
 
 # 1. Three runs at once, one pile for all (the outlet does not change the fill).
 "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/s1" --quiet > "$tmp/s1.log" 2>&1 && ok || { bad "sweep failed"; tail -5 "$tmp/s1.log"; }
