@@ -62,12 +62,16 @@ class Point:
 def to_point(rf: style.ResultsFile) -> Point:
     g = rf.scene.get("grains", {})
     x_b = float(g.get("big_mass_fraction", float("nan")))
-    q, source, clogged = estimate(rf.measurement("key_area"), "flow_rate"), "key area", False
+    # The outlet flow rate (what the sweep's Beverloo fit uses); the key area's where a run has
+    # no outlet estimate. Clogged: no grain out, or a clog that ended the run.
+    q, source, clogged = None, "outlet", False
     if rf.schema_version >= 2:
         out = rf.measurement("outlet_flow") or {}
-        clogged = (out.get("values", {}).get("clogged") or 0) == 1
+        clog = (rf.measurement("clogging") or {}).get("values", {})
+        clogged = (out.get("values", {}).get("clogged") or 0) == 1 or (clog.get("clogged_at_end") or 0) == 1
+        q = estimate(out, "flow_rate")
         if q is None:
-            q, source = estimate(out, "flow_rate"), "outlet"
+            q, source = estimate(rf.measurement("key_area"), "flow_rate"), "key area"
     else:
         s = rf.results.get("summary", {}).get("outlet_flow_rate")
         q, source = estimate({"estimates": {"q": s}}, "q"), "outlet"
@@ -201,7 +205,7 @@ def _match(fits: list[dict], x_b: float, gamma: float, engine: str) -> dict | No
 # --- figures ---------------------------------------------------------------------------
 def _q_note(points: list[Point]) -> str:
     src = sorted({p.q_source for p in points if p.q is not None})
-    return "Q: " + (" and ".join(src)) + (" flow rate" if len(src) == 1 else " flow rates (key area where measured)")
+    return "Q: " + (" and ".join(src)) + (" flow rate" if len(src) == 1 else " flow rates (outlet where measured)")
 
 
 def prepare_q_vs_d(rfs, opt: Options, cache: dict) -> dict:
@@ -313,15 +317,16 @@ def draw_q_vs_xb(d: dict, opt: Options):
     handles = _vs_xb(pts, lambda p: p.q, ax, marks, lambda v: f"D = {v:g} mm")
     ax.set_xlabel(style.LABELS["XB"])
     ax.set_ylabel(style.LABELS["Q"])
-    ax.legend(handles=handles, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, fontsize=style.FONT_SIZE - 2)
     ax.set_title(_q_note(pts), fontsize=style.FONT_SIZE - 1)
     return fig
 
 
 def prepare_key_vs_xb(rfs, opt: Options, cache: dict) -> dict:
-    pts = [p for p in cache["points"] if p.vn is not None and p.phi is not None]
+    # A clogged run's key area is a static arch, not a flow: left out (its Q is in sweep_Q_vs_XB).
+    pts = [p for p in cache["points"] if p.vn is not None and p.phi is not None and not p.clogged]
     if not pts:
-        raise Skip("no run has a \"key_area\" measurement with normal_velocity and packing_fraction")
+        raise Skip("no flowing run has a \"key_area\" measurement with normal_velocity and packing_fraction")
     _need_xb(pts, "a key-area measurement")
     return {"points": pts}
 
@@ -335,8 +340,10 @@ def draw_key_vs_xb(d: dict, opt: Options):
     axes[0, 0].set_ylabel(style.LABELS["vn_mean"])
     axes[1, 0].set_ylabel(style.LABELS["phi_key"])
     axes[1, 0].set_xlabel(style.LABELS["XB"])
-    axes[0, 0].legend(handles=h, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
-    axes[0, 0].set_title("key area (half annulus over the outlet, width $2 d_S$)", fontsize=style.FONT_SIZE - 1)
+    axes[0, 0].legend(handles=h, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False,
+                      fontsize=style.FONT_SIZE - 2)
+    axes[0, 0].set_title("key area (half annulus over the outlet, width $2 d_S$); clogged runs left out",
+                         fontsize=style.FONT_SIZE - 1)
     return fig
 
 
