@@ -28,7 +28,8 @@ $H compare data/runs/paper_D30/results_v1_dt1us_5s.json $O/big_mass_fraction-0.5
 # The fill reduction at a second outlet: the full pile at D = 20 mm (X_B 0.5), poured anew.
 [ -e $V/full_fill_D20/results.json ] || $H run data/scenes/paper.toml --set time.dt_s=2.7e-6 --set run.transient_s=0.5 \
     --set run.max_transient_s=1.5 --set run.target_rel_error=0.02 --set run.min_duration_s=1.0 --set run.duration_s=3 \
-    --set output.snapshot_interval_s=0 --set hopper.outlet_mm=20 --out $V/full_fill_D20 --quiet --no-snapshots
+    --set output.snapshot_interval_s=0 --set hopper.outlet_mm=20 --out out/full_fill_D20 --quiet --no-snapshots &&
+    mkdir -p $V/full_fill_D20 && cp out/full_fill_D20/results.json out/full_fill_D20/fields.bin $V/full_fill_D20/
 $H compare $V/full_fill_D20 $O/big_mass_fraction-0.5_outlet_mm-20 --tolerances data/tolerances/timestep.toml \
     > $V/reduction_vs_full_D20.txt || true
 /usr/bin/python3 $V/summarize.py $O > $V/summary.md
