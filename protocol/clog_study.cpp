@@ -67,7 +67,7 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
   nlohmann::json rows = nlohmann::json::array(), fits = nlohmann::json::array();
   std::map<std::pair<std::string, double>, std::vector<MeanSizePoint>> groups;
   std::string md = "| run | D/d | avalanches | clogs | <s> (grains) | 95 % CI | rel. err | tail s_tail | p_clog/grain "
-                   "| flow (m_S/s) | wall s / avalanche | reached N |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+                   "| flow (m_S/s) | wall s / avalanche | stopped at |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     if (!r.ok && !r.reused) continue;
     const auto it = r.results.measurements.find("clogging");
@@ -78,7 +78,19 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
     if (std::sscanf(r.row.name.c_str(), "%31[a-z0-9]_xb%lf_r%lf", engine, &xb, &ratio) != 3) continue;
     const double n = val(m, "avalanches"), mean = val(m, "mean_size"), sd = val(m, "size_sd");
     const double clogs = val(m, "clogs");
-    const double wall_per = r.results.timing.wall_s / std::max(1.0, clogs);
+    // The measured phase's wall time adds up over resumes; wall_s is the last process's only.
+    const double wall = std::max(r.results.timing.measured_wall_s, r.results.timing.wall_s);
+    const double wall_per = wall / std::max(1.0, clogs);
+    // Why the run stopped: N avalanches, the target error on <s>, or the cap on simulated time.
+    double target = 0;
+    try {
+      target = parse_scene(r.results.scene.resolved_toml, r.row.name).clog.target_rel_error;
+    } catch (const InputError&) {
+    }
+    const double rel = val(m, "mean_size_rel_error");
+    const char* stop = n >= val(m, "target_avalanches")                  ? "N"
+                       : target > 0 && n >= 10 && rel <= target + 1e-12 ? "target"
+                                                                          : "cap";
     const Estimate& f = r.results.outlet_flow();
     rows.push_back({{"name", r.row.name}, {"engine", engine}, {"big_mass_fraction", xb}, {"d_over_dm", ratio},
                     {"avalanches", n}, {"clogs", clogs}, {"mean_size", finite(mean)},
@@ -88,9 +100,9 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
                     {"clog_probability_per_grain", finite(val(m, "clog_probability_per_grain"))},
                     {"clog_probability_ci", {finite(val(m, "clog_probability_per_grain_lower")),
                                              finite(val(m, "clog_probability_per_grain_upper"))}},
-                    {"flow_rate_mS_per_s", finite(f.mean)}, {"wall_s", r.results.timing.wall_s},
+                    {"flow_rate_mS_per_s", finite(f.mean)}, {"wall_s", wall},
                     {"sim_s", r.results.timing.measured_sim_s}, {"wall_per_avalanche_s", wall_per},
-                    {"reached_target", n >= val(m, "target_avalanches")},
+                    {"reached_target", std::string(stop) != "cap"}, {"stopped_at", stop},
                     {"avalanche_sizes", m.extra.value("avalanche_sizes", nlohmann::json::array())}});
     md += fmt::format("| {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} | {:.0f} | {:.1f} | {} |\n", r.row.name, ratio, n,
                       clogs, std::isfinite(mean) ? fmt::format("{:.1f}", mean) : "-",
@@ -102,7 +114,7 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
                                                                          val(m, "tail_scale_err"))
                                                            : "-",
                       std::isfinite(mean) ? fmt::format("{:.3g}", val(m, "clog_probability_per_grain")) : "-",
-                      f.mean, wall_per, n >= val(m, "target_avalanches") ? "yes" : "no (cap)");
+                      f.mean, wall_per, stop);
     if (n >= 2 && mean > 0 && sd > 0) groups[{engine, xb}].push_back({ratio, mean, sd / std::sqrt(n)});
   }
   md += "\n";

@@ -16,8 +16,8 @@ STUDY="--avalanches 150 --cap-s 30 --set clog.target_rel_error=0.2 --jobs $J --q
 # the DEM already see one clog or none in 30 s.
 for xb in 0 0.5; do
   $H clog-study $S --engines box2d --mixtures $xb --ratios 2.5 3 3.5 4 4.5 5 5.5 $STUDY --out $O/box2d_xb$xb
-  $H clog-study $S --engines dem --mixtures $xb --ratios 2.5 3 3.5 4 4.5 5 $STUDY --out $O/dem_xb$xb
 done
+$H clog-study $S --engines dem --mixtures 0 --ratios 2.5 3 3.5 4 4.5 5 $STUDY --out $O/dem_xb0
 # The unclogging protocol at one point: an upward kick instead of removing the arch.
 $H clog-study $S --engines dem --mixtures 0 --ratios 3.5 $STUDY --set clog.unclog=kick --out $O/protocol_kick
 # The fill height at one point: twice the study's fill (100 mm instead of 50 mm).
@@ -26,6 +26,8 @@ $H clog-study $S --engines dem --mixtures 0 --ratios 3.5 $STUDY --set fill.fill_
 # The 20 % target where flow allows it: Box2D, monodisperse, up to 120 simulated s.
 $H clog-study $S --engines box2d --mixtures 0 --ratios 2.5 3 3.5 --avalanches 150 --cap-s 120 \
     --set clog.target_rel_error=0.2 --jobs $J --quiet --out $O/box2d_xb0_long
+# The DEM at X_B 0.5 where it clogs often enough to measure in 30 s (Box2D covers 4.5-5.5).
+$H clog-study $S --engines dem --mixtures 0.5 --ratios 2.5 3 3.5 4 $STUDY --out $O/dem_xb0.5
 for d in $O/*/; do
   n=$(basename "$d"); mkdir -p data/clogging/$n
   cp "$d"clogging_study.json "$d"clogging_study.md data/clogging/$n/
