@@ -33,3 +33,11 @@ $H compare data/runs/paper_D30/results_v1_dt1us_5s.json $O/big_mass_fraction-0.5
 $H compare $V/full_fill_D20 $O/big_mass_fraction-0.5_outlet_mm-20 --tolerances data/tolerances/timestep.toml \
     > $V/reduction_vs_full_D20.txt || true
 /usr/bin/python3 $V/summarize.py $O > $V/summary.md
+# H_c against X_B at the full fill (the reduced pile has no mass-flow region): 4 new piles and
+# runs at D = 30 mm, with data/runs/paper_D30 for X_B 0.5.
+$H sweep $V/hc_full.toml --out out/hc_full --quiet
+for r in out/hc_full/*/results.json; do
+  n=$(basename "$(dirname "$r")"); mkdir -p $V/hc_full/$n; cp "$r" $V/hc_full/$n/
+done
+cp out/hc_full/table.json out/hc_full/table.md $V/hc_full/
+$H plot out/hc_full/*/results.json data/runs/paper_D30 --only sweep_Hc_vs_XB --out $V/figures
