@@ -170,8 +170,22 @@ Metric compare_series(const std::string& name, const std::vector<double>& t_a, c
                       const std::vector<double>& t_b, const std::vector<double>& b) {
   Metric m;
   m.name = name, m.kind = MetricKind::series;
-  if (t_a != t_b || a.size() != t_a.size() || b.size() != t_b.size() || a.empty()) {
-    m.not_compared = fmt::format("sample times differ ({} and {} samples)", a.size(), b.size());
+  // The same sample times up to round-off (Box2D's scaled clock differs in the last digits).
+  bool same_t = t_a.size() == t_b.size() && !t_a.empty();
+  const double span = same_t ? std::abs(t_a.back() - t_a.front()) + 1e-300 : 0;
+  for (std::size_t i = 0; same_t && i < t_a.size(); ++i) same_t = std::abs(t_a[i] - t_b[i]) <= 1e-9 * span;
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? NAN : sum / double(v.size());
+  };
+  if (!same_t || a.size() != t_a.size() || b.size() != t_b.size() || a.empty()) {
+    m.a = mean(a), m.b = mean(b);  // shown, not compared
+    m.mismatch = !a.empty() && !b.empty();  // a set that judges series (identical.toml) fails it
+    m.not_compared = t_a.empty() || t_b.empty()
+                         ? fmt::format("no sample times ({} and {} samples)", a.size(), b.size())
+                         : fmt::format("sample times differ ({} samples from {:.4g} s, {} from {:.4g} s)", t_a.size(),
+                                       t_a.front(), t_b.size(), t_b.front());
     return m;
   }
   double sa = 0, sb = 0, scale = 0, worst = 0;

@@ -370,6 +370,14 @@ TEST(CompareTolerances, ShippedSetsParseAndJudgeAsDocumented) {
   EXPECT_EQ(sr.verdict, Verdict::fail) << sr.reason;
   judge(sr, reg);
   EXPECT_EQ(sr.verdict, Verdict::info);
+  // Series on other sample times (another start): identical.toml fails them, regression shows them.
+  Metric shifted = compare_series("outlet_flow.flow_rate.series", {0.1, 0.2}, {500, 510}, {0.2, 0.3}, {500, 510});
+  EXPECT_NE(shifted.not_compared.find("sample times differ"), std::string::npos);
+  EXPECT_EQ(shifted.a, 505);
+  judge(shifted, ident);
+  EXPECT_EQ(shifted.verdict, Verdict::fail);
+  judge(shifted, reg);
+  EXPECT_EQ(shifted.verdict, Verdict::info);
   Metric v = compare_value("bulk_packing.packing_fraction", 0.81, 0.81 * (1 + 1e-6));
   judge(v, reg);
   EXPECT_EQ(v.verdict, Verdict::fail);
