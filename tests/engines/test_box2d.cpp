@@ -392,30 +392,24 @@ TEST(Box2dScale, RefusesScalesOutsideTheTestedRange) {
 // (20 sqrt(d/g*) = 0.5 s) with no grain leaving; a large one, D/d = 10, flows without
 // a pause of even a tenth of that. Monodisperse, d = 2 mm, each from its own pour.
 TEST(Box2dClogging, SmallOutletClogsLargeOneDoesNot) {
-  {
-    const Scene s = test::small_hopper({"hopper.outlet_mm=6", "grains.big_mass_fraction=0", "run.transient_s=0",
-                                        "run.duration_s=2.0"});
+  // The longest silence at the outlet of a run from its own pour, in seconds.
+  auto longest_pause_s = [](const Scene& s) {
     RunOptions opt;
     opt.pile_in = test::pile_for(s, "box2d");
     Box2dEngine e(s);
     const RunOutcome r = run_scene(s, e, opt);
-    const double unit = std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
-    const double pause = test::longest_pause_s(test::flow_series(r), s.run.sample_interval_s);
-    RecordProperty("small_outlet_longest_pause_s", std::to_string(pause));
-    EXPECT_GE(pause, 20 * unit);  // jammed within 1.5 s of opening
-  }
-  {
-    const Scene s = test::small_hopper({"hopper.width_mm=40", "hopper.outlet_mm=20", "grains.big_mass_fraction=0",
-                                        "run.transient_s=0.2", "run.duration_s=1.5"});
-    RunOptions opt;
-    opt.pile_in = test::pile_for(s, "box2d");
-    Box2dEngine e(s);
-    const RunOutcome r = run_scene(s, e, opt);
-    const double unit = std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
-    const double pause = test::longest_pause_s(test::flow_series(r), s.run.sample_interval_s);
-    RecordProperty("large_outlet_longest_pause_s", std::to_string(pause));
-    EXPECT_LT(pause, 2 * unit);
-  }
+    return test::longest_pause_s(test::flow_series(r), s.run.sample_interval_s);
+  };
+  const Scene small = test::small_hopper({"hopper.outlet_mm=6", "grains.big_mass_fraction=0", "run.transient_s=0",
+                                          "run.duration_s=2.0"});
+  const Scene large = test::small_hopper({"hopper.width_mm=40", "hopper.outlet_mm=20", "grains.big_mass_fraction=0",
+                                          "run.transient_s=0.2", "run.duration_s=1.5"});
+  const double unit = std::sqrt(small.grains.small_diameter_m / small.gravity.effective());
+  const double small_pause = longest_pause_s(small), large_pause = longest_pause_s(large);
+  RecordProperty("small_outlet_longest_pause_s", std::to_string(small_pause));
+  RecordProperty("large_outlet_longest_pause_s", std::to_string(large_pause));
+  EXPECT_GE(small_pause, 20 * unit);  // jammed within 1.5 s of opening
+  EXPECT_LT(large_pause, 2 * unit);
 }
 
 // save_state/load_state: the loaded engine has the same grains bit for bit (Box2D
