@@ -85,14 +85,31 @@ file(GLOB BOX2D_SRC CONFIGURE_DEPENDS box2d_baseline/*.cpp)
 add_library(hopper_box2d STATIC ${BOX2D_SRC})
 target_link_libraries(hopper_box2d PUBLIC hopper_core box2d::box2d)
 
-# protocol/ and compare/: the run protocol above any engine, sweeps; comparisons.
-file(GLOB RUN_SRC CONFIGURE_DEPENDS protocol/*.cpp compare/*.cpp)
-list(FILTER RUN_SRC EXCLUDE REGEX ".*_main\\.cpp$")
+# compare/: `hopper compare`: two results or sweeps read from their files, judged by
+# tolerance sets. It needs the files' readers (io/) and the statistics only, no engine.
+file(GLOB COMPARE_SRC CONFIGURE_DEPENDS compare/*.cpp)
+add_library(hopper_compare STATIC ${COMPARE_SRC})
+target_link_libraries(hopper_compare PUBLIC hopper_io Boost::boost)
+
+# run/: one run above any engine: the run loop, phases, pour, piles and checkpoints,
+# snapshot files, progress, derived quantities, the engine factory.
+file(GLOB RUN_SRC CONFIGURE_DEPENDS run/*.cpp)
 add_library(hopper_run STATIC ${RUN_SRC})
-target_link_libraries(hopper_run PUBLIC hopper_measure hopper_engine hopper_box2d nlohmann_json::nlohmann_json)
+target_link_libraries(hopper_run PUBLIC hopper_measure hopper_engine hopper_box2d)
+
+# study/: many runs: the sweep runner, sweep files, tables and fits, Slurm and GNU
+# parallel output, the clogging study, the trade study.
+file(GLOB STUDY_SRC CONFIGURE_DEPENDS study/*.cpp)
+add_library(hopper_study STATIC ${STUDY_SRC})
+target_link_libraries(hopper_study PUBLIC hopper_run)
+
+# interop/: another code (LAMMPS): the deck export, the dump reader, the replay of dumps.
+file(GLOB INTEROP_SRC CONFIGURE_DEPENDS interop/*.cpp)
+add_library(hopper_interop STATIC ${INTEROP_SRC})
+target_link_libraries(hopper_interop PUBLIC hopper_run)
 
 add_executable(hopper app/main.cpp app/cli_errors.cpp app/input_checks.cpp app/python_tool.cpp app/cmd_sweep.cpp)
-target_link_libraries(hopper PRIVATE hopper_run CLI11::CLI11)
+target_link_libraries(hopper PRIVATE hopper_study hopper_interop hopper_compare CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)

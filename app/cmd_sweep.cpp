@@ -9,9 +9,9 @@
 #include "app/input_checks.hpp"
 #include "core/input_error.hpp"
 #include "io/results_json.hpp"
-#include "protocol/sweep_emit.hpp"
-#include "protocol/sweep_file.hpp"
-#include "protocol/sweep_table.hpp"
+#include "study/sweep_emit.hpp"
+#include "study/sweep_file.hpp"
+#include "study/sweep_table.hpp"
 
 namespace hopper {
 

@@ -16,13 +16,13 @@
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
 #include "io/results_json.hpp"
-#include "protocol/derived.hpp"
-#include "protocol/engines.hpp"
-#include "protocol/clog_study.hpp"
-#include "protocol/lammps_export.hpp"
-#include "protocol/replay.hpp"
-#include "protocol/run.hpp"
-#include "protocol/tradeoff.hpp"
+#include "run/derived.hpp"
+#include "run/engines.hpp"
+#include "study/clog_study.hpp"
+#include "interop/lammps_export.hpp"
+#include "interop/replay.hpp"
+#include "run/run.hpp"
+#include "study/tradeoff.hpp"
 #include "version.hpp"
 
 using namespace hopper;
@@ -140,7 +140,7 @@ int cmd_tradeoff(const Common& c) {
 }
 
 // `hopper export lammps`: the settled pile (--pile, or our fill) and the opened run as a
-// LAMMPS deck (protocol/lammps_export.hpp, docs/lammps.md).
+// LAMMPS deck (interop/lammps_export.hpp, docs/lammps.md).
 int cmd_export_lammps(const Common& c) {
   const Scene s = load(c);
   require_stable(s);
@@ -156,7 +156,7 @@ int cmd_export_lammps(const Common& c) {
   return 0;
 }
 
-// `hopper import lammps`: a LAMMPS dump sequence measured by our observers (protocol/replay.hpp).
+// `hopper import lammps`: a LAMMPS dump sequence measured by our observers (interop/replay.hpp).
 int cmd_import_lammps(const Common& c, const std::string& dump_dir) {
   const Scene s = load(c);
   if (c.out.empty()) throw SceneError("import lammps: --out RUN_DIR is required");
@@ -269,7 +269,7 @@ int main(int argc, char** argv) {
   trade->add_flag("--no-snapshot-row", c.no_snapshot_row, "leave out the snapshot-cost row (large scenes)");
   SweepArgs sw;
   auto* sweep = app.add_subcommand("sweep", "run a sweep file: every run in parallel processes, merged table, Beverloo fits");
-  sweep->add_option("sweep", sw.file, "sweep file (TOML; see protocol/sweep_file.hpp and README)")->required();
+  sweep->add_option("sweep", sw.file, "sweep file (TOML; see study/sweep_file.hpp and README)")->required();
   sweep->add_option("--out", sw.out, "output folder (default out/<sweep name>)");
   sweep->add_option("--set", sw.sets, "override a parameter of every run: section.key=value (repeatable)");
   sweep->add_option("--jobs", sw.jobs, "runs at once (default: the sweep file's, else the number of cores)")

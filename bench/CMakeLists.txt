@@ -1,7 +1,7 @@
 # Benchmarks (issue 4): Google Benchmark kernels and whole-run timings on a dense pile.
 # Built only when Google Benchmark is found (the top CMakeLists checks); see bench/README.md.
 add_library(hopper_bench_common STATIC dense_pile.cpp lammps_input.cpp)
-target_link_libraries(hopper_bench_common PUBLIC hopper_run)
+target_link_libraries(hopper_bench_common PUBLIC hopper_study hopper_interop)
 
 # Kernels: pair-force pass, neighbour-list build, full step, measurements.
 add_executable(bench_kernels bench_kernels.cpp)

@@ -6,7 +6,7 @@
 
 #include "core/material.hpp"
 #include "core/rng.hpp"
-#include "protocol/mixture.hpp"
+#include "run/mixture.hpp"
 
 namespace hopper::bench {
 

@@ -1,13 +1,13 @@
 // The same dense pile and contact law as a LAMMPS input, for the timing comparison
 // (bench/lammps_compare.sh). The mapping of our parameters to LAMMPS's lives in
-// protocol/lammps_export.hpp, shared with `hopper export lammps`; bench/README.md
+// interop/lammps_export.hpp, shared with `hopper export lammps`; bench/README.md
 // explains it term by term.
 #pragma once
 #include <string>
 
 #include "dense_pile.hpp"
 #include "core/scene.hpp"
-#include "protocol/lammps_export.hpp"
+#include "interop/lammps_export.hpp"
 
 namespace hopper::bench {
 

@@ -1,4 +1,4 @@
-// The one interface every measurement implements. The run loop (protocol/run_loop.cpp)
+// The one interface every measurement implements. The run loop (run/run_loop.cpp)
 // drives a list of observers for any engine: it hands each the snapshot of every sample
 // with the phase it belongs to; an observer keeps its own part of a checkpoint, writes
 // its own part of the results, and may ask the loop for actions (stop the phase, remove

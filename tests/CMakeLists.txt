@@ -3,7 +3,7 @@ foreach(kind unit analytic regression alloc)
   file(GLOB SRC CONFIGURE_DEPENDS ${kind}/*.cpp)
   if(SRC)
     add_executable(test_${kind} ${SRC})
-    target_link_libraries(test_${kind} PRIVATE hopper_run GTest::gtest_main)
+    target_link_libraries(test_${kind} PRIVATE hopper_study hopper_interop hopper_compare GTest::gtest_main)
     target_compile_definitions(test_${kind} PRIVATE HOPPER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                    HOPPER_BUILD_DIR="${CMAKE_BINARY_DIR}")
     # Passive OpenMP waits: ctest runs tests side by side, and spinning threads would starve each other.

@@ -14,9 +14,9 @@
 #include "core/rng.hpp"
 #include "core/scene.hpp"
 #include "core/scene_reader.hpp"
-#include "protocol/engines.hpp"
-#include "protocol/run.hpp"
-#include "protocol/state_files.hpp"
+#include "run/engines.hpp"
+#include "run/run.hpp"
+#include "run/state_files.hpp"
 
 namespace hopper::test {
 

@@ -8,7 +8,7 @@
 #include <new>
 
 #include "engine/dem_engine.hpp"
-#include "protocol/run.hpp"
+#include "run/run.hpp"
 #include "tests/test_util.hpp"
 
 namespace {

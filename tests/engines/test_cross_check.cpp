@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "engine/dem_engine.hpp"
-#include "protocol/engines.hpp"
-#include "protocol/run.hpp"
+#include "run/engines.hpp"
+#include "run/run.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

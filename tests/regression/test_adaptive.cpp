@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "engine/dem_engine.hpp"
-#include "protocol/run.hpp"
+#include "run/run.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

@@ -12,8 +12,8 @@
 #include "core/scene_reader.hpp"
 #include "engine/dem_engine.hpp"
 #include "measure/clogging.hpp"
-#include "protocol/engines.hpp"
-#include "protocol/run.hpp"
+#include "run/engines.hpp"
+#include "run/run.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

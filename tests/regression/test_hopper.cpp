@@ -10,7 +10,7 @@
 
 #include "engine/dem_engine.hpp"
 #include "core/material.hpp"
-#include "protocol/run.hpp"
+#include "run/run.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

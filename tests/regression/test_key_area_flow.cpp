@@ -14,7 +14,7 @@
 #include "core/scene_reader.hpp"
 #include "engine/dem_engine.hpp"
 #include "measure/observers.hpp"
-#include "protocol/run.hpp"
+#include "run/run.hpp"
 
 using namespace hopper;
 

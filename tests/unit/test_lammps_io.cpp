@@ -12,9 +12,9 @@
 #include <sstream>
 
 #include "core/input_error.hpp"
-#include "io/lammps_dump.hpp"
-#include "protocol/lammps_export.hpp"
-#include "protocol/replay.hpp"
+#include "interop/lammps_dump.hpp"
+#include "interop/lammps_export.hpp"
+#include "interop/replay.hpp"
 #include "tests/test_util.hpp"
 
 using namespace hopper;

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "protocol/sweep_table.hpp"
+#include "study/sweep_table.hpp"
 
 using namespace hopper;
 

@@ -8,7 +8,7 @@
 
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
-#include "io/lammps_dump.hpp"
+#include "interop/lammps_dump.hpp"
 #include "io/results_record.hpp"
 
 namespace hopper {

@@ -10,13 +10,13 @@
 
 #include "core/material.hpp"
 #include "core/scene_reader.hpp"
-#include "derived.hpp"
+#include "run/derived.hpp"
 #include "io/sha256.hpp"
 #include "measure/observers.hpp"
-#include "pour.hpp"
-#include "progress.hpp"
-#include "run.hpp"
-#include "snapshot_files.hpp"
+#include "run/pour.hpp"
+#include "run/progress.hpp"
+#include "run/run.hpp"
+#include "run/snapshot_files.hpp"
 #include "version.hpp"
 
 namespace hopper {

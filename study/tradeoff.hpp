@@ -43,7 +43,7 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
                                          const LadderOptions& lo = {});
 
 // `pile`: the reference's settled pile (else the reference row pours its own). The rows
-// run one at a time through the sweep runner (protocol/sweep.hpp), into OUT/run_NN.
+// run one at a time through the sweep runner (study/sweep.hpp), into OUT/run_NN.
 std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vector<std::string>& base,
                                    const std::vector<TradeSetting>& ladder, const std::string& out_dir, int threads,
                                    bool progress, const std::string& pile = {},

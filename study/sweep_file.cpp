@@ -1,4 +1,4 @@
-#include "sweep_file.hpp"
+#include "study/sweep_file.hpp"
 
 #include <fmt/format.h>
 

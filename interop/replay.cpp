@@ -1,4 +1,4 @@
-#include "replay.hpp"
+#include "interop/replay.hpp"
 
 #include <fmt/format.h>
 
@@ -10,10 +10,10 @@
 #include "core/input_error.hpp"
 #include "core/material.hpp"
 #include "core/scene_reader.hpp"
-#include "derived.hpp"
+#include "run/derived.hpp"
 #include "io/sha256.hpp"
 #include "measure/observers.hpp"
-#include "state_files.hpp"
+#include "run/state_files.hpp"
 #include "version.hpp"
 
 namespace hopper {

@@ -1,4 +1,4 @@
-#include "snapshot_files.hpp"
+#include "run/snapshot_files.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "sweep.hpp"
+#include "study/sweep.hpp"
 
 #include <fmt/format.h>
 #include <fcntl.h>
@@ -16,8 +16,8 @@
 
 #include "core/scene_reader.hpp"
 #include "io/results_json.hpp"
-#include "run.hpp"
-#include "state_files.hpp"
+#include "run/run.hpp"
+#include "run/state_files.hpp"
 
 extern char** environ;
 

@@ -14,7 +14,7 @@
 #include "core/simulator.hpp"
 #include "io/results_record.hpp"
 #include "measure/observer.hpp"
-#include "state_files.hpp"
+#include "run/state_files.hpp"
 
 namespace hopper {
 

@@ -1,4 +1,4 @@
-#include "engines.hpp"
+#include "run/engines.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "pour.hpp"
+#include "run/pour.hpp"
 
 #include <fmt/format.h>
 
@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "measure/packing.hpp"
-#include "mixture.hpp"
-#include "run.hpp"
+#include "run/mixture.hpp"
+#include "run/run.hpp"
 
 namespace hopper {
 namespace {

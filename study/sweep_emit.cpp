@@ -1,4 +1,4 @@
-#include "sweep_emit.hpp"
+#include "study/sweep_emit.hpp"
 
 #include <fmt/format.h>
 #include <sys/stat.h>

@@ -1,10 +1,10 @@
-#include "derived.hpp"
+#include "run/derived.hpp"
 
 #include <cmath>
 
 #include "core/material.hpp"
 #include "core/rng.hpp"
-#include "mixture.hpp"
+#include "run/mixture.hpp"
 
 namespace hopper {
 

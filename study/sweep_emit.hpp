@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "sweep.hpp"
-#include "sweep_file.hpp"
+#include "study/sweep.hpp"
+#include "study/sweep_file.hpp"
 
 namespace hopper {
 

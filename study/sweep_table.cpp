@@ -1,4 +1,4 @@
-#include "sweep_table.hpp"
+#include "study/sweep_table.hpp"
 
 #include <fmt/format.h>
 

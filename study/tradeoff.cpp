@@ -1,4 +1,4 @@
-#include "tradeoff.hpp"
+#include "study/tradeoff.hpp"
 
 #include <fmt/format.h>
 
@@ -8,10 +8,10 @@
 
 #include "core/material.hpp"
 #include "core/scene_reader.hpp"
-#include "engines.hpp"
+#include "run/engines.hpp"
 #include "io/atomic_file.hpp"
-#include "run.hpp"
-#include "sweep.hpp"
+#include "run/run.hpp"
+#include "study/sweep.hpp"
 
 #include <fstream>
 

@@ -7,7 +7,7 @@
 #include "core/scene.hpp"
 #include "core/simulator.hpp"
 #include "io/results_record.hpp"
-#include "progress.hpp"
+#include "run/progress.hpp"
 
 namespace hopper {
 

@@ -1,4 +1,4 @@
-#include "clog_study.hpp"
+#include "study/clog_study.hpp"
 
 #include <fmt/format.h>
 

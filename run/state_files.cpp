@@ -1,4 +1,4 @@
-#include "state_files.hpp"
+#include "run/state_files.hpp"
 
 #include <fmt/format.h>
 

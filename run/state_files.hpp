@@ -14,7 +14,7 @@
 #include "core/simulator.hpp"
 #include "io/results_record.hpp"
 #include "measure/observer.hpp"
-#include "phases.hpp"
+#include "run/phases.hpp"
 
 namespace hopper {
 

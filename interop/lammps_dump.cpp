@@ -1,4 +1,4 @@
-#include "lammps_dump.hpp"
+#include "interop/lammps_dump.hpp"
 
 #include <fmt/format.h>
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sweep.hpp"
+#include "study/sweep.hpp"
 
 namespace hopper {
 

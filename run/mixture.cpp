@@ -1,4 +1,4 @@
-#include "mixture.hpp"
+#include "run/mixture.hpp"
 
 #include <algorithm>
 #include <cmath>
