@@ -119,3 +119,30 @@ endif()
 if(benchmark_FOUND)
   add_subdirectory(bench)
 endif()
+
+# Install: `cmake --install build --prefix P` puts the binary in P/bin and its data in
+# P/share/hopper: python/hopperplot (the figures of `hopper plot`, `movie`, `compare
+# --report`), tolerances/*.toml (`hopper compare`), scenes/*.toml. The binary finds them from
+# its own location, BIN/../share/hopper (core/resources.cpp: keep these two folder names),
+# so a prefix can be moved; HOPPER_DATA_DIR overrides; a build-tree hopper uses the source tree.
+install(TARGETS hopper RUNTIME DESTINATION bin)
+install(DIRECTORY scripts/hopperplot DESTINATION share/hopper/python
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+install(DIRECTORY data/tolerances data/scenes DESTINATION share/hopper FILES_MATCHING PATTERN "*.toml")
+
+# `cpack -G DEB` in the build folder: hopper_VERSION_amd64.deb installing under /usr. The
+# depends are the Debian 12 packages of the libraries `ldd hopper` shows, and the Python
+# the figures need (python3-matplotlib brings python3-pil); ffmpeg draws MP4 movies.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME hopper)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "DEM of bidisperse granular flow through a 2D hopper")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "hopper maintainers <maintainers@users.noreply.hopper.example>")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "libc6 (>= 2.35), libstdc++6 (>= 12), libgcc-s1, libgomp1, libfmt9, libtomlplusplus3, libbox2d2, python3, python3-matplotlib, python3-numpy")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS ffmpeg)
+include(CPack)

@@ -13,6 +13,7 @@
 #include "app/python_tool.hpp"
 #include "compare/compare_command.hpp"
 #include "core/material.hpp"
+#include "core/resources.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
 #include "io/results_json.hpp"
@@ -206,6 +207,14 @@ int cmd_params(bool markdown) {
   return 0;
 }
 
+// `hopper paths`: which data folder this binary uses and why (core/resources.hpp).
+int cmd_paths() {
+  const DataDir d = data_dir();
+  fmt::print("data: {} ({})\npython: {}\ntolerances: {}\nscenes: {}\n", d.root.string(), d.origin,
+             d.python.string(), d.tolerances.string(), d.scenes.string());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -325,7 +334,9 @@ int main(int argc, char** argv) {
   auto* compare = app.add_subcommand("compare", "compare two runs (or two sweeps): every shared metric against tolerances");
   compare->add_option("a", cmp.a, "results.json, a run directory or a sweep directory (table.json)")->required();
   compare->add_option("b", cmp.b, "the same for the other side")->required();
-  compare->add_option("--tolerances", cmp.tolerances, "tolerance set (TOML; default by engines and scene hash)");
+  compare->add_option("--tolerances", cmp.tolerances,
+                      "tolerance set: a TOML file or a set name (`hopper paths`; default by engines and scene hash)");
+  auto* paths = app.add_subcommand("paths", "print the data folder in use: Python figures, tolerance sets, scenes");
   compare->add_option("--report", cmp.report_dir, "write REPORT.md, plots and verdict.json into this folder");
   try {
     app.parse(argc, argv);
@@ -358,6 +369,7 @@ int main(int argc, char** argv) {
     }
     if (*check) return cmd_check(c);
     if (*params) return cmd_params(markdown);
+    if (*paths) return cmd_paths();
     if (*trade) return cmd_tradeoff(c);
     if (*exp) return cmd_export_lammps(c);
     if (*imp) return cmd_import_lammps(c, dump_dir);

@@ -10,7 +10,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "version.hpp"
+#include "core/input_error.hpp"
+#include "core/resources.hpp"
 
 extern char** environ;
 
@@ -46,17 +47,25 @@ int spawn_and_wait(const std::vector<std::string>& argv, const std::string& pyth
 }  // namespace
 
 int run_python_tool(const std::string& module, const std::vector<std::string>& args) {
-  const std::filesystem::path scripts = std::filesystem::path(kSourceDir) / "scripts";
   const std::string hint = "run `bash scripts/setup.sh` (installs python3, python3-matplotlib, ffmpeg)";
   if (access(kPython, X_OK) != 0) {
     fmt::print(stderr, "error: {} not found; {}\n", kPython, hint);
     return 2;
   }
+  DataDir data;
+  try {  // no throw out of here: main's handlers do not cover this subcommand
+    data = data_dir();
+  } catch (const InputError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  }
+  const std::filesystem::path& scripts = data.python;
   const std::string package = module.substr(0, module.find('.'));
-  std::error_code ec;  // no throw: main's handlers do not cover this subcommand
+  std::error_code ec;
   if (!std::filesystem::is_directory(scripts / package, ec)) {
-    fmt::print(stderr, "error: {}: the Python package '{}' is missing (this hopper was built from {})\n",
-               (scripts / package).string(), package, kSourceDir);
+    fmt::print(stderr, "error: {}: the Python package '{}' is missing (data folder: {}, {}; "
+               "set HOPPER_DATA_DIR to an installed share/hopper or a source tree)\n",
+               (scripts / package).string(), package, data.root.string(), data.origin);
     return 2;
   }
   std::vector<std::string> argv{kPython, "-m", module};

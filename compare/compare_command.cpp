@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/resources.hpp"
 #include "version.hpp"
 
 namespace hopper {
@@ -21,7 +22,13 @@ std::string display_path(const std::string& path) {
 }  // namespace
 
 std::string tolerance_file(const std::string& set_name) {
-  return (std::filesystem::path(kSourceDir) / "data" / "tolerances" / (set_name + ".toml")).string();
+  return (data_dir().tolerances / (set_name + ".toml")).string();
+}
+
+std::string tolerance_path(const std::string& arg) {
+  std::error_code ec;
+  const bool bare = arg.find('/') == std::string::npos && !arg.ends_with(".toml");
+  return bare && !std::filesystem::exists(arg, ec) ? tolerance_file(arg) : arg;
 }
 
 int run_compare(const CompareRequest& req, const PlotRunner& plots) {
@@ -36,7 +43,7 @@ int run_compare(const CompareRequest& req, const PlotRunner& plots) {
                                                : "same engine, scenes differ";
     fmt::print("tolerances: {} (default: {})\n", set.source, why);
   } else {
-    set = read_tolerances(req.tolerances);
+    set = read_tolerances(tolerance_path(req.tolerances));
     fmt::print("tolerances: {}\n", set.source);
   }
   apply_tolerances(c.metrics, set);

@@ -2,7 +2,7 @@
 // directories) or two sweeps (directories with table.json), every shared metric judged
 // against a tolerance set, a table on stdout, optionally a report directory.
 //
-// Default tolerances (data/tolerances/ of the source tree): regression.toml when both
+// Default tolerances (the data folder's tolerance sets, core/resources.hpp): regression.toml when both
 // sides share engine and scene sha256 (the same scene and seed: the same bits expected),
 // dem_vs_box2d.toml when the engines differ, else timestep.toml (same engine, another
 // scene: a time-step or resolution study). The command prints which one it used.
@@ -19,8 +19,13 @@ struct CompareRequest {
   std::string report_dir;  // "": no report
 };
 
-// The default tolerance file for a set name: SOURCE/data/tolerances/NAME.toml.
+// The tolerance file of a set name: DATA/NAME.toml, DATA the data folder's tolerances/
+// (data_dir(), core/resources.hpp: installed share/hopper/tolerances or source data/tolerances).
 std::string tolerance_file(const std::string& set_name);
+
+// What --tolerances names: a bare NAME (no '/', no .toml, no such file here) is the set
+// tolerance_file(NAME); anything else is a file path, as given.
+std::string tolerance_path(const std::string& arg);
 
 // Returns 0 when every metric is within tolerance, 1 when one is not. Throws InputError
 // (exit 2) for bad input: an unreadable or malformed results, table or tolerance file, a

@@ -22,3 +22,4 @@ add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_plot.sh $<
 add_test(NAME compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare.sh $<TARGET_FILE:hopper>)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:hopper>)
 add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/test_golden.sh $<TARGET_FILE:hopper>)
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${CMAKE_BINARY_DIR})
