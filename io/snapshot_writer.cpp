@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <ostream>
+#include <stdexcept>
 
 #include "atomic_file.hpp"
 
@@ -50,6 +52,24 @@ void write_snapshot_vtp(const std::string& path, const Snapshot& s) {
     for (std::size_t k = 0; k < n; ++k) o << fmt::format("{:.9g} {:.9g} 0\n", s.fx[k], s.fy[k]);
     o << "</DataArray>\n</PointData>\n</Piece>\n</PolyData>\n</VTKFile>\n";
   });
+}
+
+void write_snapshot_pvd(const std::string& path, const std::vector<PvdEntry>& entries) {
+  write_atomic(path, [&](std::ostream& o) {
+    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "<Collection>\n";
+    for (const PvdEntry& e : entries)
+      o << fmt::format("<DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", e.time_s, e.file);
+    o << "</Collection>\n</VTKFile>\n";
+  });
+}
+
+double snapshot_vtp_time(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  for (int k = 0; k < 3 && std::getline(in, line); ++k)
+    if (const auto at = line.find("<!-- t_s = "); at != std::string::npos) return std::stod(line.substr(at + 11));
+  throw std::runtime_error(path + ": not a hopper snapshot (no \"t_s = \" comment in its first lines)");
 }
 
 }  // namespace hopper

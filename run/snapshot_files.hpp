@@ -1,11 +1,15 @@
 // Snapshot files for users (CSV and ParaView .vtp) every output.snapshot_interval_s of
 // simulated time from the opening on, denser inside output.dense_snapshot_* (movies): an observer like the measurements, so its place
-// in the run (and in a checkpoint) is kept the same way.
+// in the run (and in a checkpoint) is kept the same way. The .vtp series has its
+// collection beside it, snapshots/snapshots.pvd (each .vtp with its simulated time),
+// rewritten whole after each .vtp from the list the checkpoint keeps: a resumed run's
+// collection lists every snapshot once.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "core/scene.hpp"
+#include "io/snapshot_writer.hpp"
 #include "measure/observer.hpp"
 
 namespace hopper {
@@ -29,6 +33,7 @@ class SnapshotFiles final : public Observer {
   double open_t_ = -1;
   int count_ = 0;
   std::vector<std::string> files_;
+  std::vector<PvdEntry> vtp_;  // the collection's entries
 };
 
 }  // namespace hopper
