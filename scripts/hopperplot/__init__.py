@@ -1,20 +1,28 @@
 """Figures and movies of hopper runs (Debian's python3-matplotlib and python3-numpy).
 
-- `style`: the one figure style of the project, colour maps, and readers for a run
-  directory (results.json, snapshots) and the hopper geometry of its resolved scene.
-- `movie`: `python3 -m hopperplot.movie RUN_DIR [RUN_DIR2]` (also `hopper movie`).
+- `readers`: every file the figures read (results, fields, snapshots, sweep tables,
+  Beverloo fits, clogging studies, compare verdicts and plot plans, trade-off tables).
+- `style`: the one figure style of the project: palette, engine names, labels, drawing.
 - `plot`: `python3 -m hopperplot.plot RESULTS... [--out DIR]` (also `hopper plot`): the
-  figures of one run (`figures`) or of a sweep (`sweep_figures`), one PNG each.
+  figures of one run (`figures`), of a sweep (`sweep_figures`) or of a clogging study
+  (`clog_figures`), one PNG each.
+- `movie`: `python3 -m hopperplot.movie RUN_DIR [RUN_DIR2]` (also `hopper movie`).
+- `compare_plots`: the overlays of `hopper compare --report`; `tradeoff_figure`: the
+  plot of `hopper tradeoff`.
 
-Importing the package checks for matplotlib and numpy once, so every tool (and `hopper
-movie`, `hopper plot`, which run them) exits 2 with the fix instead of a traceback.
+Importing the package never exits: each tool's entry point (`python3 -m hopperplot.X`)
+calls `missing_dependency()` first and exits 2 with its fix instead of a traceback.
 """
+from __future__ import annotations
+
+import importlib.util
 import sys
 
-try:
-    import matplotlib  # noqa: F401
-    import numpy  # noqa: F401
-except ImportError as e:
-    print(f"error: {sys.executable} cannot import {e.name}; run `bash scripts/setup.sh` "
-          "(installs python3-matplotlib, python3-numpy, ffmpeg)", file=sys.stderr)
-    raise SystemExit(2) from None
+
+def missing_dependency() -> str | None:
+    """The error line to print when matplotlib or numpy cannot be imported, else None."""
+    for name in ("numpy", "matplotlib"):
+        if importlib.util.find_spec(name) is None:
+            return (f"error: {sys.executable} cannot import {name}; run `bash scripts/setup.sh` "
+                    "(installs python3-matplotlib, python3-numpy, ffmpeg)")
+    return None

@@ -9,25 +9,29 @@
 - arch_<run>.png: the first clog's snapshot (disks to scale) with the arch grains outlined.
 
 Reads each STUDY_DIR/clogging_study.json (several are merged) and the run directories beside it (results.json,
-clogs/clog_0001.csv). Every figure uses style.py.
+clogs/clog_0001.csv), all through readers.py. Every figure uses style.py.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
-import numpy as np
+from . import missing_dependency
 
-from . import style
+if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the fix, not a traceback
+    print(why, file=sys.stderr)
+    sys.exit(2)
 
-MARKERS = {"dem": "o", "box2d": "s"}
+import numpy as np  # noqa: E402
+
+from . import readers, style  # noqa: E402
+
 MIX_COLORS = {0.0: style.SPECIES_COLORS[0], 0.5: style.SPECIES_COLORS[1]}
 
 
 def _clogging(run_dir: Path) -> tuple[dict, dict]:
-    r = style.read_results_json(run_dir / "results.json")
+    r = readers.read_results_json(run_dir / "results.json")
     return r, r.get("measurements", {}).get("clogging", {})
 
 
@@ -35,7 +39,9 @@ def survival_figure(study: dict, engine: str, xb: float):
     fig, axes = style.new_figure(width_in=style.SINGLE_COLUMN_IN * 1.5, height_in=3.4)
     ax = axes[0, 0]
     rows = [r for r in study["rows"] if r["engine"] == engine and r["big_mass_fraction"] == xb]
-    cmap = __import__("matplotlib").colormaps["viridis"]
+    import matplotlib
+
+    cmap = matplotlib.colormaps[style.SPEED_CMAP]
     drawn = 0
     for k, row in enumerate(sorted(rows, key=lambda r: r["d_over_dm"])):
         _, m = _clogging(Path(row["_root"]) / row["name"])
@@ -82,10 +88,10 @@ def mean_size_figure(study: dict):
         s = np.array([r["mean_size"] for r in rows])
         lo = np.array([r["mean_size_ci"][0] for r in rows])
         hi = np.array([r["mean_size_ci"][1] for r in rows])
-        c = MIX_COLORS.get(xb, "gray")
-        ax.errorbar(R, s, yerr=[s - np.maximum(lo, 1e-3), hi - s], fmt=MARKERS.get(engine, "o"), color=c,
+        c = MIX_COLORS.get(xb, style.MUTED_COLOR)
+        ax.errorbar(R, s, yerr=[s - np.maximum(lo, 1e-3), hi - s], fmt=style.ENGINE_MARKERS.get(engine, "o"), color=c,
                     mfc="white" if engine == "box2d" else c, capsize=3,
-                    label=f"{style.engine_title(engine).split(' ')[0]}, X_B = {xb:g}")
+                    label=f"{style.engine_name(engine)}, X_B = {xb:g}")
         f = fits.get((engine, xb), {})
         xs = np.linspace(R.min(), R.max(), 100)
         if "exponential" in f:
@@ -113,8 +119,8 @@ def arch_figure(row: dict):
     arches = m.get("extra", {}).get("arches", [])
     if not arches:
         return None
-    h = style.read_hopper(r["scene"]["resolved_toml"], str(run))
-    snap = style.read_snapshot(csv)
+    h = readers.read_hopper(r["scene"]["resolved_toml"], str(run))
+    snap = readers.read_snapshot(csv)
     on = np.isin(snap.id, arches[0]["grain_ids"])
     fig, axes = style.new_figure(width_in=style.SINGLE_COLUMN_IN * 1.4, height_in=3.4)
     ax = axes[0, 0]
@@ -135,39 +141,24 @@ def arch_figure(row: dict):
 
 
 def read_studies(roots: list[str]) -> dict:
-    """Merges STUDY/clogging_study.json of every root; PlotInputError naming the file if one is bad."""
+    """Merges STUDY/clogging_study.json of every root (readers.read_clogging_study)."""
     study: dict = {"rows": [], "fits": []}
-    for root in map(Path, roots):
-        path = root / "clogging_study.json"
-        try:
-            part = json.loads(path.read_text())
-            rows = part["rows"]
-            for r in rows:
-                r["_root"] = str(root)
-                float(r["d_over_dm"]), float(r["big_mass_fraction"]), str(r["engine"]), str(r["name"])
-        except OSError as e:
-            raise style.PlotInputError(f"{path}: cannot read it ({e.strerror})") from None
-        except ValueError as e:
-            raise style.PlotInputError(f"{path}: not JSON ({e})") from None
-        except (KeyError, TypeError) as e:
-            raise style.PlotInputError(f"{path}: not a clogging study (rows need name, engine, big_mass_fraction, "
-                                       f"d_over_dm; missing or wrong: {e})") from None
-        study["rows"] += rows
-        study["fits"] += part.get("fits", [])
+    for root in roots:
+        part = readers.read_clogging_study(root)
+        study["rows"] += part["rows"]
+        study["fits"] += part["fits"]
     return study
 
 
 def draw(roots: list[str], out: str | None, dpi: int) -> int:
     """`hopper plot STUDY...`: every figure prepared first, then written atomically."""
-    from .plot import save
-
     study = read_studies(roots)
     import matplotlib
 
     matplotlib.use("Agg")
     dest = Path(out) if out else Path(roots[0]) / "figures"
     if dest.exists() and not dest.is_dir():
-        raise style.PlotInputError(f"--out: {dest} exists and is not a directory")
+        raise readers.PlotInputError(f"--out: {dest} exists and is not a directory")
     figs = {"mean_size": mean_size_figure(study)}
     for engine, xb in sorted({(r["engine"], r["big_mass_fraction"]) for r in study["rows"]}):
         figs[f"survival_{engine}_xb{xb:g}"] = survival_figure(study, engine, xb)
@@ -180,7 +171,7 @@ def draw(roots: list[str], out: str | None, dpi: int) -> int:
         if fig is None:
             print(f"skipped {name}.png: no data")
             continue
-        w, h = save(fig, dest / f"{name}.png", dpi)
+        w, h = style.save_figure(fig, dest / f"{name}.png", dpi)
         print(f"wrote {dest / name}.png ({w} x {h} px)")
     return 0
 
@@ -193,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(sys.argv[1:] if argv is None else argv)
     try:
         return draw(a.study, a.out, a.dpi)
-    except style.PlotInputError as e:
+    except readers.PlotInputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
 

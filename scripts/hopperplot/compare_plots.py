@@ -21,21 +21,24 @@ is written beside its name and renamed. A bad plan exits 2 with one line naming 
 """
 from __future__ import annotations
 
-import json
-import math
-import os
 import sys
 from pathlib import Path
 
-import numpy as np
+from . import missing_dependency
 
-from . import style
-from .style import PlotInputError
+if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the fix, not a traceback
+    print(why, file=sys.stderr)
+    sys.exit(2)
 
-# A and B: Okabe-Ito blue and vermillion (colour-blind safe, distinct from the species
-# orange); the difference map: a diverging map, white at zero.
-SIDE_COLORS = ("#0072B2", "#D55E00")
-DIFF_CMAP = "RdBu_r"
+import numpy as np  # noqa: E402
+
+from . import readers, style  # noqa: E402
+from .readers import PlotInputError  # noqa: E402
+
+# A and B: style.SIDE_COLORS (blue and vermillion, distinct from the species orange); the
+# difference map: style.DIFF_CMAP, white at zero.
+SIDE_COLORS = style.SIDE_COLORS
+DIFF_CMAP = style.DIFF_CMAP
 DPI = 120
 
 # Axis labels of the quantities style.LABELS spells; other metrics use "key (unit)".
@@ -81,12 +84,7 @@ def arr(values) -> np.ndarray:
 
 
 def save(fig, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    fig.savefig(tmp, dpi=DPI, format="png")
-    os.replace(tmp, path)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
+    style.save_figure(fig, path, DPI)
 
 
 def draw_profile(item: dict, labels: tuple[str, str], out: Path) -> None:
@@ -125,11 +123,7 @@ def _two_panels():
 
 def draw_field(item: dict, labels: tuple[str, str], out: Path) -> None:
     nx, ny = int(item["nx"]), int(item["ny"])
-    path = out / item["file"]
-    raw = np.fromfile(path, dtype="<f8")
-    if raw.size != 3 * nx * ny:
-        raise PlotInputError(f"{path}: {raw.size} values, expected 3 x {nx} x {ny}")
-    a, b, d = (raw[k * nx * ny:(k + 1) * nx * ny].reshape(ny, nx) for k in range(3))
+    a, b, d = readers.read_compare_field(out / item["file"], nx, ny)
     x0, y0, cell = float(item["x0_mm"]), float(item["y0_mm"]), float(item["cell_mm"])
     extent = (x0, x0 + nx * cell, y0, y0 + ny * cell)
     # Three panels of the grid's aspect, about 1.5 in wide beside their colour bars, plus the titles.
@@ -218,30 +212,12 @@ def draw_series(item: dict, labels: tuple[str, str], out: Path) -> None:
     save(fig, out / item["png"])
 
 
-def read_plan(path: Path) -> dict:
-    if not path.is_file():
-        raise PlotInputError(f"{path}: no such plan file")
-    try:
-        plan = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise PlotInputError(f"{path}: not JSON ({e})") from None
-    if not isinstance(plan, dict) or "out_dir" not in plan:
-        raise PlotInputError(f"{path}: not a compare plot plan (no \"out_dir\")")
-    out = Path(plan["out_dir"])
-    if not out.is_dir():
-        raise PlotInputError(f"{path}: out_dir {out} is not a directory")
-    for key in ("profiles", "fields", "sizes", "series"):
-        if not isinstance(plan.get(key, []), list):
-            raise PlotInputError(f"{path}: {key} must be a list")
-    return plan
-
-
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     try:
         if len(args) != 1:
             raise PlotInputError("usage: python3 -m hopperplot.compare_plots PLAN.json")
-        plan = read_plan(Path(args[0]))
+        plan = readers.read_compare_plan(Path(args[0]))
         out = Path(plan["out_dir"])
         labels = side_labels(plan)
         drawn = 0

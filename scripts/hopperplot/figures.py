@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import style
-from .style import MM, PlotInputError
+from . import readers, style
+from .readers import MM, PlotInputError
 
 # Figure sizes in inches (pixels = inches * dpi; savefig keeps them exact).
 MAP_SIZE_IN = (5.4, 5.6)
@@ -26,11 +26,11 @@ PROFILES_SIZE_IN = (7.0, 2.9)
 COLUMNS_SIZE_IN = (5.4, 4.8)
 SERIES_SIZE_IN = (7.0, 3.2)
 
-# Column colours A..E (Okabe-Ito, distinguishable for colour-blind readers).
-COLUMN_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00")
+# Column colours A..E: the palette's first five.
+COLUMN_COLORS = style.PALETTE[:5]
 COLUMN_NAMES = ("A", "B", "C", "D", "E")
 # Contour colours of the force levels, low to high (visible on magma_r's pale and dark ends).
-LEVEL_COLORS = ("#56B4E9", "#009E73", "#0072B2", "#CC79A7", "#D55E00")
+LEVEL_COLORS = tuple(style.OKABE_ITO[c] for c in ("sky", "green", "blue", "purple", "vermillion"))
 
 
 class Skip(Exception):
@@ -46,7 +46,7 @@ class Options:
 
 
 # --- helpers ---------------------------------------------------------------------------
-def _absent(rf: style.ResultsFile, name: str) -> Skip:
+def _absent(rf: readers.ResultsFile, name: str) -> Skip:
     why = " (schema 1 results carry the flow series only)" if rf.schema_version < 2 else ""
     return Skip(f"{rf.path} has no \"{name}\" measurement{why}")
 
@@ -71,12 +71,12 @@ def profile(m: dict, key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray] | No
     return x, mean, err
 
 
-def _fields(rf: style.ResultsFile, array: str, cache: dict):
+def _fields(rf: readers.ResultsFile, array: str, cache: dict):
     if "fields" not in cache:
-        cache["fields"] = style.read_fields(rf)
-    f = cache["fields"]
+        cache["fields"] = readers.read_fields(rf)
+    f, why = cache["fields"]
     if f is None:
-        raise _absent(rf, "fields")
+        raise Skip(why)
     if array not in f.arrays:
         raise Skip(f"{rf.path}: fields has no \"{array}\" array (has {', '.join(f.arrays)})")
     if f.nx < 2 or f.ny < 2:
@@ -86,13 +86,13 @@ def _fields(rf: style.ResultsFile, array: str, cache: dict):
     return f
 
 
-def map_window_mm(h: style.Hopper, f: style.Fields, top_mm: float | None) -> tuple[float, float, float, float]:
+def map_window_mm(h: readers.Hopper, f: readers.Fields, top_mm: float | None) -> tuple[float, float, float, float]:
     x0, x1, y0, y1 = f.extent_mm
     top = top_mm if top_mm is not None else (h.baffle_height_m + 1.2 * h.width_m) * MM
     return x0, x1, y0, min(y1, max(top, y0 + f.cell_mm))
 
 
-def _window_rows(f: style.Fields, window) -> slice:
+def _window_rows(f: readers.Fields, window) -> slice:
     """The grid rows inside the window (so streamlines and colour scales see only those)."""
     _, yc = f.centres_mm()
     inside = np.nonzero(yc <= window[3])[0]
@@ -100,9 +100,9 @@ def _window_rows(f: style.Fields, window) -> slice:
 
 
 def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label):
-    import matplotlib.pyplot as plt
+    import matplotlib
 
-    cmap = plt.get_cmap(cmap_name).copy()
+    cmap = matplotlib.colormaps[cmap_name].copy()
     cmap.set_bad(style.NAN_COLOR)
     im = ax.imshow(np.ma.masked_invalid(values), origin="lower", extent=f.extent_mm, cmap=cmap, norm=norm,
                    interpolation="nearest", zorder=1)
@@ -135,7 +135,7 @@ def _label_contours(ax, cs, fmt) -> None:
         t.set_fontweight("bold")
 
 
-def _run_title(rf: style.ResultsFile) -> str:
+def _run_title(rf: readers.ResultsFile) -> str:
     g = rf.scene.get("grains", {})
     return (f"{style.engine_title(rf.engine)}: D = {rf.hopper.outlet_m * MM:g} mm, "
             f"$X_B$ = {g.get('big_mass_fraction', float('nan')):g}, $\\gamma$ = {rf.hopper.size_ratio:g}")
@@ -238,10 +238,10 @@ def prepare_snapshot(rf, opt: Options, cache: dict) -> dict:
     files = rf.snapshot_files()
     if not files:
         raise Skip(f"{rf.dir} has no snapshots ({rf.dir / 'snapshots'}/snap_*.csv)")
-    last = max(files, key=style.snapshot_time_s)
-    s = style.read_snapshot(last)
-    t_s, _ = style.flow_series(rf.results)
-    return {"rf": rf, "snap": s, "file": last, "open_s": style.outlet_open_time_s(rf.hopper, t_s),
+    last = max(files, key=readers.snapshot_time_s)
+    s = readers.read_snapshot(last)
+    t_s, _ = readers.flow_series(rf.results)
+    return {"rf": rf, "snap": s, "file": last, "open_s": readers.outlet_open_time_s(rf.hopper, t_s),
             "top_mm": opt.map_top_mm}
 
 
@@ -302,7 +302,7 @@ def draw_key_profiles(d: dict, opt: Options):
     for ax, (key, label, (x, mean, err), est), tag in zip(axes[0], d["panels"], "abc"):
         ax.errorbar(x, mean, yerr=np.nan_to_num(err), fmt="o-", ms=4, capsize=2, lw=1.2, color=style.SPECIES_COLORS[0])
         if est is not None:
-            ax.axhline(est[0], color="0.4", ls="--", lw=1.0, label="key-area mean")
+            ax.axhline(est[0], color=style.MUTED_COLOR, ls="--", lw=1.0, label="key-area mean")
         ax.set_xlabel(style.LABELS["theta_deg"])
         ax.set_ylabel(style.LABELS[label])
         ax.set_xlim(0, 180)
@@ -366,7 +366,7 @@ def draw_columns(d: dict, opt: Options):
 
 # --- the outlet flow-rate series ------------------------------------------------------
 def prepare_flow_series(rf, opt: Options, cache: dict) -> dict:
-    t_s, q = style.flow_series(rf.results)
+    t_s, q = readers.flow_series(rf.results)
     if not len(t_s) or len(q) != len(t_s):
         raise Skip(f"{rf.path}: no outlet flow-rate series ({len(t_s)} times, {len(q)} values)")
     if rf.schema_version >= 2:
@@ -379,7 +379,7 @@ def prepare_flow_series(rf, opt: Options, cache: dict) -> dict:
     else:
         est = rf.results.get("summary", {}).get("outlet_flow_rate") or {}
         clogged, key_q = False, None
-    open_s = style.outlet_open_time_s(rf.hopper, t_s)
+    open_s = readers.outlet_open_time_s(rf.hopper, t_s)
     return {"rf": rf, "t": t_s - open_s, "q": q, "est": est, "clogged": clogged, "key_q": key_q}
 
 

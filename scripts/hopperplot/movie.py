@@ -13,7 +13,7 @@ the last sample at or before the frame (m_S/s, from results.json's series). Two 
 drawn at the same scale on the same clock: time since their outlet opened (the DEM and
 Box2D pours take different times), frames at the snapshot times both runs have, within
 half a sample. Clogging arches in results.json (`clogging.arches`, see
-style.read_arches) are outlined while they stand.
+readers.read_arches) are outlined while they stand.
 
 MP4 through ffmpeg (matplotlib's FFMpegWriter); a GIF (PillowWriter) when --out ends in
 .gif or when ffmpeg is missing. The file is written beside its final name and renamed,
@@ -29,10 +29,16 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+from . import missing_dependency
 
-from . import style
-from .style import MM, PlotInputError
+if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the fix, not a traceback
+    print(why, file=sys.stderr)
+    sys.exit(2)
+
+import numpy as np  # noqa: E402
+
+from . import readers, style  # noqa: E402
+from .readers import MM, PlotInputError  # noqa: E402
 
 # matplotlib's pyplot and animation load in the drawing code only: bad input is refused
 # in a fraction of the time (the test suite checks a dozen refusals).
@@ -82,7 +88,7 @@ def _float(flag: str, text: str | None, default: float) -> float:
         raise PlotInputError(f"{flag}: '{text}' is not a number") from None
 
 
-def output_path(out: str | None, runs: list[style.Run]) -> tuple[Path, str]:
+def output_path(out: str | None, runs: list[readers.Run]) -> tuple[Path, str]:
     """The movie file and its format ('mp4' or 'gif'); GIF when ffmpeg is missing."""
     have_ffmpeg = shutil.which("ffmpeg") is not None
     if out is None:
@@ -102,7 +108,7 @@ def output_path(out: str | None, runs: list[style.Run]) -> tuple[Path, str]:
     return path, fmt
 
 
-def match_frames(runs: list[style.Run]) -> list[tuple[float, list[int]]]:
+def match_frames(runs: list[readers.Run]) -> list[tuple[float, list[int]]]:
     """Frames as (time since the outlet opened, snapshot index per run).
 
     One run: every snapshot. Two: the snapshot times both have, within half a sample."""
@@ -134,7 +140,7 @@ def colour_scale(runs, frames, color: str):
     values = []
     for f in pick:
         for run, k in zip(runs, frames[f][1]):
-            s = style.read_snapshot(run.snapshot_files[k])
+            s = readers.read_snapshot(run.snapshot_files[k])
             top = run.results.get("fill", {}).get("pile_top_mm", run.hopper.height_m * MM) / MM
             inside = (s.y_m > run.hopper.baffle_height_m) & (s.y_m < top - 2 * run.hopper.small_diameter_m)
             values.append(grain_values(s, run, color)[inside])
@@ -145,7 +151,7 @@ def colour_scale(runs, frames, color: str):
     return Normalize(0.0, top if top > 0 else 1.0)
 
 
-def grain_values(s: style.Snapshot, run: style.Run, color: str) -> np.ndarray:
+def grain_values(s: readers.Snapshot, run: readers.Run, color: str) -> np.ndarray:
     if color == "speed":
         return s.speed_m_s
     return s.f_sum_n / run.hopper.force_unit_n  # f_sum / (m_S g*)
@@ -154,7 +160,8 @@ def grain_values(s: style.Snapshot, run: style.Run, color: str) -> np.ndarray:
 class MovieFigure:
     """The figure: one panel per run, a shared colour bar or species legend, a clock."""
 
-    def __init__(self, runs: list[style.Run], color: str, norm, dpi: int):
+    def __init__(self, runs: list[readers.Run], color: str, norm, dpi: int):
+        import matplotlib
         import matplotlib.pyplot as plt
         from matplotlib.patches import Patch
 
@@ -177,7 +184,7 @@ class MovieFigure:
         self.axes = [self.fig.add_subplot(gs[0, 0])]
         self.axes += [self.fig.add_subplot(gs[0, k], sharex=self.axes[0], sharey=self.axes[0]) for k in range(1, n)]
         side = self.fig.add_subplot(gs[0, n])
-        self.cmap = plt.get_cmap(style.SPEED_CMAP if color == "speed" else style.FORCE_CMAP)
+        self.cmap = matplotlib.colormaps[style.SPEED_CMAP if color == "speed" else style.FORCE_CMAP]
         for ax, run in zip(self.axes, runs):
             style.draw_hopper(ax, run.hopper)
             style.set_hopper_view(ax, run.hopper)
@@ -205,7 +212,7 @@ class MovieFigure:
         self.dynamic = []
         self.frozen = False
 
-    def draw(self, t_open_s: float, snaps: list[style.Snapshot]) -> None:
+    def draw(self, t_open_s: float, snaps: list[readers.Snapshot]) -> None:
         for a in self.dynamic:
             a.remove()
         self.dynamic = []
@@ -249,7 +256,7 @@ def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: s
               if fmt == "mp4" else animation.PillowWriter(fps=fps))
     t0 = time.perf_counter()
     if fmt == "png":  # a still: the first frame of the window
-        mf.draw(frames[0][0], [style.read_snapshot(run.snapshot_files[i]) for run, i in zip(runs, frames[0][1])])
+        mf.draw(frames[0][0], [readers.read_snapshot(run.snapshot_files[i]) for run, i in zip(runs, frames[0][1])])
         try:
             mf.fig.savefig(tmp, dpi=dpi)
             os.replace(tmp, path)
@@ -265,7 +272,7 @@ def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: s
         with writer.saving(mf.fig, str(tmp), dpi):
             for k, (t, idx) in enumerate(frames):
                 r0 = time.perf_counter()
-                snaps = [style.read_snapshot(run.snapshot_files[i]) for run, i in zip(runs, idx)]
+                snaps = [readers.read_snapshot(run.snapshot_files[i]) for run, i in zip(runs, idx)]
                 read_s += time.perf_counter() - r0
                 mf.draw(t, snaps)
                 writer.grab_frame()
@@ -286,7 +293,7 @@ def write_movie(runs, frames, color: str, fps: int, dpi: int, path: Path, fmt: s
 def main(argv: list[str] | None = None) -> int:
     try:
         a = parse_args(sys.argv[1:] if argv is None else argv)
-        runs = [style.read_run(d) for d in a.runs]
+        runs = [readers.read_run(d) for d in a.runs]
         every = match_frames(runs)
         frames = [f for f in every if a.t_from - 1e-9 <= f[0] <= a.t_to + 1e-9]
         if not frames:

@@ -4,7 +4,8 @@ Usage (also `hopper plot ...`):
     PYTHONPATH=scripts python3 -m hopperplot.plot RESULTS... [--out DIR] [--only NAME]
         [--dpi N] [--force-levels 10,35,50] [--speed-levels 0.015,0.06] [--map-top-mm Y]
 
-RESULTS: results.json files or run directories. One run: its figures (figures.py:
+RESULTS: results.json files, run directories, or sweep folders (a table.json of `hopper
+sweep`: its finished runs, paths resolved by readers.read_sweep_table). One run: its figures (figures.py:
 fig2_force_map, snapshot_species, fig5_packing_map, fig5_velocity_map,
 fig7_key_area_profiles, fig8_columns, flow_series) into the run directory (default).
 Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
@@ -21,14 +22,19 @@ file and what is wrong, and writes nothing.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
-from . import style
-from .figures import RUN_FIGURES, Options, Skip
-from .style import PlotInputError
-from .sweep_figures import SWEEP_FIGURES, to_point
+from . import missing_dependency
+
+if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the fix, not a traceback
+    print(why, file=sys.stderr)
+    sys.exit(2)
+
+from . import clog_figures, readers, style  # noqa: E402
+from .figures import RUN_FIGURES, Options, Skip  # noqa: E402
+from .readers import PlotInputError  # noqa: E402
+from .sweep_figures import SWEEP_FIGURES, to_point  # noqa: E402
 
 DPI_RANGE = (20, 600)
 
@@ -45,7 +51,7 @@ def _levels(flag: str, text: str) -> tuple[float, ...]:
 
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, Options]:
     p = argparse.ArgumentParser(prog="hopper plot", description=__doc__.split("\n")[0])
-    p.add_argument("results", nargs="+", metavar="RESULTS", help="results.json files or run directories")
+    p.add_argument("results", nargs="+", metavar="RESULTS", help="results.json files, run directories or sweep folders")
     p.add_argument("--out", help="output folder (default: the run directory for one run, ./plots for several)")
     p.add_argument("--only", action="append", default=[], metavar="NAME", help="draw only these figures")
     p.add_argument("--dpi", default="150", help="dots per inch (default 150)")
@@ -84,27 +90,23 @@ def select(only: list[str], n_runs: int) -> dict:
     return {k: v for k, v in table.items() if not only or k in only}
 
 
-def out_dir(out: str | None, rfs: list[style.ResultsFile]) -> Path:
+def out_dir(out: str | None, rfs: list[readers.ResultsFile]) -> Path:
     d = Path(out) if out is not None else (rfs[0].dir if len(rfs) == 1 else Path("plots"))
     if d.exists() and not d.is_dir():
         raise PlotInputError(f"--out: {d} exists and is not a directory")
     return d
 
 
-def save(fig, path: Path, dpi: int) -> tuple[int, int]:
-    """Writes fig to path atomically (beside it, then rename); returns its pixel size."""
-    import matplotlib.pyplot as plt
-
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.png")
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    w, h = fig.get_size_inches() * dpi
-    plt.close(fig)
-    return round(w), round(h)
+def expand(results: list[str]) -> list[str]:
+    """A sweep folder (its table.json) stands for its finished runs, in the table's order."""
+    out = []
+    for r in results:
+        if (Path(r) / "table.json").is_file() and not (Path(r) / "results.json").exists():
+            t = readers.read_sweep_table(r)
+            out += [str(row["results"]) for row in t.rows if row.get("ok")]
+        else:
+            out.append(r)
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,10 +117,8 @@ def main(argv: list[str] | None = None) -> int:
             if len(studies) != len(a.results) or a.only:
                 raise PlotInputError("clogging study folders (clogging_study.json) are drawn on their own: "
                                      "give only study folders, without --only")
-            from . import clog_figures
-
             return clog_figures.draw(studies, a.out, opt.dpi)
-        rfs = [style.read_results(r) for r in a.results]
+        rfs = [readers.read_results(r) for r in expand(a.results)]
         figures = select(a.only, len(rfs))
         dest = out_dir(a.out, rfs)
         cache: dict = {}
@@ -143,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
         dest.mkdir(parents=True, exist_ok=True)
     for name, data in prepared.items():
         fig = figures[name][1](data, opt)
-        w, h = save(fig, dest / f"{name}.png", opt.dpi)
+        w, h = style.save_figure(fig, dest / f"{name}.png", opt.dpi)
         print(f"wrote {dest / name}.png ({w} x {h} px)")
     for name, why in skipped:
         print(f"skipped {name}.png: {why}")

@@ -3,44 +3,37 @@ X_B (Fig. 4), key-area v_n and phi vs X_B (Fig. 6), H_c vs X_B (Fig. 9).
 
 Each run is one point. Marks: colour = the group (X_B for Q vs D, D for the X_B plots),
 shape = gamma, filled = DEM, open = Box2D; a clogged run (outlet_flow.values.clogged =
-1) is a cross of its group's colour and is left out of every fit.
+1) is a cross of its group's colour.
 
-Beverloo (SPEC 6): Q = C sqrt(g*) (D - k d_m)^{3/2}, d_m = X_B d_B + (1 - X_B) d_S,
-fitted per (X_B, gamma, engine) as measure/beverloo_fit.cpp does it: weighted least
-squares of y = Q^{2/3} = a + b D with sigma_y = (2/3) Q^{-1/3} sigma_Q, C = b^{3/2} /
-sqrt(g*), k = -a / (b d_m), errors through the (a, b) covariance. A `beverloo.json`
-beside the results (in a run's directory or the one above it, where a sweep writes its
-summary) replaces the Python fit with its numbers:
-    {"fits": [{"x_b": 0.5, "size_ratio": 1.2, "engine": "dem", "c": .., "c_err": ..,
-               "k": .., "k_err": ..}, ...]}
-(one object with c and k at the top level fits every group; size_ratio and engine are
-optional filters; C in (m_S/s) / (sqrt(m/s^2) m^{3/2}), as fit_beverloo returns it).
+Beverloo (SPEC 6): Q = C sqrt(g*) (D - k d_m)^{3/2}. The curves are the C++ fits of
+`beverloo.json` (study/sweep_table.cpp with measure/beverloo_fit.cpp: one fit, one set of
+weights, which runs it left out and why), read from beside the results (a run's directory
+or the one above it, where `hopper sweep` writes its table). Python does not refit: without
+the file, or for a group the file has no fit of, the figure draws the points and says so.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from . import style
+from . import readers, style
 from .figures import Options, Skip, estimate
-from .style import MM, PlotInputError
+from .readers import MM
 
 SWEEP_SIZE_IN = (6.4, 4.4)
 KEY_SIZE_IN = (6.4, 6.2)
-GROUP_COLORS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#000000", "#F0E442")
+GROUP_COLORS = style.PALETTE
 GAMMA_MARKERS = ("o", "s", "^", "D", "v", "P")
-ENGINE_NAMES = {"dem": "DEM", "box2d": "Box2D"}
 
 
 @dataclass
 class Point:
     """One run of a sweep, as the sweep figures see it."""
 
-    rf: style.ResultsFile
+    rf: readers.ResultsFile
     d_mm: float
     x_b: float
     gamma: float
@@ -59,7 +52,7 @@ class Point:
         return self.x_b * h.big_diameter_m + (1.0 - self.x_b) * h.small_diameter_m
 
 
-def to_point(rf: style.ResultsFile) -> Point:
+def to_point(rf: readers.ResultsFile) -> Point:
     g = rf.scene.get("grains", {})
     x_b = float(g.get("big_mass_fraction", float("nan")))
     # The outlet flow rate (what the sweep's Beverloo fit uses); the key area's where a run has
@@ -114,13 +107,13 @@ class Marks:
 
         h = []
         if len(self.gammas) > 1:
-            h += [Line2D([], [], marker=GAMMA_MARKERS[k % len(GAMMA_MARKERS)], color="0.3", ls="none",
+            h += [Line2D([], [], marker=GAMMA_MARKERS[k % len(GAMMA_MARKERS)], color=style.MUTED_COLOR, ls="none",
                          label=f"$\\gamma$ = {g:g}") for k, g in enumerate(self.gammas)]
         if len(self.engines) > 1:
-            h += [Line2D([], [], marker="o", color="0.3", mfc="0.3", ls="none", label="filled: DEM"),
-                  Line2D([], [], marker="o", color="0.3", mfc="white", ls="none", label="open: Box2D")]
+            h += [Line2D([], [], marker="o", color=style.MUTED_COLOR, mfc=style.MUTED_COLOR, ls="none", label="filled: DEM"),
+                  Line2D([], [], marker="o", color=style.MUTED_COLOR, mfc="white", ls="none", label="open: Box2D")]
         if clogged:
-            h.append(Line2D([], [], marker="x", color="0.3", mew=2, ls="none", label="clogged (not fitted)" if fitted else "clogged"))
+            h.append(Line2D([], [], marker="x", color=style.MUTED_COLOR, mew=2, ls="none", label="clogged (not fitted)" if fitted else "clogged"))
         return h
 
 
@@ -133,72 +126,13 @@ def _distinct(values) -> int:
     return len({round(v, 9) for v in values if math.isfinite(v)})
 
 
-# --- Beverloo --------------------------------------------------------------------------
-def fit_beverloo(d_m: np.ndarray, q: np.ndarray, q_err: np.ndarray, g_star: float, grain_d_m: float) -> dict | None:
-    """C, k and errors as measure/beverloo_fit.cpp's fit_beverloo; None with < 3 points
-    or a slope <= 0. Equal weights when some error is missing or zero (then `weighted`
-    is False and the errors come from the scatter)."""
-    if len(d_m) < 3 or _distinct(d_m) < 2:
-        return None
-    y = np.cbrt(q * q)
-    weighted = bool(np.all(np.isfinite(q_err)) and np.all(q_err > 0))
-    sigma_y = (2.0 / 3.0) * q_err / np.cbrt(q) if weighted else np.ones_like(q)
-    w = 1.0 / sigma_y ** 2
-    X = np.column_stack([np.ones_like(d_m), d_m])
-    normal = X.T @ (w[:, None] * X)
-    cov = np.linalg.inv(normal)
-    a, b = cov @ (X.T @ (w * y))
-    if not b > 0:
-        return None
-    resid = (y - a - b * d_m) / sigma_y
-    chi2, ndf = float(resid @ resid), len(d_m) - 2
-    if not weighted and ndf > 0:
-        cov = cov * chi2 / ndf  # errors from the scatter
-    c = b ** 1.5 / math.sqrt(g_star)
-    k = -a / (b * grain_d_m)
-    jac = np.array([[0.0, 1.5 * math.sqrt(b) / math.sqrt(g_star)], [-1.0 / (b * grain_d_m), a / (b * b * grain_d_m)]])
-    ck = jac @ cov @ jac.T
-    return {"c": c, "c_err": math.sqrt(ck[0, 0]), "k": k, "k_err": math.sqrt(ck[1, 1]), "chi2": chi2, "ndf": ndf,
-            "weighted": weighted, "source": "fit"}
-
-
+# --- Beverloo: the C++ fit -----------------------------------------------------------------
 def find_beverloo_json(points: list[Point]) -> Path | None:
-    seen = []
+    """The beverloo.json beside the runs: in a run's directory or the one above it."""
     for p in points:
         for d in (p.rf.dir, p.rf.dir.parent):
-            f = (d / "beverloo.json").resolve()
-            if f.is_file() and f not in seen:
-                seen.append(f)
-    return seen[0] if seen else None
-
-
-def read_beverloo_json(path: Path) -> list[dict]:
-    try:
-        j = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise PlotInputError(f"{path}: unreadable or not JSON ({e})") from None
-    fits = j.get("fits", [j]) if isinstance(j, dict) else None
-    if not isinstance(fits, list):
-        raise PlotInputError(f"{path}: expected {{\"fits\": [{{\"x_b\", \"c\", \"k\", ...}}]}}")
-    out = []
-    for k, f in enumerate(fits):
-        try:
-            out.append({"x_b": None if f.get("x_b") is None else float(f["x_b"]),
-                        "size_ratio": None if f.get("size_ratio") is None else float(f["size_ratio"]),
-                        "engine": f.get("engine"), "c": float(f["c"]), "k": float(f["k"]),
-                        "c_err": float(f.get("c_err", float("nan"))), "k_err": float(f.get("k_err", float("nan"))),
-                        "source": "beverloo.json"})
-        except (KeyError, TypeError, ValueError, AttributeError) as e:
-            raise PlotInputError(f"{path}: fits[{k}] needs numbers c and k ({e!r})") from None
-    return out
-
-
-def _match(fits: list[dict], x_b: float, gamma: float, engine: str) -> dict | None:
-    for f in fits:
-        if ((f["x_b"] is None or abs(f["x_b"] - x_b) < 1e-9) and (f["size_ratio"] is None or
-                                                                abs(f["size_ratio"] - gamma) < 1e-9)
-                and (f["engine"] in (None, engine))):
-            return f
+            if (d / "beverloo.json").is_file():
+                return (d / "beverloo.json").resolve()
     return None
 
 
@@ -214,19 +148,11 @@ def prepare_q_vs_d(rfs, opt: Options, cache: dict) -> dict:
         raise Skip(f"needs runs of at least two outlet widths D with a flow rate (got "
                    f"{_distinct([p.d_mm for p in pts])})")
     bj = find_beverloo_json(pts)
-    file_fits = read_beverloo_json(bj) if bj else None
+    file_fits = readers.read_beverloo(bj) if bj else []
     groups: dict = {}
     for p in pts:
         groups.setdefault((p.x_b, p.gamma, p.engine), []).append(p)
-    fits = {}
-    for (x_b, gamma, engine), g in groups.items():
-        if file_fits is not None:
-            fits[(x_b, gamma, engine)] = _match(file_fits, x_b, gamma, engine)
-            continue
-        use = [p for p in g if not p.clogged and p.q[0] > 0]
-        fits[(x_b, gamma, engine)] = fit_beverloo(
-            np.array([p.d_mm / MM for p in use]), np.array([p.q[0] for p in use]),
-            np.array([p.q[1] for p in use]), g[0].rf.hopper.g_star_m_s2, g[0].d_mass_mean_m) if use else None
+    fits = {key: next((f for f in file_fits if f.matches(key[2], key[0], key[1])), None) for key in groups}
     return {"points": pts, "groups": groups, "fits": fits, "file": bj}
 
 
@@ -246,28 +172,27 @@ def draw_q_vs_d(d: dict, opt: Options):
         fit = d["fits"].get(key)
         c = marks.color(g[0])
         label = f"$X_B$ = {x_b:g}" + (f", $\\gamma$ = {gamma:g}" if len(marks.gammas) > 1 else "") + \
-                (f", {ENGINE_NAMES.get(engine, engine)}" if len(marks.engines) > 1 else "")
+                (f", {style.engine_name(engine)}" if len(marks.engines) > 1 else "")
         if fit is not None:
-            h, dm = g[0].rf.hopper, g[0].d_mass_mean_m
-            d0 = fit["k"] * dm * MM
-            dd = np.linspace(max(d0, 0.0) + 1e-6, d_max * 1.08, 200)
-            qq = fit["c"] * math.sqrt(h.g_star_m_s2) * np.clip(dd / MM - fit["k"] * dm, 0, None) ** 1.5
+            g_star, dm_mm = g[0].rf.hopper.g_star_m_s2, fit.d_mm
+            dd = np.linspace(max(fit.k * dm_mm, 0.0) + 1e-6, d_max * 1.08, 200)
+            qq = fit.c * math.sqrt(g_star) * (np.clip(dd - fit.k * dm_mm, 0, None) / MM) ** 1.5
             ax.plot(dd, qq, ls=":" if engine == "dem" else "-.", color=c, lw=1.4)
-            kerr = f" $\\pm$ {fit['k_err']:.2f}" if math.isfinite(fit["k_err"]) else ""
-            label += f": k = {fit['k']:.2f}{kerr}"
-            if fit["source"] == "beverloo.json":
-                label += " (C++ fit)"
+            kerr = f" $\\pm$ {fit.k_err:.2f}" if math.isfinite(fit.k_err) else ""
+            label += f": k = {fit.k:.2f}{kerr}"
+        elif d["file"]:
+            label += f" (no fit in {d['file'].name})"
         shown = next((p for p in g if not p.clogged), g[0])
-        handles.append(Line2D([], [], color=c, ls=":" if engine == "dem" else "-.",
+        handles.append(Line2D([], [], color=c, ls="none" if fit is None else ":" if engine == "dem" else "-.",
                               **{k: v for k, v in marks.style(shown).items() if k not in ("ls", "color")}, label=label))
     ax.set_xlabel(style.LABELS["D"])
     ax.set_ylabel(style.LABELS["Q"])
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
-    handles += marks.legend_extras(ax, any(p.clogged for p in pts), fitted=True)
+    handles += marks.legend_extras(ax, any(p.clogged for p in pts), fitted=d["file"] is not None)
     ax.legend(handles=handles, loc="upper left", frameon=False, fontsize=style.FONT_SIZE - 2)
-    src = f"Beverloo from {d['file'].name} (C++ fit)" if d["file"] else \
-        "Beverloo $Q = C\\sqrt{g^*}(D - k\\,d_m)^{3/2}$, weighted fit of $Q^{2/3}$"
+    src = (f"Beverloo $Q = C\\sqrt{{g^*}}(D - k\\,d_m)^{{3/2}}$: C++ fit of {d['file'].name}" if d["file"] else
+           "no beverloo.json beside the runs: no Beverloo fit drawn")
     ax.set_title(f"{src}\n{_q_note(pts)}", fontsize=style.FONT_SIZE - 1)
     return fig
 

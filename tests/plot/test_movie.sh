@@ -25,8 +25,8 @@ expect 0 "150 grains" -- "$hopper" run data/scenes/default.toml --out "$tmp/dem"
 expect 0 "150 grains" -- "$hopper" run data/scenes/default.toml --out "$tmp/b2" --engine box2d "${tiny[@]}"
 times=$($py -c "
 import sys; sys.path.insert(0, 'scripts')
-from hopperplot import style
-r = style.read_run('$tmp/dem')
+from hopperplot import readers
+r = readers.read_run('$tmp/dem')
 print(' '.join(f'{t - r.open_time_s:.3f}' for t in r.snapshot_times_s))")
 [ "$times" = "0.000 0.020 0.040 0.050 0.060 0.070 0.080 0.100 0.120" ] && ok ||
   bad "dense window: snapshot times since opening are '$times'"
@@ -73,9 +73,9 @@ cp -r "$tmp/dem" "$tmp/arch"
 $py - "$tmp/arch" <<'EOF'
 import json, sys
 sys.path.insert(0, "scripts")
-from hopperplot import style
-r = style.read_run(sys.argv[1])
-s = style.read_snapshot(r.snapshot_files[5])
+from hopperplot import readers
+r = readers.read_run(sys.argv[1])
+s = readers.read_snapshot(r.snapshot_files[5])
 near = [int(i) for i, x, y in zip(s.id, s.x_m, s.y_m) if abs(y - r.hopper.baffle_height_m) < 0.004][:8]
 j = r.results
 j["clogging"] = {"arches": [{"t_s": float(r.snapshot_times_s[5]), "grain_ids": near}]}

@@ -2,7 +2,7 @@
 # `hopper plot` as a user meets it: hand-made schema-2 results (make_fake_results.py:
 # key_area, fields, columns of known shapes, a fields.bin), one real tiny run, a schema-1
 # results file, a sweep of fakes; which PNGs appear at which pixel sizes, the skipped
-# figures reported, the Beverloo fit recovering the law the fakes were made from, and
+# figures reported, the Beverloo curves taken from beverloo.json (no refit), and
 # exit code 2 with nothing written for every bad input.
 set -u
 hopper=$(realpath "$1")  # absolute: one check runs in another directory
@@ -80,30 +80,51 @@ has_size "$tmp/sw/sweep_Q_vs_D.png" "960 660"      # 6.4 x 4.4 in
 has_size "$tmp/sw/sweep_Q_vs_XB.png" "960 660"
 has_size "$tmp/sw/sweep_key_area_vs_XB.png" "960 930"
 has_size "$tmp/sw/sweep_Hc_vs_XB.png" "960 660"
-# The weighted fit of Q^(2/3) gives back the law the fakes follow (C 2.6e5 DEM, 2.5e5
-# Box2D, k 1.5), with the clogged run (Q = 5 at D = 8 mm, far off the law) left out.
+# The Beverloo curves are the C++ fits of beverloo.json (one fit, one set of weights);
+# Python does not refit. Without the file: no curve, and the figure says so.
 fit_check() {
   PYTHONPATH=scripts $py - "$@" <<'EOF'
 import sys
-from hopperplot import style, sweep_figures as sf
+from hopperplot import readers, sweep_figures as sf
 from hopperplot.figures import Options
-rfs = [style.read_results(p) for p in sys.argv[2:]]
+rfs = [readers.read_results(p) for p in sys.argv[2:]]
 d = sf.prepare_q_vs_d(rfs, Options(), {"points": [sf.to_point(r) for r in rfs]})
 for (x_b, gamma, engine), fit in sorted(d["fits"].items()):
-    print(f"{x_b:g} {engine} {fit['source']} {fit['c']:.6g} {fit['k']:.6f}")
+    print(f"{x_b:g} {engine} " + ("none" if fit is None else f"{fit.c:.6g} {fit.k:.6f}"))
 EOF
 }
+q_title() {  # the first line of the Q(D) figure's title
+  PYTHONPATH=scripts $py -c "
+import sys
+from hopperplot import readers, sweep_figures as sf
+from hopperplot.figures import Options
+rfs = [readers.read_results(p) for p in sys.argv[1:]]
+d = sf.prepare_q_vs_d(rfs, Options(), {'points': [sf.to_point(r) for r in rfs]})
+print(sf.draw_q_vs_d(d, Options()).axes[0].get_title().split(chr(10))[0])" "$@"
+}
 got=$(fit_check x "$tmp"/sweep/*/results.json | tr '\n' ';')
-want="0 dem fit 260000 1.500000;0.5 box2d fit 250000 1.500000;0.5 dem fit 260000 1.500000;1 dem fit 260000 1.500000;"
-[ "$got" = "$want" ] && ok || bad "Beverloo fits: '$got' (wanted '$want')"
-# A beverloo.json of the C++ fit beside the results replaces the Python fit.
-echo '{"fits": [{"x_b": 0.5, "engine": "dem", "c": 2.0e5, "k": 1.7, "c_err": 1e3, "k_err": 0.02},
-                {"x_b": 0, "c": 2.1e5, "k": 1.6}]}' > "$tmp/sweep/beverloo.json"
-got=$(fit_check x "$tmp"/sweep/x0_d1*/results.json "$tmp"/sweep/x0.5_d1*/results.json | tr '\n' ';')
-[ "$got" = "0 dem beverloo.json 210000 1.600000;0.5 dem beverloo.json 200000 1.700000;" ] && ok ||
-  bad "beverloo.json fits: '$got'"
-expect 0 "wrote .*sweep_Q_vs_D.png" -- "$hopper" plot "$tmp"/sweep/x0_d1* "$tmp"/sweep/x0.5_d1* --out "$tmp/swj" \
-  --only sweep_Q_vs_D
+[ "$got" = "0 dem none;0.5 box2d none;0.5 dem none;1 dem none;" ] && ok || bad "fits without beverloo.json: '$got'"
+got=$(q_title "$tmp"/sweep/*/results.json)
+[ "$got" = "no beverloo.json beside the runs: no Beverloo fit drawn" ] && ok || bad "Q(D) title without beverloo.json: '$got'"
+# A beverloo.json as study/sweep_table.cpp writes it, beside the runs: its fits drawn, by group.
+$py - "$tmp/sweep/beverloo.json" <<'EOF'
+import json, sys
+def fit(engine, x_b, c, k):
+    return {"engine": engine, "x_b": x_b, "size_ratio": 1.2, "d_mm": 2.0 * (1 + 0.2 * x_b), "c": c, "c_err": 1e3,
+            "k": k, "k_err": 0.02, "cov_c_k": 1.0, "chi2": 2.5, "ndf": 2, "p_value": 0.29, "points": 4,
+            "q_unit": "m_S/s", "c_unit": "m_S/s / (sqrt(m/s^2) m^1.5)",
+            "excluded": [{"outlet_mm": 8.0, "reason": "clogged"}], "free_exponent": None}
+json.dump({"fits": [fit("dem", 0.5, 2.0e5, 1.7), fit("dem", 0.0, 2.1e5, 1.6)]}, open(sys.argv[1], "w"))
+EOF
+got=$(fit_check x "$tmp"/sweep/x0_d1*/results.json "$tmp"/sweep/x0.5_d1*/results.json "$tmp"/sweep/b2_d1*/results.json | tr '\n' ';')
+[ "$got" = "0 dem 210000 1.600000;0.5 box2d none;0.5 dem 200000 1.700000;" ] && ok || bad "beverloo.json fits: '$got'"
+got=$(q_title "$tmp"/sweep/x0_d1*/results.json)
+[ "$got" = 'Beverloo $Q = C\sqrt{g^*}(D - k\,d_m)^{3/2}$: C++ fit of beverloo.json' ] && ok ||
+  bad "Q(D) title with beverloo.json: '$got'"
+expect 0 "wrote .*sweep_Q_vs_D.png" -- "$hopper" plot "$tmp"/sweep/x0_d1* "$tmp"/sweep/x0.5_d1* "$tmp"/sweep/b2_d1* \
+  --out "$tmp/swj" --only sweep_Q_vs_D
+echo '{"fits": [{"engine": "dem", "x_b": 0.5}]}' > "$tmp/sweep/beverloo.json"  # not the C++ writer's
+expect 2 "beverloo.json: fits\[0\] lacks or mangles 'size_ratio'" -- "$hopper" plot "$tmp"/sweep/x0_d1* --out "$tmp/err/bj"
 rm "$tmp/sweep/beverloo.json"
 # One outlet width only: no Q(D) figure, said so; the X_B figures still drawn.
 expect 0 "skipped sweep_Q_vs_D.png: needs runs of at least two outlet widths" -- \
@@ -114,11 +135,16 @@ mkdir "$tmp/cwd"
 (cd "$tmp/cwd" && "$hopper" plot "$tmp"/sweep/x*_d14 --only sweep_Q_vs_XB >/dev/null 2>&1)
 [ -f "$tmp/cwd/plots/sweep_Q_vs_XB.png" ] && ok || bad "a sweep's default output is not ./plots"
 
+# A missing fields.bin: the maps are skipped saying so, the other figures drawn.
+fake "$tmp/nobin" && rm "$tmp/nobin/fields.bin"
+expect 0 "skipped fig2_force_map.png: .*nobin/fields.bin: missing" -- "$hopper" plot "$tmp/nobin" --out "$tmp/nobin_out"
+[ -f "$tmp/nobin_out/fig7_key_area_profiles.png" ] && [ ! -e "$tmp/nobin_out/fig5_packing_map.png" ] && ok ||
+  bad "missing fields.bin wrote: $(ls "$tmp/nobin_out")"
+
 # --- bad input: exit 2, one line naming the file and what is wrong, nothing written --------
 mkdir -p "$tmp/bad"
 fake "$tmp/bad/v3" && sed -i 's/"schema_version": 2/"schema_version": 3/' "$tmp/bad/v3/results.json"
 fake "$tmp/bad/short" && truncate -s -8 "$tmp/bad/short/fields.bin"
-fake "$tmp/bad/nobin" && rm "$tmp/bad/nobin/fields.bin"
 mkdir -p "$tmp/bad/other" && echo '{"schema": "something-else"}' > "$tmp/bad/other/results.json"
 mkdir -p "$tmp/bad/binary" && printf '\x89PNG\x00\xff' > "$tmp/bad/binary/results.json"
 mkdir -p "$tmp/bad/empty"
@@ -127,7 +153,6 @@ o="$tmp/err/out"
 expect 2 "schema_version 3 is not 1 or 2" -- "$hopper" plot "$tmp/bad/v3" --out "$o"
 expect 2 "fields.bin: 230392 bytes, but nx \* ny \* arrays = 40 \* 120 \* 6" -- "$hopper" plot "$tmp/bad/short" --out "$o"
 expect 2 "fields.bin: 230392 bytes" -- "$hopper" plot "$tmp/bad/short"  # default output: its own directory
-expect 2 "fields.bin: unreadable" -- "$hopper" plot "$tmp/bad/nobin" --out "$o"
 expect 2 "not a hopper-results file" -- "$hopper" plot "$tmp/bad/other" --out "$o"
 expect 2 "results.json: not JSON" -- "$hopper" plot "$tmp/bad/binary" --out "$o"
 expect 2 "results.json: missing" -- "$hopper" plot "$tmp/bad/empty" --out "$o"
