@@ -83,7 +83,7 @@ struct Scene {
     double outlet_radius_d;   // "near the outlet": within this many d_S of its centre
     Unclog unclog;
     double kick_speed_ratio, kick_radius_d;  // kick: upward speed (x sqrt(g* d_S)) within this radius (d_S)
-    double transient_s;       // discarded after an unclogging action
+    double transient_s;       // after an unclogging action: its grains kept out of flow rates
     std::int64_t avalanches;  // stop measuring after this many completed avalanches (0: no limit)
     double target_rel_error;  // stop once <s> is known to this relative error (0: off)
   } clog;

@@ -131,7 +131,7 @@ const std::array kParams = {
     REAL("clog", "kick_radius_d", clog.kick_radius_d, 4, 0.5, 1e3, 1.0,
          "kick: grains within this many d_S of the outlet centre are kicked"),
     REAL("clog", "transient_s", clog.transient_s, 0.1, 0, 1e4, 1.0,
-         "discarded after an unclogging action: grains leaving in it count toward no avalanche"),
+         "after an unclogging action: grains leaving in it count in the avalanche, not in its flow rate"),
     INT("clog", "avalanches", clog.avalanches, 0, 0, 1e9,
         "stop measuring after this many completed avalanches (0: no limit; run.duration_s stays the cap)"),
     REAL("clog", "target_rel_error", clog.target_rel_error, 0, 0, 1, 1.0,

@@ -1,5 +1,8 @@
-// Clogging statistics (SPEC 6) from the avalanche sizes s_i (grains that left between two
-// clogs, integers >= 0) and, optionally, the avalanches' flow durations (s).
+// Clogging statistics (SPEC 6) from the avalanche sizes s_i and, optionally, the
+// avalanches' durations (s). An avalanche is whole (measure/clogging.hpp, issue 23): every
+// grain that left between an unclogging and the next clog, the post-unclog transient
+// included, so the observer's sizes are >= 1 (an unclogging with no exit is a retry, not an
+// avalanche of size 0); sizes of 0 are accepted here for other data.
 //
 // Mean size and its 95 % confidence interval. Two are computed:
 //  - Student-t on the mean: <s> +- t_{0.975, n-1} sd / sqrt(n). This is the reported one:
@@ -19,7 +22,7 @@
 // points as if independent and understate the error.
 // Clogging probability per escaped grain: p = N_clogs / sum(s_i) (each avalanche ends in a
 // clog, so N_clogs = n), with the exact Garwood (Poisson) interval of N_clogs divided by
-// the exposure sum(s_i). The geometric maximum-likelihood estimate N / (sum(s) + N) differs
+// the exposure sum(s_i), every escaped grain (whole sizes: a transient's grains too). The geometric maximum-likelihood estimate N / (sum(s) + N) differs
 // from it by O(p^2).
 #pragma once
 #include <cstdint>

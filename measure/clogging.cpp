@@ -92,9 +92,14 @@ void Clogging::begin_phase(PhaseKind k, const Snapshot& snap) {
   if (k != PhaseKind::open) return;
   counter_.update(snap);  // who is above the outlet when it opens
   opened_ = 1;
-  last_exit_s_ = count_from_s_ = last_t_s_ = snap.time_s;
+  last_exit_s_ = transient_end_s_ = last_t_s_ = snap.time_s;
   cur_ = {};
-  cur_.start_s = cur_.end_s = snap.time_s;  // the first avalanche, from the opening: not complete
+  cur_.start_s = cur_.end_s = cur_.flow_from_s = snap.time_s;  // the first avalanche, from the opening: not complete
+}
+
+double AvalancheRecord::flow_rate_kg_per_s() const {
+  const double t = end_s - flow_from_s;
+  return size > transient_grains && t > 0 ? (mass_kg - transient_mass_kg) / t : NAN;
 }
 
 void Clogging::end_phase(PhaseKind, const Snapshot& snap) {
@@ -140,16 +145,13 @@ void Clogging::observe_snapshot(const Snapshot& snap, PhaseKind phase, Actions& 
     if (clogged_) {  // the flow resumed by itself (clog.unclog = none): a new avalanche
       arches_.back().end_s = t_prev, arches_.back().cleared = 1, clogged_ = 0;
       cur_ = {};
-      cur_.start_s = cur_.end_s = count_from_s_ = t_prev, cur_.complete = 1;
+      cur_.start_s = cur_.end_s = cur_.flow_from_s = transient_end_s_ = t_prev, cur_.complete = 1;
     }
   }
-  if (!clogged_) {
-    if (t > count_from_s_ + 1e-9) {
-      cur_.size += n, cur_.mass_kg += mass;
-      if (n > 0) cur_.end_s = t;
-    } else {
-      cur_.transient_grains += n;
-    }
+  if (!clogged_) {  // whole counting: the transient's grains too, and apart
+    cur_.size += n, cur_.mass_kg += mass;
+    if (n > 0) cur_.end_s = t;
+    if (t <= transient_end_s_ + 1e-9) cur_.transient_grains += n, cur_.transient_mass_kg += mass;
   }
   if (!clogged_ && t - last_exit_s_ >= interval_s_ - 1e-9 && at_rest(snap)) on_clog(snap, phase, out);
   if (pending_stop_ && !stopped_ && is_measured(phase)) {
@@ -164,7 +166,7 @@ void Clogging::on_clog(const Snapshot& snap, PhaseKind, Actions& out) {
   a.t_s = t, a.end_s = NAN, a.blocked_since_s = last_exit_s_;
   a.ids = find_arch(snap, geo_);
   for (auto id : a.ids) a.species.push_back(snap.species[id]);
-  a.retry = !flowed_since_unclog_;
+  a.retry = !flowed_since_unclog_;  // no grain at all since the action, transient included
   if (!a.retry) {
     cur_.arch_small = std::count(a.species.begin(), a.species.end(), 0);
     cur_.arch_big = std::int64_t(a.species.size()) - cur_.arch_small;
@@ -178,7 +180,7 @@ void Clogging::on_clog(const Snapshot& snap, PhaseKind, Actions& out) {
   ArchRecord& arch = arches_.back();
   clogged_ = 1;
   cur_ = {};
-  cur_.start_s = cur_.end_s = t;
+  cur_.start_s = cur_.end_s = cur_.flow_from_s = t;
   out.why = fmt::format("clog {} at t = {:.3f} s: arch of {} grains{}", arches_.size(), t, arch.ids.size(),
                         arch.retry ? " (the last unclogging failed)" : "");
   if (stop_reached()) {
@@ -206,24 +208,32 @@ void Clogging::on_clog(const Snapshot& snap, PhaseKind, Actions& out) {
   clogged_ = 0, flowed_since_unclog_ = 0;
   last_exit_s_ = t;  // the no-outflow clock restarts at the action
   cur_.complete = 1;
-  cur_.start_s = cur_.end_s = count_from_s_ = t + p_.transient_s;
+  cur_.start_s = cur_.end_s = t;  // the avalanche begins at the action ...
+  cur_.flow_from_s = transient_end_s_ = t + p_.transient_s;  // ... its flow rate after the transient
 }
 
 namespace {
+// The state's version, its first byte. States before it (sizes without the transient) began
+// with the outlet counter's flag, 0 or 1.
+constexpr std::uint8_t kStateVersion = 2;
+
 void put_avalanche(std::ostream& o, const AvalancheRecord& a) {
-  bin::put(o, a.size), bin::put(o, a.transient_grains), bin::put(o, a.mass_kg), bin::put(o, a.start_s),
-      bin::put(o, a.end_s), bin::put(o, a.arch_small), bin::put(o, a.arch_big), bin::put(o, a.complete);
+  bin::put(o, a.size), bin::put(o, a.transient_grains), bin::put(o, a.mass_kg), bin::put(o, a.transient_mass_kg),
+      bin::put(o, a.start_s), bin::put(o, a.end_s), bin::put(o, a.flow_from_s), bin::put(o, a.arch_small),
+      bin::put(o, a.arch_big), bin::put(o, a.complete);
 }
 void get_avalanche(std::istream& i, AvalancheRecord& a) {
-  bin::get(i, a.size), bin::get(i, a.transient_grains), bin::get(i, a.mass_kg), bin::get(i, a.start_s),
-      bin::get(i, a.end_s), bin::get(i, a.arch_small), bin::get(i, a.arch_big), bin::get(i, a.complete);
+  bin::get(i, a.size), bin::get(i, a.transient_grains), bin::get(i, a.mass_kg), bin::get(i, a.transient_mass_kg),
+      bin::get(i, a.start_s), bin::get(i, a.end_s), bin::get(i, a.flow_from_s), bin::get(i, a.arch_small),
+      bin::get(i, a.arch_big), bin::get(i, a.complete);
 }
 }  // namespace
 
 void Clogging::save(std::ostream& o) const {
+  bin::put(o, kStateVersion);
   counter_.save(o);
   for (auto f : {opened_, clogged_, flowed_since_unclog_, pending_stop_, stopped_}) bin::put(o, f);
-  bin::put(o, last_exit_s_), bin::put(o, count_from_s_), bin::put(o, last_t_s_);
+  bin::put(o, last_exit_s_), bin::put(o, transient_end_s_), bin::put(o, last_t_s_);
   put_avalanche(o, cur_);
   bin::put(o, std::uint64_t(avalanches_.size()));
   for (const auto& a : avalanches_) put_avalanche(o, a);
@@ -236,13 +246,21 @@ void Clogging::save(std::ostream& o) const {
 }
 
 void Clogging::load(std::istream& in) {
+  std::uint8_t version = 0;
+  bin::get(in, version);
+  if (version != kStateVersion)
+    throw std::runtime_error(
+        version <= 1 ? "the clogging state is from before whole avalanche counting (issue 23: sizes now include "
+                       "the post-unclog transient) and cannot be continued; run it again from the start "
+                       "(without --resume, or remove its checkpoint.bin)"
+                     : fmt::format("the clogging state has version {} (this build reads {})", version, kStateVersion));
   counter_.load(in);
   for (auto* f : {&opened_, &clogged_, &flowed_since_unclog_, &pending_stop_, &stopped_}) bin::get(in, *f);
-  bin::get(in, last_exit_s_), bin::get(in, count_from_s_), bin::get(in, last_t_s_);
+  bin::get(in, last_exit_s_), bin::get(in, transient_end_s_), bin::get(in, last_t_s_);
   get_avalanche(in, cur_);
   std::uint64_t n = 0;
   bin::get(in, n);
-  bin::require_records(in, n, 8 * 7 + 1, "clogging avalanches");
+  bin::require_records(in, n, 8 * 9 + 1, "clogging avalanches");
   avalanches_.assign(n, {});
   for (auto& a : avalanches_) get_avalanche(in, a);
   bin::get(in, n);
@@ -258,7 +276,7 @@ void Clogging::load(std::istream& in) {
 void Clogging::write(Measurement& m) const {
   if (!opened_) return;
   std::vector<AvalancheRecord> all = avalanches_;
-  if (!clogged_ && (cur_.size > 0 || cur_.transient_grains > 0)) {  // the run ended flowing
+  if (!clogged_ && cur_.size > 0) {  // the run ended flowing
     AvalancheRecord last = cur_;
     last.complete = 0, last.arch_small = last.arch_big = -1;
     all.push_back(last);
@@ -270,8 +288,9 @@ void Clogging::write(Measurement& m) const {
     const double dur = a.duration_s();
     av.push_back({{"size", a.size},
                   {"mass_kg", a.mass_kg},
+                  {"transient_mass_kg", a.transient_mass_kg},
                   {"duration_s", dur},
-                  {"flow_rate_mS_per_s", dur > 0 ? a.mass_kg / m_small_ / dur : NAN},
+                  {"flow_rate_mS_per_s", a.flow_rate_kg_per_s() / m_small_},
                   {"arch_species_counts", a.arch_small < 0 ? nlohmann::json(nullptr)
                                                            : nlohmann::json::array({a.arch_small, a.arch_big})},
                   {"start_s", a.start_s},
@@ -311,7 +330,8 @@ void Clogging::write(Measurement& m) const {
                          {"contact_tolerance_d", kContactTolerance},
                          {"tip_region_dmax", kTipRegion}};
   try {
-    // A zero-size avalanche has no flow duration: rates per second only when all have one.
+    // Whole counting leaves no avalanche without an exit, so each has a duration > 0; the
+    // guard stays for hand-made records.
     const bool timed = std::all_of(durations.begin(), durations.end(), [](double d) { return d > 0; });
     const AvalancheSummary s = summarize_avalanches(sizes, timed ? std::span<const double>(durations) : std::span<const double>{});
     m.values["mean_size"] = s.mean_size;

@@ -20,15 +20,31 @@
 // running higher in the pile. Candidates: grains within D/2 + kSearch d_max of the
 // outlet centre, centre above Hb - d_max.
 //
-// Avalanches: the grains (and mass) that left between two clogs. After an unclogging
-// action (clog.unclog: remove_arch -> the arch grains re-enter at the top; kick -> grains
-// within clog.kick_radius_d get an upward velocity) a transient of clog.transient_s runs;
-// grains leaving in it are counted apart (transient_grains), not in the avalanche. An
-// avalanche is complete when it began at the end of such a transient (or, unclog none,
-// when flow resumed by itself) and ended in a clog: the first one (from the opening) and
-// the one running when the run ends are recorded but not complete. An unclogging action
-// after which no grain left before the next clog failed: that clog is a retry (a new
-// arch record, no avalanche). Statistics (measure/avalanche_stats) use complete ones.
+// Avalanches (whole, issue 23): every grain (and its mass) that leaves between an
+// unclogging and the next clog, the experiments' definition. An avalanche begins at the
+// unclogging action (clog.unclog: remove_arch -> the arch grains re-enter at the top; kick ->
+// grains within clog.kick_radius_d get an upward velocity) or, unclog none, at the sample
+// before flow resumed by itself; it ends in a clog (end_s: its last exit). After an action a
+// transient of clog.transient_s runs: its grains are part of the avalanche and also recorded
+// apart (transient_grains, transient_mass_kg, "of which in the transient") because the
+// transient only keeps grains out of flow-rate statistics (the avalanche's flow rate is over
+// the grains after it). An action after which no grain at all leaves, transient included,
+// before the next clog failed: that clog is a retry (a new arch record, no avalanche), so no
+// avalanche has size 0. Complete: begun by an action or by resumed flow, ended in a clog;
+// the first one (from the opening) and the one running when the run ends are recorded, not
+// complete. Statistics (measure/avalanche_stats) and the stop on clog.avalanches /
+// clog.target_rel_error use the complete ones' whole sizes.
+//
+// Results (measurement "clogging"): values clogs, unclog_retries, avalanches (complete),
+// clogged_at_end, first_clog_s, interval_s, target_avalanches, and from the complete sizes
+// mean_size with its Student-t CI, size_sd, clog_probability_per_grain (clogs per escaped
+// grain, transient grains included), mean_duration_s and clog_rate_per_s (durations from the
+// start to the last exit), tail_*. extra.avalanches: per avalanche {size (whole),
+// transient_grains, mass_kg (whole), transient_mass_kg, duration_s, flow_rate_mS_per_s (the
+// grains after the transient over the time from its end to the last exit; null without
+// any), arch_species_counts, start_s, complete}; extra.avalanche_sizes (the complete ones),
+// arches, clog_events, survival, protocol. Runs before issue 23 counted size without the
+// transient; their checkpoints are refused (Clogging::load).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -54,13 +70,15 @@ struct OutletGeometry {
 std::vector<std::uint32_t> find_arch(const Snapshot& s, const OutletGeometry& g);
 
 struct AvalancheRecord {
-  std::int64_t size = 0;             // grains counted (after the post-unclog transient)
-  std::int64_t transient_grains = 0;  // grains that left in that transient, not counted
-  double mass_kg = 0;
-  double start_s = 0, end_s = 0;     // counting began / the last exit before the clog
+  std::int64_t size = 0;              // every grain that left, from start_s to the clog
+  std::int64_t transient_grains = 0;  // of which in the post-unclog transient
+  double mass_kg = 0, transient_mass_kg = 0;  // likewise
+  double start_s = 0, end_s = 0;      // the action (or resumed flow, or the opening) / the last exit
+  double flow_from_s = 0;             // the transient's end (start_s without one): flow rates from here
   std::int64_t arch_small = 0, arch_big = 0;  // the arch that ended it (-1: run ended flowing)
   std::uint8_t complete = 0;
   double duration_s() const { return end_s - start_s; }
+  double flow_rate_kg_per_s() const;  // after the transient; NaN without a grain after it
 };
 
 struct ArchRecord {
@@ -103,7 +121,7 @@ class Clogging final : public Observer {
   double interval_s_, rest_speed_m_s_, kick_speed_m_s_, m_small_;
   // State (all in checkpoints).
   std::uint8_t opened_ = 0, clogged_ = 0, flowed_since_unclog_ = 1, pending_stop_ = 0, stopped_ = 0;
-  double last_exit_s_ = 0, count_from_s_ = 0, last_t_s_ = 0;
+  double last_exit_s_ = 0, transient_end_s_ = 0, last_t_s_ = 0;
   AvalancheRecord cur_;
   std::vector<AvalancheRecord> avalanches_;
   std::vector<ArchRecord> arches_;

@@ -5,7 +5,7 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config git time
       libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
       libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbox2d-dev libboost-math-dev
-      python3 python3-matplotlib python3-numpy ffmpeg parallel "$@")
+      python3 python3-matplotlib python3-numpy python3-scipy ffmpeg parallel "$@")
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

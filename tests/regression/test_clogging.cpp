@@ -122,18 +122,27 @@ TEST(Clogging, WideOutletFlowsWithoutClogs) {
 }
 
 namespace {
-// After the first clog, the unclogging action makes grains leave again.
+// After the first clog, the unclogging action makes grains leave again; every avalanche
+// after it is whole: at least one grain (none would be a retry), the transient's among them.
 void expect_unclog_restarts_flow(const std::string& engine, Scene::Unclog how) {
   const Scene s = clog_scene(2, how);
   const RunOutcome r = run(s, engine);
   const Measurement& m = clogging(r);
   ASSERT_GE(m.values.at("clogs"), 1) << engine;
   std::int64_t after_first = 0;
+  std::vector<std::int64_t> complete;
   const auto& av = m.extra["avalanches"];
-  for (std::size_t k = 1; k < av.size(); ++k)
-    after_first += av[k]["size"].get<std::int64_t>() + av[k]["transient_grains"].get<std::int64_t>();
+  for (std::size_t k = 1; k < av.size(); ++k) {
+    const auto size = av[k]["size"].get<std::int64_t>(), tr = av[k]["transient_grains"].get<std::int64_t>();
+    after_first += size;
+    EXPECT_GE(size, 1) << engine << ": avalanche " << k;
+    EXPECT_LE(tr, size) << engine << ": avalanche " << k;
+    EXPECT_LE(av[k]["transient_mass_kg"].get<double>(), av[k]["mass_kg"].get<double>()) << engine;
+    if (av[k]["complete"].get<bool>()) complete.push_back(size);
+  }
   EXPECT_GT(after_first, 0) << engine << ": no grain left after the unclogging action";
   EXPECT_GE(av.size(), 2u) << engine;
+  EXPECT_EQ(m.extra["avalanche_sizes"].get<std::vector<std::int64_t>>(), complete) << engine;
 }
 }  // namespace
 

@@ -1,6 +1,6 @@
 // Clogging bookkeeping on hand-made snapshots: the arch finder picks the lowest chain
-// across the outlet; the observer's clock, rest test, transient, avalanche sizes,
-// retries and checkpoint round trip.
+// across the outlet; the observer's clock, rest test, transient, avalanche sizes (whole:
+// the transient's grains included), retries and checkpoint round trip.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -117,7 +117,7 @@ struct Script {
 };
 }  // namespace
 
-TEST(Clogging, CountsAvalanchesBetweenClogsAndSkipsTheTransient) {
+TEST(Clogging, CountsWholeAvalanchesBetweenClogsTheTransientIncluded) {
   Script sc;
   Clogging c(sc.scene, "");
   c.begin_phase(PhaseKind::open, sc.snap());
@@ -137,7 +137,7 @@ TEST(Clogging, CountsAvalanchesBetweenClogsAndSkipsTheTransient) {
   ASSERT_EQ(c.arches().size(), 1u);
   EXPECT_NEAR(c.arches()[0].blocked_since_s, 0.05, 1e-9);
   sc.remove(c, a.remove);
-  // Transient to t = 0.19: the 2 grains leaving in it do not count; then 3 do.
+  // Transient to t = 0.19: 2 grains leave in it, then 3: an avalanche of 5, 2 of them in the transient.
   sc.step(c, 1, PhaseKind::transient), sc.step(c, 1, PhaseKind::transient), sc.step(c, 0, PhaseKind::transient);
   for (int k = 0; k < 3; ++k) sc.step(c, 1);
   // Checkpoint in the middle of the cycle: a copy restored from it must behave identically.
@@ -170,11 +170,13 @@ TEST(Clogging, CountsAvalanchesBetweenClogsAndSkipsTheTransient) {
   ASSERT_EQ(c.avalanches().size(), 2u);
   const AvalancheRecord& b = c.avalanches()[1];
   EXPECT_TRUE(b.complete);
-  EXPECT_EQ(b.size, 3);
+  EXPECT_EQ(b.size, 5);  // k = 2 in the transient + m = 3 after it
   EXPECT_EQ(b.transient_grains, 2);
-  EXPECT_NEAR(b.start_s, 0.19, 1e-9);
+  EXPECT_NEAR(b.start_s, 0.16, 1e-9);      // the unclogging action
+  EXPECT_NEAR(b.flow_from_s, 0.19, 1e-9);  // the transient's end
   EXPECT_NEAR(b.end_s, 0.22, 1e-9);
-  EXPECT_NEAR(b.mass_kg, 3e-4, 1e-15);
+  EXPECT_NEAR(b.mass_kg, 5e-4, 1e-15);
+  EXPECT_NEAR(b.transient_mass_kg, 2e-4, 1e-15);
   // After the second removal nothing leaves (the arch grains stay removed, the reservoir
   // is not released): the next clog is a retry of a failed unclogging, not an avalanche.
   EXPECT_TRUE(c.arches()[2].retry);
@@ -183,9 +185,17 @@ TEST(Clogging, CountsAvalanchesBetweenClogsAndSkipsTheTransient) {
   Measurement m, md;
   c.write(m), d.write(md);
   EXPECT_EQ(m.extra.dump(), md.extra.dump());
-  EXPECT_EQ(m.extra["avalanche_sizes"], nlohmann::json::array({3}));
+  EXPECT_EQ(m.extra["avalanche_sizes"], nlohmann::json::array({5}));
   EXPECT_EQ(m.values["clogs"], 2);
+  EXPECT_EQ(m.values["unclog_retries"], double(c.arches().size() - 2));
   EXPECT_EQ(m.values["avalanches"], 1);
+  // Its record: the duration runs from the action, the flow rate only over the 3 grains
+  // after the transient (3 x 1e-4 kg of m_S grains in 0.03 s: 100 m_S/s).
+  const auto& rec = m.extra["avalanches"][1];
+  EXPECT_EQ(rec["size"], 5);
+  EXPECT_EQ(rec["transient_grains"], 2);
+  EXPECT_NEAR(rec["duration_s"].get<double>(), 0.06, 1e-9);
+  EXPECT_NEAR(rec["flow_rate_mS_per_s"].get<double>() * sc.scene.small_mass(), 3e-4 / 0.03, 1e-9);
   for (const auto& arch : m.extra["arches"]) {
     EXPECT_EQ(arch.size(), 4u);  // exactly t_s, end_s, grain_ids, species (hopper movie reads it)
     for (const char* k : {"t_s", "end_s", "grain_ids", "species"}) EXPECT_TRUE(arch.contains(k)) << k;
@@ -237,4 +247,95 @@ TEST(Clogging, DetectionOnlyEndsAClogWhenFlowResumesByItself) {
   // The last avalanche (flowing at the end) is recorded, not complete.
   EXPECT_EQ(m.extra["avalanches"].back()["size"], 2);
   EXPECT_FALSE(m.extra["avalanches"].back()["complete"].get<bool>());
+}
+
+namespace {
+// Opens, lets one grain out, waits for the first clog and removes its arch (the grains
+// come back): the observer at the start of the second avalanche's transient (t = 0.12).
+Actions first_clog_removed(Script& sc, Clogging& c) {
+  c.begin_phase(PhaseKind::open, sc.snap());
+  sc.step(c, 1);
+  Actions a;
+  while ((a = sc.step(c, 0)).remove.empty()) EXPECT_LT(sc.t, 1.0);
+  sc.remove(c, a.remove);
+  sc.restore_arch();
+  return a;
+}
+}  // namespace
+
+// Whole counting: an unclogging after which grains leave only in the transient, then a
+// clog, is an avalanche of those grains (not one of size 0, and not a retry).
+TEST(Clogging, AnAvalancheOfOnlyTransientGrainsHasTheirCount) {
+  Script sc;
+  Clogging c(sc.scene, "");
+  first_clog_removed(sc, c);
+  sc.step(c, 1, PhaseKind::unclog), sc.step(c, 1, PhaseKind::unclog);  // 2 grains in the 0.03 s transient
+  const std::size_t clogs = c.arches().size();
+  while (c.arches().size() == clogs) {
+    sc.step(c, 0);
+    ASSERT_LT(sc.t, 2.0);
+  }
+  EXPECT_FALSE(c.arches().back().retry);  // grains left (in the transient): the unclogging worked
+  ASSERT_EQ(c.avalanches().size(), 2u);
+  const AvalancheRecord& b = c.avalanches()[1];
+  EXPECT_TRUE(b.complete);
+  EXPECT_EQ(b.size, 2);
+  EXPECT_EQ(b.transient_grains, 2);
+  EXPECT_GT(b.duration_s(), 0);
+  Measurement m;
+  c.write(m);
+  EXPECT_EQ(m.extra["avalanche_sizes"], nlohmann::json::array({2}));
+  EXPECT_TRUE(std::isnan(m.extra["avalanches"][1]["flow_rate_mS_per_s"].get<double>()));  // none after the transient: null
+  EXPECT_EQ(m.values["unclog_retries"], 0);
+}
+
+// An unclogging after which no grain at all leaves (not even in the transient) failed: the
+// next clog is a retry, and no avalanche (of size 0 or any) is recorded; the avalanche
+// after the next, successful, unclogging starts at that action.
+TEST(Clogging, AnUncloggingWithNoExitIsARetryNotAnAvalanche) {
+  Script sc;
+  Clogging c(sc.scene, "");
+  first_clog_removed(sc, c);
+  Actions a;
+  while ((a = sc.step(c, 0)).remove.empty()) ASSERT_LT(sc.t, 2.0);  // nothing leaves: clogs again
+  ASSERT_EQ(c.arches().size(), 2u);
+  EXPECT_TRUE(c.arches()[1].retry);
+  EXPECT_EQ(c.avalanches().size(), 1u);  // only the first (from the opening)
+  EXPECT_EQ(c.completed(), 0);
+  const double retry_t = sc.t;
+  sc.remove(c, a.remove);
+  sc.restore_arch();
+  sc.step(c, 0, PhaseKind::unclog), sc.step(c, 1, PhaseKind::unclog), sc.step(c, 0, PhaseKind::unclog);
+  sc.step(c, 1), sc.step(c, 1);
+  while ((a = sc.step(c, 0)).remove.empty()) ASSERT_LT(sc.t, 3.0);
+  EXPECT_FALSE(c.arches()[2].retry);
+  ASSERT_EQ(c.avalanches().size(), 2u);
+  EXPECT_EQ(c.avalanches()[1].size, 3);
+  EXPECT_EQ(c.avalanches()[1].transient_grains, 1);
+  EXPECT_NEAR(c.avalanches()[1].start_s, retry_t, 1e-9);
+  Measurement m;
+  c.write(m);
+  EXPECT_EQ(m.values["clogs"], 2);
+  EXPECT_EQ(m.values["unclog_retries"], 1);
+  EXPECT_EQ(m.extra["avalanche_sizes"], nlohmann::json::array({3}));
+}
+
+// A checkpoint from before whole counting (its sizes leave out the transient) is refused
+// with a clear error, not read as whole sizes.
+TEST(Clogging, RefusesTheStateOfAnOlderCheckpoint) {
+  Script sc;
+  Clogging c(sc.scene, "");
+  first_clog_removed(sc, c);
+  std::stringstream ck;
+  c.save(ck);
+  std::string blob = ck.str();
+  blob[0] = 1;  // every older state began with the outlet counter's flag, 0 or 1
+  std::istringstream old(blob);
+  Clogging d(sc.scene, "");
+  try {
+    d.load(old);
+    FAIL() << "an older clogging state was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("before whole avalanche counting"), std::string::npos) << e.what();
+  }
 }
