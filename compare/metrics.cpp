@@ -3,10 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <set>
 
 #include "compare/stats.hpp"
@@ -16,8 +14,6 @@
 
 namespace hopper {
 namespace {
-
-static_assert(std::endian::native == std::endian::little, "fields.bin is little-endian float64");
 
 double combined_error(double ea, double eb) {
   const double va = std::isfinite(ea) ? ea * ea : 0, vb = std::isfinite(eb) ? eb * eb : 0;
@@ -332,43 +328,6 @@ std::vector<Metric> compare_sizes(const std::string& name, const std::vector<dou
   return {ks_m, mean_m};
 }
 
-FieldSet read_field_set(const Measurement& fields, const std::filesystem::path& dir) {
-  const auto& e = fields.extra;
-  const std::string where = (dir / "results.json").string();
-  FieldSet f;
-  try {
-    const std::string file = e.at("file").get<std::string>();
-    f.nx = e.at("nx").get<int>(), f.ny = e.at("ny").get<int>();
-    f.x0_mm = e.at("x0_mm").get<double>(), f.y0_mm = e.at("y0_mm").get<double>();
-    f.cell_mm = e.at("cell_mm").get<double>();
-    f.names = e.at("arrays").get<std::vector<std::string>>();
-    if (f.nx <= 0 || f.ny <= 0)
-      throw InputError(fmt::format("{}: fields.extra: nx, ny must be > 0, got {} x {}", where, f.nx, f.ny));
-    const std::filesystem::path path = dir / file;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(fmt::format("{}: cannot open the fields file (named by fields.extra.file in {})",
-                                          path.string(), where));
-    const std::size_t cells = std::size_t(f.nx) * std::size_t(f.ny);
-    const std::uintmax_t want = cells * f.names.size() * sizeof(double);
-    std::error_code ec;
-    const std::uintmax_t size = std::filesystem::file_size(path, ec);
-    if (ec || size != want)
-      throw InputError(fmt::format("{}: {} bytes, expected {} ({} arrays of {} x {} float64)", path.string(),
-                                   ec ? 0 : size, want, f.names.size(), f.nx, f.ny));
-    for (std::size_t k = 0; k < f.names.size(); ++k) {
-      std::vector<double> v(cells);
-      in.read(reinterpret_cast<char*>(v.data()), std::streamsize(cells * sizeof(double)));
-      if (!in) throw InputError(fmt::format("{}: cannot read array {}", path.string(), f.names[k]));
-      f.arrays.push_back(std::move(v));
-    }
-  } catch (const nlohmann::json::exception& x) {
-    throw InputError(fmt::format("{}: measurements.fields.extra: {} (needs file, nx, ny, x0_mm, y0_mm, cell_mm, "
-                                 "arrays)",
-                                 where, x.what()));
-  }
-  return f;
-}
-
 void compare_runs(const RunData& a, const RunData& b, const std::string& row, Comparison& out) {
   add_provenance(a.results, b.results, row, out);
   const auto& ra = a.results.measurements;
@@ -407,6 +366,19 @@ void compare_runs(const RunData& a, const RunData& b, const std::string& row, Co
       out.series.push_back({row, name + "." + k, sa.unit, a.results.t_s, sa.values, b.results.t_s, vb});
     }
     if (name == "fields" && ma.extra.contains("file") && mb.extra.contains("file")) {
+      // A results.json copied without its fields.bin: the rest is still compared (io/fields_io.hpp).
+      std::string missing;
+      for (const auto& [m, dir] : {std::pair{&ma, &a.dir}, std::pair{&mb, &b.dir}}) {
+        const auto file = fields_file(*m, *dir);
+        std::error_code ec;
+        if (!file.empty() && !std::filesystem::exists(file, ec) && (m == &ma || *dir != a.dir))  // once per file
+          missing += fmt::format("{}{} missing beside {}", missing.empty() ? "" : "; ", file.filename().string(),
+                                 (*dir / "results.json").string());
+      }
+      if (!missing.empty()) {
+        out.notes.push_back(fmt::format("{}{}: field metrics not compared", row.empty() ? "" : row + ": ", missing));
+        continue;
+      }
       const FieldSet fa = read_field_set(ma, a.dir), fb = read_field_set(mb, b.dir);
       for (std::size_t i = 0; i < fa.names.size(); ++i) {
         const auto j = std::find(fb.names.begin(), fb.names.end(), fa.names[i]);

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "io/fields_io.hpp"
 #include "io/results_record.hpp"
 
 namespace hopper {
@@ -111,19 +112,6 @@ struct RunData {
   Results results;
   std::filesystem::path dir;
 };
-
-// The field arrays of a run's "fields" measurement, read from its sidecar file.
-struct FieldSet {
-  int nx = 0, ny = 0;
-  double x0_mm = 0, y0_mm = 0, cell_mm = 0;
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> arrays;  // names.size() arrays of nx * ny
-};
-
-// Reads dir/extra.file (raw little-endian float64 arrays, one after another, layout in
-// the "fields" extra); throws InputError naming the file when it is missing, its extra is
-// malformed or its size is not arrays * nx * ny * 8 bytes.
-FieldSet read_field_set(const Measurement& fields, const std::filesystem::path& dir);
 
 double relative_difference(double a, double b);
 

@@ -8,6 +8,7 @@
 
 #include "core/input_error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json_file.hpp"
 
 namespace hopper {
 namespace {
@@ -15,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json num(double v) { return json_number(v); }
 
 std::string g(double v, int digits = 6) {
   if (std::isnan(v)) return "NaN";
@@ -29,8 +30,8 @@ std::string with_error(double v, double e, const char* pm) {
 }
 
 std::string label(const Metric& m) {
-  std::string s = m.row.empty() ? m.name : m.row + "/" + m.name;
-  if (!m.unit.empty() && m.unit != "-") s += " [" + m.unit + "]";
+  std::string s = m.row.empty() ? m.name : fmt::format("{}/{}", m.row, m.name);
+  if (!m.unit.empty() && m.unit != "-") s += fmt::format(" [{}]", m.unit);
   return s;
 }
 
@@ -63,7 +64,7 @@ std::string verdict_text(const Metric& m) {
 }
 
 std::string safe_name(const std::string& row, const std::string& name) {
-  std::string s = row.empty() ? name : row + "_" + name;
+  std::string s = row.empty() ? name : fmt::format("{}_{}", row, name);
   for (char& c : s)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
   return s;
@@ -80,10 +81,14 @@ Counts count(const Comparison& c) {
   return n;
 }
 
-std::string md_cell(std::string s) {
+std::string md_cell(const std::string& s) {
   std::string out;
-  for (char ch : s) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  for (char ch : s) out.append(ch == '|' ? "\\|" : std::string_view(&ch, 1));
   return out;
+}
+
+std::string fail_text(const Metric& m) {
+  return m.reason.empty() ? std::string("**FAIL**") : fmt::format("**FAIL** ({})", m.reason);
 }
 
 }  // namespace
@@ -107,48 +112,24 @@ std::string terminal_table(const Comparison& c) {
       line += k < 5 ? fmt::format("{:<{}}  ", r[k], width[k]) : r[k];
     out += line + "\n";
   }
-  for (const auto& n : c.notes) out += "note: " + n + "\n";
+  for (const auto& n : c.notes) out += fmt::format("note: {}\n", n);
   const Counts n = count(c);
   out += fmt::format("{}: {} pass, {} fail, {} info\n", overall_pass(c) ? "PASS" : "FAIL", n.pass, n.fail, n.info);
   return out;
 }
 
-json verdict_json(const Comparison& c, const ToleranceSet& set) {
-  json metrics = json::array();
-  for (const auto& m : c.metrics)
-    metrics.push_back({{"row", m.row},
-                       {"name", m.name},
-                       {"kind", kind_name(m.kind)},
-                       {"unit", m.unit},
-                       {"a", num(m.a)},
-                       {"b", num(m.b)},
-                       {"err_a", num(m.err_a)},
-                       {"err_b", num(m.err_b)},
-                       {"difference", num(m.difference)},
-                       {"difference_err", num(m.difference_err)},
-                       {"relative", num(m.relative)},
-                       {"z", num(m.z)},
-                       {"p_value", num(m.p_value)},
-                       {"rms", num(m.rms)},
-                       {"max_abs", num(m.max_abs)},
-                       {"rel_rms", num(m.rel_rms)},
-                       {"test", m.test},
-                       {"not_compared", m.not_compared},
-                       {"verdict", verdict_name(m.verdict)},
-                       {"rule", m.rule},
-                       {"reason", m.reason}});
-  json prov = json::array();
-  for (const auto& p : c.provenance)
-    prov.push_back({{"row", p.row}, {"what", p.what}, {"a", p.a}, {"b", p.b}, {"equal", p.equal}});
+VerdictFile verdict_record(const Comparison& c, const ToleranceSet& set) {
+  VerdictFile v;
+  v.a = c.label_a, v.b = c.label_b, v.tolerances = set.source, v.overall_pass = overall_pass(c);
   const Counts n = count(c);
-  return {{"a", c.label_a},
-          {"b", c.label_b},
-          {"tolerances", set.source},
-          {"overall_pass", overall_pass(c)},
-          {"counts", {{"pass", n.pass}, {"fail", n.fail}, {"info", n.info}}},
-          {"provenance", prov},
-          {"metrics", metrics},
-          {"notes", c.notes}};
+  v.pass = n.pass, v.fail = n.fail, v.info = n.info;
+  for (const auto& p : c.provenance) v.provenance.push_back({p.row, p.what, p.a, p.b, p.equal});
+  for (const auto& m : c.metrics)
+    v.metrics.push_back({m.row, m.name, kind_name(m.kind), m.unit, m.a, m.b, m.err_a, m.err_b, m.difference,
+                         m.difference_err, m.relative, m.z, m.p_value, m.rms, m.max_abs, m.rel_rms, m.test,
+                         m.not_compared, verdict_name(m.verdict), m.rule, m.reason});
+  v.notes = c.notes;
+  return v;
 }
 
 json write_plot_plan(const Comparison& c, const std::string& dir) {
@@ -178,7 +159,7 @@ json write_plot_plan(const Comparison& c, const std::string& dir) {
     for (double v : p.a.x) x.push_back(num(v));
     profiles.push_back({{"row", p.row}, {"name", p.name}, {"x_name", p.a.x_name}, {"x_unit", p.a.x_unit},
                         {"unit", p.a.unit}, {"x", x}, {"a", side_json(p.a)}, {"b", side_json(p.b)},
-                        {"test", test_of(p.row, p.name)}, {"png", "profile_" + safe_name(p.row, p.name) + ".png"}});
+                        {"test", test_of(p.row, p.name)}, {"png", fmt::format("profile_{}.png", safe_name(p.row, p.name))}});
   }
   json series = json::array();
   for (const auto& s : c.series) {
@@ -188,7 +169,7 @@ json write_plot_plan(const Comparison& c, const std::string& dir) {
       return j;
     };
     json item = {{"row", s.row}, {"name", s.name}, {"unit", s.unit}, {"t_a", arr(s.t_a)}, {"a", arr(s.a)},
-                 {"t_b", arr(s.t_b)}, {"b", arr(s.b)}, {"png", "series_" + safe_name(s.row, s.name) + ".png"}};
+                 {"t_b", arr(s.t_b)}, {"b", arr(s.b)}, {"png", fmt::format("series_{}.png", safe_name(s.row, s.name))}};
     // The estimate of the same name (the series' block-averaged mean): drawn as bands.
     for (const auto& m : c.metrics)
       if (m.row == s.row && m.name == s.name && m.kind == MetricKind::estimate) {
@@ -220,7 +201,7 @@ json write_plot_plan(const Comparison& c, const std::string& dir) {
   for (const auto& s : c.sizes)
     if (!ignored(s.row, s.name))
       sizes.push_back({{"row", s.row}, {"name", s.name}, {"a", s.a}, {"b", s.b}, {"test", test_of(s.row, s.name)},
-                     {"png", "sizes_" + safe_name(s.row, s.name) + ".png"}});
+                     {"png", fmt::format("sizes_{}.png", safe_name(s.row, s.name))}});
   plan["profiles"] = profiles, plan["series"] = series, plan["fields"] = fields, plan["sizes"] = sizes;
   return plan;
 }
@@ -230,13 +211,13 @@ std::string markdown_report(const Comparison& c, const ToleranceSet& set, const 
   std::string md = fmt::format("# Comparison: {} against {}\n\n", c.label_a, c.label_b);
   md += fmt::format("**{}**: {} pass, {} fail, {} info. Tolerances: `{}`{}.\n\n", overall_pass(c) ? "PASS" : "FAIL",
                     n.pass, n.fail, n.info, set.source,
-                    set.description.empty() ? "" : " (" + set.description + ")");
+                    set.description.empty() ? std::string() : fmt::format(" ({})", set.description));
   md += "Generated by `hopper compare` (compare/report.cpp); verdict.json holds every number.\n\n";
   const bool rows = std::any_of(c.provenance.begin(), c.provenance.end(), [](const auto& p) { return !p.row.empty(); });
   md += fmt::format("## Provenance (information, not verdicts)\n\n|{} what | A | B | equal |\n|{} --- | --- | --- | --- |\n",
                     rows ? " row |" : "", rows ? " --- |" : "");
   for (const auto& p : c.provenance)
-    md += fmt::format("|{} {} | {} | {} | {} |\n", rows ? " " + md_cell(p.row) + " |" : "", p.what, md_cell(p.a),
+    md += fmt::format("|{} {} | {} | {} | {} |\n", rows ? fmt::format(" {} |", md_cell(p.row)) : std::string(), p.what, md_cell(p.a),
                       md_cell(p.b), p.equal ? "yes" : "**no**");
   md += "\n## Metrics\n\nA - B with its combined error and the relative difference |A - B| / max(|A|, |B|). "
         "Profiles: A and B at the worst point. Fields: means over the cells both grids fill.\n\n"
@@ -244,12 +225,11 @@ std::string markdown_report(const Comparison& c, const ToleranceSet& set, const 
   for (const auto& m : c.metrics)
     md += fmt::format("| `{}` | {} | {} | {} | {} | {} | `{}` |\n", md_cell(label(m)), side(m, true, "±"),
                       side(m, false, "±"), difference(m, "±"), md_cell(test_text(m)),
-                      md_cell(m.verdict == Verdict::fail ? "**FAIL**" + (m.reason.empty() ? "" : " (" + m.reason + ")")
-                                                         : verdict_text(m)),
+                      md_cell(m.verdict == Verdict::fail ? fail_text(m) : verdict_text(m)),
                       m.rule.empty() ? "-" : m.rule);
   if (!c.notes.empty()) {
     md += "\n## Notes\n\n";
-    for (const auto& note : c.notes) md += "- " + md_cell(note) + "\n";
+    for (const auto& note : c.notes) md += fmt::format("- {}\n", md_cell(note));
   }
   const bool any_plot = !plan["profiles"].empty() || !plan["series"].empty() || !plan["fields"].empty() ||
                         !plan["sizes"].empty();
@@ -263,7 +243,7 @@ std::string markdown_report(const Comparison& c, const ToleranceSet& set, const 
       for (const auto& p : plan[key]) {
         const std::string name = p["row"].get<std::string>().empty()
                                      ? p["name"].get<std::string>()
-                                     : p["row"].get<std::string>() + "/" + p["name"].get<std::string>();
+                                     : fmt::format("{}/{}", p["row"].get<std::string>(), p["name"].get<std::string>());
         md += fmt::format("![{}]({})\n\n", name, p["png"].get<std::string>());
       }
     };
@@ -290,7 +270,7 @@ void write_report(const Comparison& c, const ToleranceSet& set, const std::strin
   if (plots && any_plot) drawn = plots(plan_path) == 0;
   if (!plots) drawn = false;
   write_atomic_text((fs::path(dir) / "REPORT.md").string(), markdown_report(c, set, plan, drawn));
-  write_atomic_text((fs::path(dir) / "verdict.json").string(), verdict_json(c, set).dump(1) + "\n");
+  write_verdict((fs::path(dir) / "verdict.json").string(), verdict_record(c, set));
 }
 
 }  // namespace hopper

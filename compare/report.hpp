@@ -16,6 +16,7 @@
 
 #include "compare/metrics.hpp"
 #include "compare/tolerances.hpp"
+#include "io/verdict_io.hpp"
 
 namespace hopper {
 
@@ -24,7 +25,7 @@ using PlotRunner = std::function<int(const std::string& plan_path)>;
 
 bool overall_pass(const Comparison& c);  // no metric FAILs
 std::string terminal_table(const Comparison& c);
-nlohmann::json verdict_json(const Comparison& c, const ToleranceSet& set);
+VerdictFile verdict_record(const Comparison& c, const ToleranceSet& set);  // verdict.json (io/verdict_io.hpp)
 // `pngs_drawn`: whether the plot tool succeeded (the report then links the PNGs).
 std::string markdown_report(const Comparison& c, const ToleranceSet& set, const nlohmann::json& plan,
                             bool pngs_drawn);

@@ -1,10 +1,12 @@
-// Two sweeps compared row by row. A sweep directory (`hopper sweep --out DIR`) holds
-// table.json: an array of rows {"name", "dir", "results"} (results: the run's results.json;
-// relative paths are taken from the sweep directory first, then as given; without
-// "results", DIR/<dir>/results.json). Rows are matched by name; a row in one sweep only
-// is noted, not judged. When both hold beverloo.json ({"C": {"value", "stderr"},
-// "k": {"value", "stderr"}}, the fit of W = C rho g^1/2 (D - k d)^3/2 over the rows), C
-// and k are compared by Welch's test in the normal limit (a fit's error has no block count).
+// Two studies compared row by row: sweep folders (`hopper sweep --out DIR`: table.json,
+// read by io/sweep_table_io) or clogging studies (`hopper clog-study --out DIR`:
+// clogging_study.json, read by io/clog_study_io). Run paths are resolved relative to the
+// study file, so a committed or copied study compares with a new run of it. Rows are
+// matched by name; a row in one study only is noted, not judged. When both sweeps hold
+// beverloo.json (io/beverloo_io, the file the sweep merge writes), each fit group (engine,
+// X_B, gamma, d) in both has its C and k compared by Welch's test in the normal limit (a
+// fit's error has no block count), as metrics "beverloo.C" and "beverloo.k" of row
+// "beverloo <group>".
 #pragma once
 #include <string>
 
@@ -12,11 +14,11 @@
 
 namespace hopper {
 
-bool is_sweep_dir(const std::string& path);  // a directory with table.json
+bool is_sweep_dir(const std::string& path);  // a directory with table.json or clogging_study.json
 
 // Appends every matched row's metrics (Metric::row = the row name) and the Beverloo
-// metrics "beverloo.C", "beverloo.k" to `out`. Throws InputError naming the file for a
-// table.json that is not such an array, or a row whose results cannot be read.
+// metrics to `out`. Throws InputError naming the file for a study file that is not of its
+// format, or a row whose results cannot be read.
 void compare_sweeps(const std::string& dir_a, const std::string& dir_b, Comparison& out);
 
 }  // namespace hopper

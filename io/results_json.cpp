@@ -7,25 +7,18 @@
 
 #include "atomic_file.hpp"
 #include "core/input_error.hpp"
+#include "io/json_file.hpp"
 
 namespace hopper {
 namespace {
 
 using nlohmann::json;
 
-// NaN is not JSON: written as null, read back as NaN.
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-double get_num(const json& j) { return j.is_number() ? j.get<double>() : NAN; }
-json nums(const std::vector<double>& v) {
-  json a = json::array();
-  for (double x : v) a.push_back(num(x));
-  return a;
-}
-std::vector<double> get_nums(const json& j) {
-  std::vector<double> v;
-  for (const auto& x : j) v.push_back(get_num(x));
-  return v;
-}
+// NaN is not JSON: written as null, read back as NaN (io/json_file.hpp).
+json num(double v) { return json_number(v); }
+double get_num(const json& j) { return number_or_nan(j); }
+json nums(const std::vector<double>& v) { return json_numbers(v); }
+std::vector<double> get_nums(const json& j) { return numbers_or_nan(j); }
 
 json to_json(const Measurement& m) {
   json j = json::object();
@@ -224,17 +217,9 @@ Results results_from_json(const json& j, const std::string& where) {
 Results read_results(const std::string& path) {
   std::string file = path;
   if (std::filesystem::is_directory(path)) file = (std::filesystem::path(path) / "results.json").string();
-  std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open the results file", file));
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(fmt::format("{}: not valid JSON: {}", file, e.what()));
-  }
-  return results_from_json(j, file);
+  return results_from_json(read_json_file(file, "the results file"), file);
 }
 
-void write_results(const std::string& path, const Results& r) { write_atomic_text(path, to_json(r).dump(1) + "\n"); }
+void write_results(const std::string& path, const Results& r) { write_json_file(path, to_json(r)); }
 
 }  // namespace hopper

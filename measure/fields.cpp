@@ -5,7 +5,7 @@
 
 #include "core/binary_io.hpp"
 #include "disk_area.hpp"
-#include "io/atomic_file.hpp"
+#include "io/fields_io.hpp"
 
 namespace hopper {
 
@@ -106,13 +106,8 @@ void Fields::write(Measurement& m) const {
   if (samples_ == 0) return;
   const FieldArrays f = arrays();
   if (!out_dir_.empty())
-    write_atomic(
-        out_dir_ + "/" + kFile,
-        [&](std::ostream& o) {
-          for (const auto* v : {&f.packing, &f.vx_m_s, &f.vy_m_s, &f.force_mS_gstar, &f.packing_stderr, &f.vy_stderr_m_s})
-            o.write(reinterpret_cast<const char*>(v->data()), std::streamsize(v->size() * sizeof(double)));
-        },
-        true);
+    write_fields_file(out_dir_ + "/" + kFile,
+                      {&f.packing, &f.vx_m_s, &f.vy_m_s, &f.force_mS_gstar, &f.packing_stderr, &f.vy_stderr_m_s});
   m.extra["file"] = out_dir_.empty() ? "" : kFile;
   m.extra["nx"] = nx_;
   m.extra["ny"] = ny_;

@@ -3,13 +3,15 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "core/scene_reader.hpp"
 #include "io/atomic_file.hpp"
+#include "io/clog_study_io.hpp"
+#include "io/sweep_table_io.hpp"
+#include "measure/beverloo_fit.hpp"
 #include "measure/avalanche_stats.hpp"
 
 namespace hopper {
@@ -60,11 +62,23 @@ Measurement with_stats(Measurement m) {
   }
   return m;
 }
-nlohmann::json finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+// Engine, X_B and D/d from the run itself (its results.json), not from its folder's name:
+// D/d to the 6 digits the outlet was set with (clog_study_rows).
+bool run_point(const Results& res, const std::string& where, std::string& engine, double& xb, double& ratio) {
+  try {
+    const Scene s = parse_scene(res.scene.resolved_toml, where);
+    engine = res.engine, xb = s.grains.big_mass_fraction;
+    const double d_m = mass_mean_diameter(xb, s.grains.small_diameter_m, s.big_diameter());
+    ratio = std::stod(fmt::format("{:.6g}", s.hopper.outlet_m / d_m));
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
 }  // namespace
 
 std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::string& out_dir) {
-  nlohmann::json rows = nlohmann::json::array(), fits = nlohmann::json::array();
+  ClogStudyFile study;
   std::map<std::pair<std::string, double>, std::vector<MeanSizePoint>> groups;
   std::string md = "| run | D/d | avalanches | clogs | <s> (grains) | 95 % CI | rel. err | tail s_tail | p_clog/grain "
                    "| flow (m_S/s) | wall s / avalanche | stopped at |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -73,74 +87,68 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
     const auto it = r.results.measurements.find("clogging");
     if (it == r.results.measurements.end()) continue;
     const Measurement m = with_stats(it->second);
-    char engine[32] = {};
-    double xb = NAN, ratio = NAN;
-    if (std::sscanf(r.row.name.c_str(), "%31[a-z0-9]_xb%lf_r%lf", engine, &xb, &ratio) != 3) continue;
-    const double n = val(m, "avalanches"), mean = val(m, "mean_size"), sd = val(m, "size_sd");
-    const double clogs = val(m, "clogs");
+    ClogStudyRow w;
+    if (!run_point(r.results, r.dir + "/results.json", w.engine, w.big_mass_fraction, w.d_over_dm)) continue;
+    w.name = r.row.name, w.dir = table_relative(out_dir, r.dir);
+    w.avalanches = val(m, "avalanches"), w.mean_size = val(m, "mean_size"), w.clogs = val(m, "clogs");
+    const double n = w.avalanches, mean = w.mean_size, sd = val(m, "size_sd");
     // The measured phase's wall time adds up over resumes; wall_s is the last process's only.
-    const double wall = std::max(r.results.timing.measured_wall_s, r.results.timing.wall_s);
-    const double wall_per = wall / std::max(1.0, clogs);
+    w.wall_s = std::max(r.results.timing.measured_wall_s, r.results.timing.wall_s);
+    w.wall_per_avalanche_s = w.wall_s / std::max(1.0, w.clogs);
+    w.sim_s = r.results.timing.measured_sim_s;
     // Why the run stopped: N avalanches, the target error on <s>, or the cap on simulated time.
     double target = 0;
     try {
       target = parse_scene(r.results.scene.resolved_toml, r.row.name).clog.target_rel_error;
     } catch (const InputError&) {
     }
-    const double rel = val(m, "mean_size_rel_error");
-    const char* stop = n >= val(m, "target_avalanches")                  ? "N"
-                       : target > 0 && n >= 10 && rel <= target + 1e-12 ? "target"
-                                                                          : "cap";
-    const Estimate& f = r.results.outlet_flow();
-    rows.push_back({{"name", r.row.name}, {"engine", engine}, {"big_mass_fraction", xb}, {"d_over_dm", ratio},
-                    {"avalanches", n}, {"clogs", clogs}, {"mean_size", finite(mean)},
-                    {"mean_size_ci", {finite(val(m, "mean_size_ci_lower")), finite(val(m, "mean_size_ci_upper"))}},
-                    {"mean_size_stderr", finite(sd / std::sqrt(n))}, {"rel_error", finite(val(m, "mean_size_rel_error"))},
-                    {"tail_scale", finite(val(m, "tail_scale"))}, {"tail_scale_err", finite(val(m, "tail_scale_err"))},
-                    {"clog_probability_per_grain", finite(val(m, "clog_probability_per_grain"))},
-                    {"clog_probability_ci", {finite(val(m, "clog_probability_per_grain_lower")),
-                                             finite(val(m, "clog_probability_per_grain_upper"))}},
-                    {"flow_rate_mS_per_s", finite(f.mean)}, {"wall_s", wall},
-                    {"sim_s", r.results.timing.measured_sim_s}, {"wall_per_avalanche_s", wall_per},
-                    {"reached_target", std::string(stop) != "cap"}, {"stopped_at", stop},
-                    {"avalanche_sizes", m.extra.value("avalanche_sizes", nlohmann::json::array())}});
-    md += fmt::format("| {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} | {:.0f} | {:.1f} | {} |\n", r.row.name, ratio, n,
-                      clogs, std::isfinite(mean) ? fmt::format("{:.1f}", mean) : "-",
-                      std::isfinite(mean) ? fmt::format("[{:.1f}, {:.1f}]", val(m, "mean_size_ci_lower"),
-                                                        val(m, "mean_size_ci_upper"))
+    w.rel_error = val(m, "mean_size_rel_error");
+    w.stopped_at = n >= val(m, "target_avalanches")                      ? "N"
+                   : target > 0 && n >= 10 && w.rel_error <= target + 1e-12 ? "target"
+                                                                            : "cap";
+    w.reached_target = w.stopped_at != "cap";
+    w.mean_size_ci_lower = val(m, "mean_size_ci_lower"), w.mean_size_ci_upper = val(m, "mean_size_ci_upper");
+    w.mean_size_stderr = sd / std::sqrt(n);
+    w.tail_scale = val(m, "tail_scale"), w.tail_scale_err = val(m, "tail_scale_err");
+    w.clog_probability = val(m, "clog_probability_per_grain");
+    w.clog_probability_lower = val(m, "clog_probability_per_grain_lower");
+    w.clog_probability_upper = val(m, "clog_probability_per_grain_upper");
+    w.flow_rate = r.results.outlet_flow().mean;
+    w.avalanche_sizes = m.extra.value("avalanche_sizes", std::vector<std::int64_t>{});
+    md += fmt::format("| {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} | {:.0f} | {:.1f} | {} |\n", w.name,
+                      w.d_over_dm, n, w.clogs, std::isfinite(mean) ? fmt::format("{:.1f}", mean) : "-",
+                      std::isfinite(mean) ? fmt::format("[{:.1f}, {:.1f}]", w.mean_size_ci_lower, w.mean_size_ci_upper)
                                           : "-",
-                      std::isfinite(mean) ? fmt::format("{:.0f} %", 100 * val(m, "mean_size_rel_error")) : "-",
-                      std::isfinite(val(m, "tail_scale")) ? fmt::format("{:.1f} +- {:.1f}", val(m, "tail_scale"),
-                                                                         val(m, "tail_scale_err"))
-                                                           : "-",
-                      std::isfinite(mean) ? fmt::format("{:.3g}", val(m, "clog_probability_per_grain")) : "-",
-                      f.mean, wall_per, stop);
-    if (n >= 2 && mean > 0 && sd > 0) groups[{engine, xb}].push_back({ratio, mean, sd / std::sqrt(n)});
+                      std::isfinite(mean) ? fmt::format("{:.0f} %", 100 * w.rel_error) : "-",
+                      std::isfinite(w.tail_scale) ? fmt::format("{:.1f} +- {:.1f}", w.tail_scale, w.tail_scale_err)
+                                                  : "-",
+                      std::isfinite(mean) ? fmt::format("{:.3g}", w.clog_probability) : "-", w.flow_rate,
+                      w.wall_per_avalanche_s, w.stopped_at);
+    if (n >= 2 && mean > 0 && sd > 0) groups[{w.engine, w.big_mass_fraction}].push_back({w.d_over_dm, mean, sd / std::sqrt(n)});
+    study.rows.push_back(std::move(w));
   }
   md += "\n";
   for (const auto& [key, pts] : groups) {
-    nlohmann::json fj = {{"engine", key.first}, {"big_mass_fraction", key.second}, {"points", pts.size()}};
+    ClogStudyFit ft;
+    ft.engine = key.first, ft.big_mass_fraction = key.second, ft.points = pts.size();
     md += fmt::format("**{} X_B = {:g}**: ", key.first, key.second);
     try {
       const MeanSizeLawFits lf = fit_mean_size_laws(pts);
       const auto& p = lf.power_law;
       const auto& e = lf.exponential;
-      fj["power_law"] = {{"a", p.a}, {"a_err", p.a_err}, {"r_c", p.r_c}, {"r_c_err", p.r_c_err}, {"gamma", p.gamma},
-                         {"gamma_err", p.gamma_err}, {"chi2", p.chi2}, {"ndf", p.ndf}, {"p_value", finite(p.p_value)},
-                         {"r_c_at_bound", p.r_c_at_bound}};
-      fj["exponential"] = {{"b", e.b}, {"b_err", e.b_err}, {"a", e.a}, {"a_err", e.a_err}, {"chi2", e.chi2},
-                           {"ndf", e.ndf}, {"p_value", finite(e.p_value)}};
-      fj["summary"] = lf.summary;
+      ft.power_law = ClogPowerLawFit{p.a, p.a_err, p.r_c, p.r_c_err, p.gamma, p.gamma_err, p.chi2, p.p_value, p.ndf,
+                                     p.r_c_at_bound};
+      ft.exponential = ClogExponentialFit{e.b, e.b_err, e.a, e.a_err, e.chi2, e.p_value, e.ndf};
+      ft.summary = lf.summary;
       md += lf.summary + "\n\n";  // both fits with their chi^2 and which fits better
     } catch (const std::invalid_argument& ex) {
-      fj["error"] = ex.what();
+      ft.error = ex.what();
       md += fmt::format("no fit ({})\n\n", ex.what());
     }
-    fits.push_back(fj);
+    study.fits.push_back(std::move(ft));
   }
-  const nlohmann::json out = {{"rows", rows}, {"fits", fits}};
-  write_atomic_text(out_dir + "/clogging_study.json", out.dump(1) + "\n");
-  write_atomic_text(out_dir + "/clogging_study.md", "# Clogging study\n\n" + md);
+  write_clog_study(out_dir + "/clogging_study.json", study);
+  write_atomic_text(out_dir + "/clogging_study.md", std::string("# Clogging study\n\n").append(md));
   return md;
 }
 

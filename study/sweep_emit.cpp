@@ -16,13 +16,14 @@ std::string quote(const std::string& s) {  // for a POSIX shell
                         std::string::npos)
     return s;
   std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+  for (char c : s) c == '\'' ? q.append("'\\''") : q.append(1, c);
+  q.push_back('\'');
+  return q;
 }
 
 std::string command(const std::string& exe, const std::vector<std::string>& args) {
   std::string c = quote(exe);
-  for (const auto& a : args) c += " " + quote(a);
+  for (const auto& a : args) c.append(" ").append(quote(a));
   return c;
 }
 

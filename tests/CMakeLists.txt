@@ -1,5 +1,5 @@
 include(GoogleTest)
-foreach(kind unit analytic regression alloc)
+foreach(kind unit analytic regression alloc contract)
   file(GLOB SRC CONFIGURE_DEPENDS ${kind}/*.cpp)
   if(SRC)
     add_executable(test_${kind} ${SRC})

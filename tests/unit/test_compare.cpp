@@ -14,6 +14,7 @@
 #include "compare/sweep_tables.hpp"
 #include "compare/tolerances.hpp"
 #include "core/input_error.hpp"
+#include "io/beverloo_io.hpp"
 #include "io/results_json.hpp"
 
 namespace hopper {
@@ -199,6 +200,17 @@ TEST(CompareMetrics, FieldsFromTheSidecarFile) {
   fs::resize_file(t.path / "b" / "fields.bin", 40);
   const std::string err = input_error([&] { read_field_set(b.measurements["fields"], t.path / "b"); });
   EXPECT_NE(err.find("fields.bin: 40 bytes, expected 96"), std::string::npos) << err;
+  // A results.json copied without its fields.bin: a note, and no field metric.
+  fs::remove(t.path / "b" / "fields.bin");
+  Comparison c3;
+  compare_runs({a, t.path / "a"}, {b, t.path / "b"}, "", c3);
+  ASSERT_EQ(c3.notes.size(), 1u);
+  EXPECT_NE(c3.notes[0].find("fields.bin missing beside " + (t.path / "b" / "results.json").string() +
+                             ": field metrics not compared"),
+            std::string::npos)
+      << c3.notes[0];
+  EXPECT_THROW(find(c3, "fields.packing_fraction"), std::runtime_error);
+  EXPECT_EQ(find(c3, "outlet_flow.flow_rate").difference, 0.0);  // the rest compared
 }
 
 TEST(CompareMetrics, AvalancheSizesKsAndMeans) {
@@ -418,9 +430,10 @@ TEST(CompareSweeps, RowsMatchedByNameAndBeverloo) {
     if (side == std::string("B")) table.push_back({{"name", "D20"}, {"dir", "D10"}});
     std::ofstream(s / "table.json") << table.dump();
     const double c = side == std::string("A") ? 0.58 : 0.64;
-    std::ofstream(s / "beverloo.json") << nlohmann::json{{"C", {{"value", c}, {"stderr", 0.02}}},
-                                                         {"k", {{"value", 1.5}, {"stderr", 0.1}}}}
-                                              .dump();
+    BeverlooFitRecord fit;  // the format the sweep merge writes (io/beverloo_io.hpp)
+    fit.engine = "dem", fit.x_b = 0, fit.size_ratio = 1.2, fit.d_mm = 2;
+    fit.c = c, fit.c_err = 0.02, fit.k = 1.5, fit.k_err = 0.1;
+    write_beverloo((s / "beverloo.json").string(), {fit});
   }
   ASSERT_TRUE(is_sweep_dir((t.path / "A").string()));
   const Comparison c = compare_paths((t.path / "A").string(), (t.path / "B").string());
@@ -432,6 +445,7 @@ TEST(CompareSweeps, RowsMatchedByNameAndBeverloo) {
     }
   EXPECT_EQ(d14, 1);
   EXPECT_NEAR(find(c, "beverloo.C").z, 0.06 / std::sqrt(0.0008), 1e-9);
+  EXPECT_EQ(find(c, "beverloo.C").row, "beverloo dem X_B 0 gamma 1.2 d 2 mm");
   EXPECT_EQ(find(c, "beverloo.k").difference, 0.0);
   ASSERT_EQ(c.notes.size(), 1u);
   EXPECT_NE(c.notes[0].find("row D20: in B"), std::string::npos);

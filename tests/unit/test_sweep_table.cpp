@@ -1,6 +1,9 @@
 // The sweep merge's Beverloo groups: runs that differ only in D (and the seed) make one
 // fit; another hopper width, or another measurement setting, makes another group. Flow
-// rates drawn from Q = C sqrt(g) (D - k d)^1.5 give back the k they were made with.
+// rates drawn from Q = C sqrt(g) (D - k d)^1.5 give back the k they were made with. The
+// table and the fits come back through their one reader (io/sweep_table_io, io/beverloo_io),
+// run paths relative to the table's folder.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +11,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "io/beverloo_io.hpp"
+#include "io/sweep_table_io.hpp"
 #include "study/sweep_table.hpp"
 
 using namespace hopper;
@@ -40,12 +45,51 @@ TEST(SweepTable, BeverlooGroupsDifferOnlyInTheOutlet) {
     runs.push_back(run("w24_d" + std::to_string(int(D)), D, 24, law(D), int(D) % 2 + 1));  // two seeds: pooled
     runs.push_back(run("w30_d" + std::to_string(int(D)), D, 30, 1.1 * law(D)));              // another width
   }
-  merge_sweep(f, dir.string(), runs);
-  std::ifstream in(dir / "beverloo.json");
-  const auto fits = nlohmann::json::parse(in)["fits"];
-  ASSERT_EQ(fits.size(), 2u) << fits.dump(1);  // one curve per width, not one of eight points
+  for (auto& r : runs) r.dir = (dir / r.row.name).string();
+  const std::string md = merge_sweep(f, dir.string(), runs);
+  const auto fits = read_beverloo((dir / "beverloo.json").string());
+  ASSERT_EQ(fits.size(), 2u);  // one curve per width, not one of eight points
   for (const auto& fit : fits) {
-    EXPECT_EQ(fit["points"], 4);
-    EXPECT_NEAR(fit["k"].get<double>(), k, 1e-6);  // Q x 1.1 changes C, not k
+    EXPECT_EQ(fit.points, 4);
+    EXPECT_NEAR(fit.k, k, 1e-6);  // Q x 1.1 changes C, not k
+    EXPECT_NEAR(fit.d_mm, 2.0, 1e-12);
+    EXPECT_NE(md.find(fmt::format("{:.3f} +- {:.3f}", fit.k, fit.k_err)), std::string::npos) << md;
   }
+  EXPECT_NEAR(fits[1].c / fits[0].c, 1.1, 1e-6);  // the groups in the order of their scenes: w24, w30
+  // The rows: paths relative to the table (written), resolved against it (read).
+  std::ifstream in(dir / "table.json");
+  const auto raw = nlohmann::json::parse(in);
+  ASSERT_EQ(raw.size(), runs.size());
+  EXPECT_EQ(raw[0]["dir"], runs[0].row.name);
+  EXPECT_EQ(raw[0]["results"], runs[0].row.name + "/results.json");
+  const auto rows = read_sweep_table(dir.string());
+  ASSERT_EQ(rows.size(), runs.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].name, runs[i].row.name);
+    EXPECT_EQ(rows[i].dir, (dir / runs[i].row.name).string());
+    EXPECT_EQ(rows[i].flow, runs[i].results.outlet_flow().mean);  // bit for bit through JSON
+    EXPECT_EQ(rows[i].flow_err, runs[i].results.outlet_flow().stderr_);
+    EXPECT_TRUE(std::isnan(rows[i].critical_height_mm));  // NaN as null and back
+  }
+}
+
+// Tables written before run paths were relative (relative to where the sweep ran, or
+// absolute) are read: the run inside the table's folder first, by its basename or under
+// runs/ (where committed studies keep them), and only then as given.
+TEST(SweepTable, OldTablesFindTheirRunsBesideThem) {
+  const auto dir = std::filesystem::temp_directory_path() / "hopper_test_sweep_table_old";
+  std::filesystem::remove_all(dir);
+  for (const char* d : {"t/a", "t/runs/b", "elsewhere/a"}) std::filesystem::create_directories(dir / d);
+  const nlohmann::json table = {{{"name", "a"}, {"dir", "out/x/a"}, {"results", "out/x/a/results.json"}},
+                                {{"name", "b"}, {"dir", (dir / "gone" / "b").string()}},
+                                {{"name", "c"}, {"dir", (dir / "elsewhere" / "a").string()}}};
+  std::ofstream(dir / "t" / "table.json") << table.dump();
+  const auto rows = read_sweep_table((dir / "t").string());
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].dir, (dir / "t" / "a").string());  // its basename under the table
+  EXPECT_EQ(rows[0].results, (dir / "t" / "a" / "results.json").string());
+  EXPECT_EQ(rows[1].dir, (dir / "t" / "runs" / "b").string());  // under runs/
+  EXPECT_EQ(rows[2].dir, (dir / "t" / "a").string());  // inside first, even when the absolute path exists
+  std::filesystem::remove_all(dir / "t" / "a");
+  EXPECT_EQ(read_sweep_table((dir / "t").string())[2].dir, (dir / "elsewhere" / "a").string());  // then as given
 }

@@ -1,0 +1,186 @@
+#include "io/sweep_table_io.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "core/input_error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json_file.hpp"
+
+namespace hopper {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json row_json(const SweepTableRow& r) {
+  return {{"name", r.name},
+          {"engine", r.engine},
+          {"dir", r.dir},
+          {"results", r.results},
+          {"ok", r.ok},
+          {"error", r.error},
+          {"overrides", r.overrides},
+          {"outlet_mm", r.outlet_mm},
+          {"big_mass_fraction", r.big_mass_fraction},
+          {"size_ratio", r.size_ratio},
+          {"seed", r.seed},
+          {"flow_mS_per_s", json_number(r.flow)},
+          {"flow_err", json_number(r.flow_err)},
+          {"steady", r.steady},
+          {"clogged", r.clogged},
+          {"key_area_flow_mS_per_s", json_number(r.key_area_flow)},
+          {"key_area_flow_err", json_number(r.key_area_flow_err)},
+          {"key_area_packing", json_number(r.key_area_packing)},
+          {"key_area_vn_m_s", json_number(r.key_area_vn)},
+          {"critical_height_mm", json_number(r.critical_height_mm)},
+          {"critical_height_err_mm", json_number(r.critical_height_err_mm)},
+          {"bulk_packing", json_number(r.bulk_packing)},
+          {"wall_s", json_number(r.wall_s)}};
+}
+
+double num_at(const json& r, const char* k) { return r.contains(k) ? number_or_nan(r[k]) : NAN; }
+
+bool present(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+}  // namespace
+
+std::string sweep_table_json(const std::vector<SweepTableRow>& rows) {
+  json t = json::array();
+  for (const auto& r : rows) t.push_back(row_json(r));
+  return t.dump(1) + "\n";
+}
+
+std::string sweep_table_csv(const std::vector<SweepTableRow>& rows) {
+  std::string csv =
+      "name,engine,ok,outlet_mm,big_mass_fraction,size_ratio,seed,flow_mS_per_s,flow_err,steady,clogged,"
+      "key_area_flow_mS_per_s,key_area_flow_err,key_area_packing,key_area_vn_m_s,critical_height_mm,"
+      "critical_height_err_mm,bulk_packing,wall_s,dir\n";
+  for (const auto& r : rows)
+    csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+                       "{:.6g},{}\n",
+                       r.name, r.engine, r.ok, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.seed, r.flow,
+                       r.flow_err, r.steady, r.clogged, r.key_area_flow, r.key_area_flow_err, r.key_area_packing,
+                       r.key_area_vn, r.critical_height_mm, r.critical_height_err_mm, r.bulk_packing, r.wall_s, r.dir);
+  return csv;
+}
+
+std::string sweep_table_markdown(const std::vector<SweepTableRow>& rows, const std::vector<BeverlooTableLine>& fits) {
+  std::string md = "| run | engine | D (mm) | X_B | gamma | Q (m_S/s) | steady | key-area Q | phi_key | H_c (mm) |\n"
+                   "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& r : rows)
+    md += r.ok ? fmt::format("| {} | {} | {:g} | {:g} | {:g} | {:.1f} +- {:.1f} | {} | {:.1f} +- {:.1f} | {:.3f} | {:.1f} |\n",
+                             r.name, r.engine, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.flow, r.flow_err,
+                             r.clogged ? "CLOGGED" : r.steady ? "yes" : "no", r.key_area_flow, r.key_area_flow_err,
+                             r.key_area_packing, r.critical_height_mm)
+               : fmt::format("| {} | {} | {:g} | {:g} | {:g} | not done: {} | | | | |\n", r.name, r.engine,
+                             r.outlet_mm, r.big_mass_fraction, r.size_ratio,
+                             r.error.empty() ? "no results" : r.error.substr(0, 80));
+  const bool fitted = std::any_of(fits.begin(), fits.end(), [](const auto& l) { return l.failed.empty(); });
+  if (!fitted) return md;
+  md += "\n| engine | X_B | gamma | d (mm) | C | k | chi2/ndf | n (free exponent) | excluded |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& [b, failed] : fits) {
+    if (!failed.empty()) {
+      md += fmt::format("| {} | {:g} | {:g} | | fit failed: {} | | | | |\n", b.engine, b.x_b, b.size_ratio, failed);
+      continue;
+    }
+    std::string exs;
+    for (const auto& e : b.excluded) exs += fmt::format("{:g} mm ({}) ", e.outlet_mm, e.reason);
+    const std::string n = b.free_exponent ? fmt::format("{:.2f} +- {:.2f}", b.free_exponent->n, b.free_exponent->n_err)
+                                          : std::string("-");
+    md += fmt::format("| {} | {:g} | {:g} | {:.3f} | {:.4g} +- {:.2g} | {:.3f} +- {:.3f} | {:.2f}/{} | {} | {} |\n",
+                      b.engine, b.x_b, b.size_ratio, b.d_mm, b.c, b.c_err, b.k, b.k_err, b.chi2, b.ndf, n, exs);
+  }
+  return md;
+}
+
+std::string write_sweep_table(const std::string& dir, const std::vector<SweepTableRow>& rows,
+                              const std::vector<BeverlooTableLine>& fits) {
+  write_atomic_text(dir + "/table.json", sweep_table_json(rows));
+  write_atomic_text(dir + "/table.csv", sweep_table_csv(rows));
+  std::vector<BeverlooFitRecord> fitted;
+  for (const auto& l : fits)
+    if (l.failed.empty()) fitted.push_back(l.fit);
+  if (!fitted.empty()) write_beverloo(dir + "/beverloo.json", fitted);
+  const std::string md = sweep_table_markdown(rows, fits);
+  write_atomic_text(dir + "/table.md", md);
+  return md;
+}
+
+std::string table_relative(const std::string& table_dir, const std::string& run_dir) {
+  const fs::path rel = fs::path(run_dir).lexically_normal().lexically_relative(fs::path(table_dir).lexically_normal());
+  if (!rel.empty() && !rel.native().starts_with("..")) return rel.generic_string();
+  std::error_code ec;
+  const fs::path abs = fs::absolute(run_dir, ec);  // outside the table's folder: as an absolute path
+  return ec ? run_dir : abs.lexically_normal().generic_string();
+}
+
+fs::path resolve_run_dir(const fs::path& study_dir, const std::string& given) {
+  const fs::path p(given);
+  const fs::path base = p.filename().empty() ? p.parent_path().filename() : p.filename();
+  std::vector<fs::path> candidates;
+  if (p.is_relative()) candidates.push_back(study_dir / p);
+  candidates.push_back(study_dir / base);
+  candidates.push_back(study_dir / "runs" / base);
+  candidates.push_back(p);
+  for (const auto& c : candidates)
+    if (present(c)) return c.lexically_normal();
+  return (p.is_relative() ? study_dir / p : p).lexically_normal();
+}
+
+std::vector<SweepTableRow> read_sweep_table(const std::string& path) {
+  const fs::path file = fs::is_directory(path) ? fs::path(path) / "table.json" : fs::path(path);
+  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  const json t = read_json_file(file.string(), "the sweep table");
+  if (!t.is_array())
+    throw InputError(fmt::format("{}: expected an array of rows {{name, dir, results, ...}} (io/sweep_table_io.hpp)",
+                                 file.string()));
+  std::vector<SweepTableRow> rows;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const json& r = t[i];
+    if (!r.is_object() || !r.contains("name") || !r["name"].is_string())
+      throw InputError(fmt::format("{}: row {}: needs a string \"name\"", file.string(), i));
+    SweepTableRow w;
+    w.name = r["name"].get<std::string>();
+    const bool has_dir = r.contains("dir") && r["dir"].is_string();
+    const bool has_results = r.contains("results") && r["results"].is_string();
+    if (!has_dir && !has_results)
+      throw InputError(fmt::format("{}: row {} ({}): needs \"results\" or \"dir\" (strings)", file.string(), i, w.name));
+    try {
+      // The run directory first; "results" only where it is found as written (a results
+      // file elsewhere than DIR/results.json).
+      const fs::path rd = resolve_run_dir(dir, has_dir ? r["dir"].get<std::string>()
+                                                       : fs::path(r["results"].get<std::string>()).parent_path().string());
+      w.dir = rd.string();
+      w.results = (rd / "results.json").string();
+      if (has_results) {
+        const fs::path given(r["results"].get<std::string>());
+        const fs::path under = given.is_relative() ? dir / given : given;
+        if (!present(w.results) && present(under)) w.results = under.lexically_normal().string();
+      }
+      w.engine = r.value("engine", "");
+      w.ok = r.value("ok", true), w.error = r.value("error", "");
+      w.overrides = r.value("overrides", std::vector<std::string>{});
+      w.outlet_mm = num_at(r, "outlet_mm"), w.big_mass_fraction = num_at(r, "big_mass_fraction");
+      w.size_ratio = num_at(r, "size_ratio"), w.seed = r.value("seed", std::uint64_t(0));
+      w.flow = num_at(r, "flow_mS_per_s"), w.flow_err = num_at(r, "flow_err");
+      w.steady = r.value("steady", false), w.clogged = r.value("clogged", false);
+      w.key_area_flow = num_at(r, "key_area_flow_mS_per_s"), w.key_area_flow_err = num_at(r, "key_area_flow_err");
+      w.key_area_packing = num_at(r, "key_area_packing"), w.key_area_vn = num_at(r, "key_area_vn_m_s");
+      w.critical_height_mm = num_at(r, "critical_height_mm");
+      w.critical_height_err_mm = num_at(r, "critical_height_err_mm");
+      w.bulk_packing = num_at(r, "bulk_packing"), w.wall_s = num_at(r, "wall_s");
+    } catch (const json::exception& e) {
+      throw InputError(fmt::format("{}: row {} ({}): {}", file.string(), i, w.name, e.what()));
+    }
+    rows.push_back(std::move(w));
+  }
+  return rows;
+}
+
+}  // namespace hopper

@@ -1,0 +1,64 @@
+// The sweep table (table.json, table.csv, table.md in a sweep's folder): one row model,
+// rendered three ways by the one writer here, read back (JSON) by the one reader here
+// (`hopper compare`; the Python figures read the runs' results.json themselves).
+//
+// Run paths travel with the table: "dir" and "results" are written relative to the
+// table's folder (a copied or committed sweep stays readable). The reader resolves them
+// relative to the table file; tables written before (paths relative to where the sweep
+// ran, or absolute) are still read: a run is looked for first inside the table's folder
+// (the path under it, then the run folder's basename under it or under runs/, where
+// committed studies keep their runs), then as given. Inside-first so that a committed
+// copy is never silently read from the place it was copied from.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "io/beverloo_io.hpp"
+
+namespace hopper {
+
+struct SweepTableRow {
+  std::string name, engine;
+  std::string dir, results;  // written: relative to the table's folder; read: resolved paths
+  bool ok = false;
+  std::string error;
+  std::vector<std::string> overrides;
+  double outlet_mm = 0, big_mass_fraction = 0, size_ratio = 0;
+  std::uint64_t seed = 0;
+  double flow = NAN, flow_err = NAN;  // outlet flow rate, m_S/s
+  bool steady = false, clogged = false;
+  double key_area_flow = NAN, key_area_flow_err = NAN, key_area_packing = NAN, key_area_vn = NAN;
+  double critical_height_mm = NAN, critical_height_err_mm = NAN, bulk_packing = NAN, wall_s = NAN;
+};
+
+// A Beverloo group as table.md lists it: a fit, or why it failed.
+struct BeverlooTableLine {
+  BeverlooFitRecord fit;  // engine, x_b and size_ratio name the group either way
+  std::string failed;     // "": fitted
+};
+
+std::string sweep_table_json(const std::vector<SweepTableRow>& rows);
+std::string sweep_table_csv(const std::vector<SweepTableRow>& rows);
+// The rows, then the fits' table when any group was fitted.
+std::string sweep_table_markdown(const std::vector<SweepTableRow>& rows, const std::vector<BeverlooTableLine>& fits);
+
+// Writes dir/table.json, table.csv, table.md and (when a group was fitted) beverloo.json;
+// returns the Markdown.
+std::string write_sweep_table(const std::string& dir, const std::vector<SweepTableRow>& rows,
+                              const std::vector<BeverlooTableLine>& fits);
+
+// A run directory as the table names it, relative to the table's folder when it lies below.
+std::string table_relative(const std::string& table_dir, const std::string& run_dir);
+
+// Reads table.json (a path to it, or its folder); InputError naming the file and the row
+// for anything but an array of rows with a "name" and "dir" or "results".
+std::vector<SweepTableRow> read_sweep_table(const std::string& path);
+
+// A run directory named by a study file in `study_dir` (see above): the first candidate that
+// exists, else the path relative to the study's folder.
+std::filesystem::path resolve_run_dir(const std::filesystem::path& study_dir, const std::string& given);
+
+}  // namespace hopper
