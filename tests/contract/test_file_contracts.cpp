@@ -224,7 +224,9 @@ TEST_F(Contracts, CompareTwoSweepsWithFits) {
   ASSERT_EQ(cmp.metrics.size(), v.metrics.size());
   for (std::size_t i = 0; i < cmp.metrics.size(); ++i) {
     EXPECT_EQ(cmp.metrics[i].name, v.metrics[i].name);
-    if (std::isfinite(cmp.metrics[i].a)) EXPECT_EQ(cmp.metrics[i].a, v.metrics[i].a);
+    if (std::isfinite(cmp.metrics[i].a)) {
+      EXPECT_EQ(cmp.metrics[i].a, v.metrics[i].a);
+    }
   }
 }
 
