@@ -4,6 +4,7 @@
 // of runs that differ only in the outlet size: per engine, X_B and gamma; Q is the
 // outlet flow rate, d the mass-mean diameter, clogged or unsteady runs excluded and
 // listed. The same merge serves local runs, GNU parallel and Slurm (`hopper sweep --merge`).
+// The files' format, writer and reader: io/sweep_table_io.hpp and io/beverloo_io.hpp.
 #pragma once
 #include <string>
 #include <vector>
