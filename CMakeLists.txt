@@ -108,7 +108,8 @@ file(GLOB INTEROP_SRC CONFIGURE_DEPENDS interop/*.cpp)
 add_library(hopper_interop STATIC ${INTEROP_SRC})
 target_link_libraries(hopper_interop PUBLIC hopper_run)
 
-add_executable(hopper app/main.cpp app/cli_errors.cpp app/input_checks.cpp app/python_tool.cpp app/cmd_sweep.cpp)
+add_executable(hopper app/main.cpp app/cli_errors.cpp app/input_checks.cpp app/python_tool.cpp app/scene_args.cpp
+  app/cmd_run.cpp app/cmd_study.cpp app/cmd_sweep.cpp app/cmd_lammps.cpp app/cmd_params.cpp app/cmd_tools.cpp)
 target_link_libraries(hopper PRIVATE hopper_study hopper_interop hopper_compare CLI11::CLI11)
 
 enable_testing()

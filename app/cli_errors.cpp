@@ -104,10 +104,9 @@ CLI::Validator positive_number() {
       "> 0");
 }
 
-CLI::Validator one_of(std::initializer_list<const char*> names) {
+CLI::Validator one_of(std::vector<std::string> allowed) {
   std::string list;
-  for (const char* n : names) list += (list.empty() ? "" : ", ") + std::string(n);
-  std::vector<std::string> allowed(names.begin(), names.end());
+  for (const auto& n : allowed) list += (list.empty() ? "" : ", ") + n;
   return CLI::Validator(
       [allowed, list](std::string& s) -> std::string {
         for (const auto& a : allowed)

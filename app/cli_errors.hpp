@@ -4,7 +4,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <cstdint>
-#include <initializer_list>
+#include <vector>
 #include <string>
 
 namespace hopper::cli {
@@ -13,7 +13,7 @@ namespace hopper::cli {
 // "'abc' is not an integer in [0, 9007199254740992]".
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
 CLI::Validator positive_number();
-CLI::Validator one_of(std::initializer_list<const char*> names);
+CLI::Validator one_of(std::vector<std::string> names);
 
 // Prints the error (or the help/version text) and returns the exit code: 2 for an error.
 int report_parse_error(const CLI::App& app, const CLI::ParseError& e, int argc, char** argv);

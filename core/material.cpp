@@ -43,11 +43,7 @@ double disk_mass(const Scene& s, double r) {
 }
 
 double rayleigh_time(const Scene& s) {
-  double r = s.small_radius() * (1.0 - s.grains.polydispersity);
-  if (s.kind == SceneKind::free) {
-    r = 1e300;
-    for (const auto& g : s.grains_init) r = std::min(r, 0.5 * g.diameter_m);
-  }
+  const double r = 0.5 * s.min_diameter();
   const double nu = s.material.poisson_ratio;
   const double g_mod = s.material.youngs_modulus_pa / (2 * (1 + nu));
   return std::numbers::pi * r * std::sqrt(s.grains.density_kg_m3 / g_mod) / (0.1631 * nu + 0.8766);
@@ -83,11 +79,7 @@ StabilityReport stability(const Scene& s) {
   r.rayleigh_time_s = rayleigh_time(s);
   // The stiffest, lightest contact: two of the smallest grains (a wall contact has R* = R, m* = m:
   // t_c scales as (m*^2 / R*)^{1/5}, which for the wall is 2^{1/5} longer; the pair bounds it).
-  double r_small = s.small_radius() * (1.0 - s.grains.polydispersity);
-  if (s.kind == SceneKind::free) {
-    r_small = 1e300;
-    for (const auto& g : s.grains_init) r_small = std::min(r_small, 0.5 * g.diameter_m);
-  }
+  const double r_small = 0.5 * s.min_diameter();
   const PairMaterial gg = grain_grain_material(s);
   const double m = disk_mass(s, r_small);
   r.contact_time_s = hertz_contact_time(gg.e_star, 0.5 * r_small, 0.5 * m, impact_speed(s));

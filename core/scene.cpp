@@ -21,4 +21,13 @@ double Scene::max_diameter() const {
   return d;
 }
 
+double Scene::min_diameter() const {
+  if (kind == SceneKind::free && !grains_init.empty()) {
+    double d = grains_init.front().diameter_m;
+    for (const auto& g : grains_init) d = std::min(d, g.diameter_m);
+    return d;
+  }
+  return grains.small_diameter_m * (1.0 - grains.polydispersity);
+}
+
 }  // namespace hopper

@@ -13,9 +13,18 @@ namespace hopper {
 
 enum class TangentialStiffness { mindlin, paper };  // SPEC 3: S_t = 8 G* sqrt(R* dn) | 8 E* sqrt(R* dn)
 enum class SceneKind { hopper, free };
-// The quantities an adaptive run can aim at (run.target_quantity): "observer.series".
-inline constexpr const char* kTargetQuantities[] = {"outlet_flow.flow_rate", "key_area.flow_rate",
-                                                    "key_area.packing_fraction", "key_area.normal_velocity"};              // hopper protocol, or explicit walls + grains only
+// The quantities an adaptive run can aim at (run.target_quantity, in the order of its
+// choices in core/scene_params.cpp): a series an observer keeps (Observer::series_data).
+enum class TargetQuantity { outlet_flow_rate, key_area_flow_rate, key_area_packing_fraction, key_area_normal_velocity };
+struct TargetSeries {
+  const char* observer;
+  const char* series;
+};
+inline constexpr TargetSeries kTargetSeries[] = {{"outlet_flow", "flow_rate"},
+                                                 {"key_area", "flow_rate"},
+                                                 {"key_area", "packing_fraction"},
+                                                 {"key_area", "normal_velocity"}};
+inline constexpr const TargetSeries& target_series(TargetQuantity q) { return kTargetSeries[static_cast<int>(q)]; }
 
 struct Segment {  // a wall: line segment, contact on both faces and at the end points
   double x0_m, y0_m, x1_m, y1_m;
@@ -68,7 +77,7 @@ struct Scene {
     double transient_s, duration_s, sample_interval_s, block_count;
     double max_transient_s;    // > transient_s: extend the transient until the flow is steady
     double target_rel_error;   // > 0: stop measuring once the target quantity's error is this small
-    int target_quantity;       // index into kTargetQuantities
+    TargetQuantity target_quantity;
     double min_duration_s;     // measure at least this long before stopping on the target
   } run;
   struct Recycle {
@@ -136,6 +145,9 @@ struct Scene {
   double big_diameter() const { return grains.small_diameter_m * grains.size_ratio; }
   double small_mass() const;  // m_S = rho pi r^2 T
   double max_diameter() const;
+  // The smallest grain the scene can hold: of the explicit grains of a free scene, else
+  // d_S (1 - polydispersity).
+  double min_diameter() const;
 };
 
 Scene default_scene();  // the defaults table applied to an empty file

@@ -17,6 +17,13 @@ constexpr double mm = 1e-3;
 #define BOOL(sec, k, field, def, doc) \
   ParamSpec{sec, k, ParamKind::boolean, def, 0, 1, 1.0, "", doc, nullptr, [](Scene& s) { return &s.field; }}
 
+// What may change between the fill and the run (the outlet, the run, measurements, output):
+// left out of the fill hash (fill_hash), so one settled pile serves every such setting.
+ParamSpec after_fill(ParamSpec p) {
+  p.shapes_pile = false;
+  return p;
+}
+
 std::int64_t* seed_ref(Scene& s) { return reinterpret_cast<std::int64_t*>(&s.seed); }
 
 const std::array kParams = {
@@ -32,7 +39,7 @@ const std::array kParams = {
     REAL("hopper", "height_mm", hopper.height_m, 450, 10, 20000, mm, "H: side wall height; recycling adds H to y"),
     REAL("hopper", "thickness_mm", hopper.thickness_m, 2, 0.01, 1000, mm, "T: disk thickness (mass = rho pi r^2 T)"),
     REAL("hopper", "baffle_height_mm", hopper.baffle_height_m, 25, 1, 10000, mm, "Hb: height of the outlet baffles"),
-    REAL("hopper", "outlet_mm", hopper.outlet_m, 30, 0, 5000, mm, "D: outlet size, centred at W/2"),
+    after_fill(REAL("hopper", "outlet_mm", hopper.outlet_m, 30, 0, 5000, mm, "D: outlet size, centred at W/2")),
 
     REAL("grains", "small_diameter_mm", grains.small_diameter_m, 2.0, 0.01, 1000, mm, "d_S: small grain diameter"),
     REAL("grains", "size_ratio", grains.size_ratio, 1.2, 1.0, 10.0, 1.0, "gamma = d_B / d_S"),
@@ -91,52 +98,53 @@ const std::array kParams = {
     REAL("settle", "max_time_s", settle.max_time_s, 10, 1e-4, 1e4, 1.0, "give up settling after this simulated time"),
     REAL("settle", "check_interval_s", settle.check_interval_s, 0.005, 1e-6, 10, 1.0, "how often settling is checked"),
 
-    REAL("run", "transient_s", run.transient_s, 1.0, 0, 1e5, 1.0, "discarded time after the outlet opens"),
-    REAL("run", "duration_s", run.duration_s, 5.0, 0, 1e6, 1.0, "measured time after the transient"),
-    REAL("run", "sample_interval_s", run.sample_interval_s, 0.01, 1e-6, 100, 1.0,
-         "time between samples of the measurements (flow-rate time series bin)"),
-    REAL("run", "block_count", run.block_count, 10, 2, 1000, 1.0, "blocks for block-averaged error bars"),
-    REAL("run", "max_transient_s", run.max_transient_s, 0, 0, 1e5, 1.0,
+    after_fill(REAL("run", "transient_s", run.transient_s, 1.0, 0, 1e5, 1.0, "discarded time after the outlet opens")),
+    after_fill(REAL("run", "duration_s", run.duration_s, 5.0, 0, 1e6, 1.0, "measured time after the transient")),
+    after_fill(REAL("run", "sample_interval_s", run.sample_interval_s, 0.01, 1e-6, 100, 1.0,
+         "time between samples of the measurements (flow-rate time series bin)")),
+    after_fill(REAL("run", "block_count", run.block_count, 10, 2, 1000, 1.0, "blocks for block-averaged error bars")),
+    after_fill(REAL("run", "max_transient_s", run.max_transient_s, 0, 0, 1e5, 1.0,
          "steady-state detection: while the flow is not steady, extend the transient by transient_s, up to this "
-         "(0: a fixed transient)"),
-    REAL("run", "target_rel_error", run.target_rel_error, 0, 0, 1, 1.0,
+         "(0: a fixed transient)")),
+    after_fill(REAL("run", "target_rel_error", run.target_rel_error, 0, 0, 1, 1.0,
          "adaptive run: stop measuring once the relative standard error of target_quantity is below this "
-         "(0: measure duration_s; duration_s is then the cap)"),
-    ParamSpec{"run", "target_quantity", ParamKind::choice, 0, 0, 3, 1.0,
+         "(0: measure duration_s; duration_s is then the cap)")),
+    after_fill(ParamSpec{"run", "target_quantity", ParamKind::choice, 0, 0, 3, 1.0,
               "outlet_flow.flow_rate|key_area.flow_rate|key_area.packing_fraction|key_area.normal_velocity",
               "the quantity target_rel_error applies to", nullptr, nullptr, nullptr,
-              [](Scene& s, int v) { s.run.target_quantity = v; }, [](const Scene& s) { return s.run.target_quantity; }},
-    REAL("run", "min_duration_s", run.min_duration_s, 0.5, 0, 1e6, 1.0,
-         "adaptive run: measure at least this long before stopping on the target"),
+              [](Scene& s, int v) { s.run.target_quantity = static_cast<TargetQuantity>(v); },
+              [](const Scene& s) { return static_cast<int>(s.run.target_quantity); }}),
+    after_fill(REAL("run", "min_duration_s", run.min_duration_s, 0.5, 0, 1e6, 1.0,
+         "adaptive run: measure at least this long before stopping on the target")),
 
     REAL("recycle", "check_interval_s", recycle.check_interval_s, 1e-4, 1e-9, 1, 1.0,
          "how often grains below y = 0 are moved to the top"),
 
-    BOOL("clog", "detect", clog.detect, 1,
+    after_fill(BOOL("clog", "detect", clog.detect, 1,
          "hopper scenes: detect clogs (no outflow for interval_tau, grains at the outlet at rest), record each arch "
-         "and avalanche (measurement \"clogging\")"),
-    REAL("clog", "interval_tau", clog.interval_tau, 20, 1, 1e6, 1.0,
-         "a clog: no grain left for this long, in units of tau = sqrt(d_S / g*) (about 26 ms for the paper's grains)"),
-    REAL("clog", "rest_speed_ratio", clog.rest_speed_ratio, 0.1, 0, 1e3, 1.0,
-         "a clog also needs every grain within outlet_radius_d slower than this x sqrt(g* d_S) (0: no rest test)"),
-    REAL("clog", "outlet_radius_d", clog.outlet_radius_d, 5, 0.5, 1e3, 1.0,
-         "the outlet region of the rest test, radius in d_S around the outlet centre (W/2, Hb)"),
-    ParamSpec{"clog", "unclog", ParamKind::choice, 0, 0, 2, 1.0, "none|remove_arch|kick",
+         "and avalanche (measurement \"clogging\")")),
+    after_fill(REAL("clog", "interval_tau", clog.interval_tau, 20, 1, 1e6, 1.0,
+         "a clog: no grain left for this long, in units of tau = sqrt(d_S / g*) (about 26 ms for the paper's grains)")),
+    after_fill(REAL("clog", "rest_speed_ratio", clog.rest_speed_ratio, 0.1, 0, 1e3, 1.0,
+         "a clog also needs every grain within outlet_radius_d slower than this x sqrt(g* d_S) (0: no rest test)")),
+    after_fill(REAL("clog", "outlet_radius_d", clog.outlet_radius_d, 5, 0.5, 1e3, 1.0,
+         "the outlet region of the rest test, radius in d_S around the outlet centre (W/2, Hb)")),
+    after_fill(ParamSpec{"clog", "unclog", ParamKind::choice, 0, 0, 2, 1.0, "none|remove_arch|kick",
               "after a clog: none (detection only), remove_arch (the arch grains re-enter at the top), kick "
               "(grains near the outlet get an upward velocity)",
               nullptr, nullptr, nullptr, [](Scene& s, int v) { s.clog.unclog = static_cast<Scene::Unclog>(v); },
-              [](const Scene& s) { return static_cast<int>(s.clog.unclog); }},
-    REAL("clog", "kick_speed_ratio", clog.kick_speed_ratio, 2, 0, 1e3, 1.0,
-         "kick: the upward speed given, x sqrt(g* d_S)"),
-    REAL("clog", "kick_radius_d", clog.kick_radius_d, 4, 0.5, 1e3, 1.0,
-         "kick: grains within this many d_S of the outlet centre are kicked"),
-    REAL("clog", "transient_s", clog.transient_s, 0.1, 0, 1e4, 1.0,
-         "discarded after an unclogging action: grains leaving in it count toward no avalanche"),
-    INT("clog", "avalanches", clog.avalanches, 0, 0, 1e9,
-        "stop measuring after this many completed avalanches (0: no limit; run.duration_s stays the cap)"),
-    REAL("clog", "target_rel_error", clog.target_rel_error, 0, 0, 1, 1.0,
+              [](const Scene& s) { return static_cast<int>(s.clog.unclog); }}),
+    after_fill(REAL("clog", "kick_speed_ratio", clog.kick_speed_ratio, 2, 0, 1e3, 1.0,
+         "kick: the upward speed given, x sqrt(g* d_S)")),
+    after_fill(REAL("clog", "kick_radius_d", clog.kick_radius_d, 4, 0.5, 1e3, 1.0,
+         "kick: grains within this many d_S of the outlet centre are kicked")),
+    after_fill(REAL("clog", "transient_s", clog.transient_s, 0.1, 0, 1e4, 1.0,
+         "discarded after an unclogging action: grains leaving in it count toward no avalanche")),
+    after_fill(INT("clog", "avalanches", clog.avalanches, 0, 0, 1e9,
+        "stop measuring after this many completed avalanches (0: no limit; run.duration_s stays the cap)")),
+    after_fill(REAL("clog", "target_rel_error", clog.target_rel_error, 0, 0, 1, 1.0,
          "stop measuring once the mean avalanche size is known to this relative error (95 % CI half-width / mean; "
-         "0: off; at least 10 avalanches)"),
+         "0: off; at least 10 avalanches)")),
 
     REAL("safety", "max_overlap_fraction", safety.max_overlap_fraction, 0.2, 0.001, 1, 1.0,
          "stop when an overlap exceeds this fraction of the smaller radius"),
@@ -144,18 +152,18 @@ const std::array kParams = {
          "stop when a grain is faster (0: 10 x the free-fall speed over the domain plus initial speeds)"),
     REAL("safety", "check_interval_s", safety.check_interval_s, 1e-4, 1e-9, 10, 1.0, "how often blow-up is checked"),
 
-    REAL("output", "snapshot_interval_s", output.snapshot_interval_s, 0.5, 0, 1e6, 1.0,
-         "time between particle snapshots (0: none)"),
-    REAL("output", "checkpoint_interval_s", output.checkpoint_interval_s, 0.5, 0, 1e6, 1.0,
-         "simulated time between checkpoints of a run (0: none); `hopper run --resume` continues from the last"),
-    BOOL("output", "csv", output.csv, 1, "write snapshots as CSV"),
-    BOOL("output", "vtp", output.vtp, 1, "write snapshots as VTK PolyData (.vtp) for ParaView"),
-    REAL("output", "dense_snapshot_from_s", output.dense_snapshot_from_s, 0, 0, 1e6, 1.0,
-         "start of a window of denser snapshots, in time since the outlet opened (from = to: no window)"),
-    REAL("output", "dense_snapshot_to_s", output.dense_snapshot_to_s, 0, 0, 1e6, 1.0,
-         "end of the dense-snapshot window, in time since the outlet opened"),
-    REAL("output", "dense_snapshot_interval_s", output.dense_snapshot_interval_s, 0.005, 1e-9, 1e6, 1.0,
-         "time between snapshots inside the dense window (they fall on samples: at most one per run.sample_interval_s)"),
+    after_fill(REAL("output", "snapshot_interval_s", output.snapshot_interval_s, 0.5, 0, 1e6, 1.0,
+         "time between particle snapshots (0: none)")),
+    after_fill(REAL("output", "checkpoint_interval_s", output.checkpoint_interval_s, 0.5, 0, 1e6, 1.0,
+         "simulated time between checkpoints of a run (0: none); `hopper run --resume` continues from the last")),
+    after_fill(BOOL("output", "csv", output.csv, 1, "write snapshots as CSV")),
+    after_fill(BOOL("output", "vtp", output.vtp, 1, "write snapshots as VTK PolyData (.vtp) for ParaView")),
+    after_fill(REAL("output", "dense_snapshot_from_s", output.dense_snapshot_from_s, 0, 0, 1e6, 1.0,
+         "start of a window of denser snapshots, in time since the outlet opened (from = to: no window)")),
+    after_fill(REAL("output", "dense_snapshot_to_s", output.dense_snapshot_to_s, 0, 0, 1e6, 1.0,
+         "end of the dense-snapshot window, in time since the outlet opened")),
+    after_fill(REAL("output", "dense_snapshot_interval_s", output.dense_snapshot_interval_s, 0.005, 1e-9, 1e6, 1.0,
+         "time between snapshots inside the dense window (they fall on samples: at most one per run.sample_interval_s)")),
 
     REAL("box2d", "length_scale", box2d.length_scale, 300, 50, 2000, 1.0,
          "Box2D lengths = physical lengths x this (Box2D is tuned for 0.1-10 m bodies); g* kept"),
@@ -165,30 +173,30 @@ const std::array kParams = {
     REAL("box2d", "velocity_iterations", box2d.velocity_iterations, 8, 1, 1000, 1.0, "Box2D velocity iterations"),
     REAL("box2d", "position_iterations", box2d.position_iterations, 3, 1, 1000, 1.0, "Box2D position iterations"),
 
-    BOOL("measure", "key_area", measure.key_area, 1,
-         "measure the key area (paper Eq. 5, Fig. 7): packing, normal velocity, flow rate and their angular profiles"),
-    REAL("measure", "key_area_width_ds", measure.key_area_width_ds, 2, 0.1, 100, 1.0,
-         "sigma: radial width of the key area (inner radius D/2), in units of d_S"),
-    INT("measure", "key_area_sectors", measure.key_area_sectors, 18, 1, 360,
-        "N: equal angular sectors of the key area over theta in [0, 180] deg (angular profiles)"),
-    BOOL("measure", "fields", measure.fields, 1,
-         "time-averaged grids of packing, velocity and contact force over the hopper (RUN_DIR/fields.bin)"),
-    REAL("measure", "field_cell_mm", measure.field_cell_m, 2.0, 0.05, 1000, mm, "side of the square grid cells"),
-    BOOL("measure", "columns", measure.columns, 1,
-         "vertical-velocity profiles in the columns A..E above the baffles and the critical height H_c (paper Fig. 8)"),
-    REAL("measure", "column_width_mm", measure.column_width_m, 5, 0.1, 1000, mm, "width of each column"),
-    REAL("measure", "column_height_mm", measure.column_height_m, 150, 0.1, 1e5, mm,
-         "height of the columns above the baffles"),
-    REAL("measure", "column_cell_mm", measure.column_cell_m, 5, 0.1, 1000, mm, "height of the cells of a column"),
-    REAL("measure", "column_a_mm", measure.column_centre_m[0], 40, 0, 1e4, mm,
-         "centre of columns A, A' from the hopper axis (mirrored left and right)"),
-    REAL("measure", "column_b_mm", measure.column_centre_m[1], 30, 0, 1e4, mm, "centre of columns B, B' from the axis"),
-    REAL("measure", "column_c_mm", measure.column_centre_m[2], 20, 0, 1e4, mm, "centre of columns C, C' from the axis"),
-    REAL("measure", "column_d_mm", measure.column_centre_m[3], 10, 0, 1e4, mm, "centre of columns D, D' from the axis"),
-    REAL("measure", "column_e_mm", measure.column_centre_m[4], 0, 0, 1e4, mm,
-         "centre of column E from the axis (0: on the axis, a single column)"),
-    REAL("measure", "critical_height_threshold", measure.critical_height_threshold, 0.1, 1e-6, 100, 1.0,
-         "H_c: below it, v_y in columns E and B differ by more than this fraction of v_y in E"),
+    after_fill(BOOL("measure", "key_area", measure.key_area, 1,
+         "measure the key area (paper Eq. 5, Fig. 7): packing, normal velocity, flow rate and their angular profiles")),
+    after_fill(REAL("measure", "key_area_width_ds", measure.key_area_width_ds, 2, 0.1, 100, 1.0,
+         "sigma: radial width of the key area (inner radius D/2), in units of d_S")),
+    after_fill(INT("measure", "key_area_sectors", measure.key_area_sectors, 18, 1, 360,
+        "N: equal angular sectors of the key area over theta in [0, 180] deg (angular profiles)")),
+    after_fill(BOOL("measure", "fields", measure.fields, 1,
+         "time-averaged grids of packing, velocity and contact force over the hopper (RUN_DIR/fields.bin)")),
+    after_fill(REAL("measure", "field_cell_mm", measure.field_cell_m, 2.0, 0.05, 1000, mm, "side of the square grid cells")),
+    after_fill(BOOL("measure", "columns", measure.columns, 1,
+         "vertical-velocity profiles in the columns A..E above the baffles and the critical height H_c (paper Fig. 8)")),
+    after_fill(REAL("measure", "column_width_mm", measure.column_width_m, 5, 0.1, 1000, mm, "width of each column")),
+    after_fill(REAL("measure", "column_height_mm", measure.column_height_m, 150, 0.1, 1e5, mm,
+         "height of the columns above the baffles")),
+    after_fill(REAL("measure", "column_cell_mm", measure.column_cell_m, 5, 0.1, 1000, mm, "height of the cells of a column")),
+    after_fill(REAL("measure", "column_a_mm", measure.column_centre_m[0], 40, 0, 1e4, mm,
+         "centre of columns A, A' from the hopper axis (mirrored left and right)")),
+    after_fill(REAL("measure", "column_b_mm", measure.column_centre_m[1], 30, 0, 1e4, mm, "centre of columns B, B' from the axis")),
+    after_fill(REAL("measure", "column_c_mm", measure.column_centre_m[2], 20, 0, 1e4, mm, "centre of columns C, C' from the axis")),
+    after_fill(REAL("measure", "column_d_mm", measure.column_centre_m[3], 10, 0, 1e4, mm, "centre of columns D, D' from the axis")),
+    after_fill(REAL("measure", "column_e_mm", measure.column_centre_m[4], 0, 0, 1e4, mm,
+         "centre of column E from the axis (0: on the axis, a single column)")),
+    after_fill(REAL("measure", "critical_height_threshold", measure.critical_height_threshold, 0.1, 1e-6, 100, 1.0,
+         "H_c: below it, v_y in columns E and B differ by more than this fraction of v_y in E")),
 
     REAL("domain", "xmin_mm", domain.xmin_m, 0, -1e6, 1e6, mm, "free scenes: domain box (all four 0: derived)"),
     REAL("domain", "xmax_mm", domain.xmax_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),
@@ -202,10 +210,32 @@ const std::array kParams = {
 
 std::span<const ParamSpec> scene_params() { return kParams; }
 
+bool section_shapes_pile(std::string_view section) {
+  for (const auto& p : kParams)
+    if (p.section == section && p.shapes_pile) return true;
+  return false;
+}
+
 const ParamSpec* find_param(std::string_view section, std::string_view key) {
   for (const auto& p : kParams)
     if (p.section == section && p.key == key) return &p;
   return nullptr;
+}
+
+int choice_index(const ParamSpec& p, std::string_view name) {
+  int i = 0;
+  for (std::string_view rest = p.choices; !rest.empty(); ++i) {
+    const auto bar = rest.find('|');
+    if (rest.substr(0, bar) == name) return i;
+    rest = bar == std::string_view::npos ? std::string_view{} : rest.substr(bar + 1);
+  }
+  return -1;
+}
+
+std::string_view choice_name(const ParamSpec& p, int i) {
+  std::string_view rest = p.choices;
+  for (int k = 0; k < i; ++k) rest = rest.substr(rest.find('|') + 1);
+  return rest.substr(0, rest.find('|'));
 }
 
 double param_value(const ParamSpec& p, const Scene& s) {

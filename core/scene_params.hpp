@@ -26,10 +26,22 @@ struct ParamSpec {
   std::int64_t* (*integer)(Scene&) = nullptr;
   void (*set_choice)(Scene&, int) = nullptr;
   int (*get_choice)(const Scene&) = nullptr;
+  // Whether the settled pile depends on it: false for what may change between `hopper fill`
+  // and the runs from its pile (the outlet, [run], [clog], [measure], [output]); those are
+  // left out of the fill hash (run/state_files.hpp), so one pile serves them all.
+  bool shapes_pile = true;
 };
 
 std::span<const ParamSpec> scene_params();
 const ParamSpec* find_param(std::string_view section, std::string_view key);
+// Whether any parameter of `section` shapes the settled pile.
+bool section_shapes_pile(std::string_view section);
+
+// A choice parameter's names: the index of `name` in p.choices (-1: not one of them), and
+// the name of index i. The reader parses a choice once into its enum (Scene); nothing
+// downstream compares the names.
+int choice_index(const ParamSpec& p, std::string_view name);
+std::string_view choice_name(const ParamSpec& p, int i);
 
 // Value of a parameter in a scene, in the key's unit (for printing and hashing).
 double param_value(const ParamSpec& p, const Scene& s);

@@ -49,14 +49,7 @@ void apply_value(Scene& s, const ParamSpec& p, const toml::node& n, const std::s
     case ParamKind::choice: {
       if (!n.is_string()) fail(file, key, fmt::format("expected a string, {}", range_text(p)));
       const std::string str = n.value<std::string>().value();
-      int idx = 0, found = -1;
-      std::string_view rest = p.choices;
-      while (!rest.empty()) {
-        auto bar = rest.find('|');
-        if (rest.substr(0, bar) == str) found = idx;
-        ++idx;
-        rest = bar == std::string_view::npos ? std::string_view{} : rest.substr(bar + 1);
-      }
+      const int found = choice_index(p, str);
       if (found < 0) fail(file, key, fmt::format("'{}' is not {}", str, range_text(p)));
       v = found;
       break;
@@ -441,12 +434,7 @@ std::string canonical_toml(const Scene& s) {
     switch (p.kind) {
       case ParamKind::boolean: out += fmt::format("{} = {}\n", p.key, v != 0 ? "true" : "false"); break;
       case ParamKind::integer: out += fmt::format("{} = {}\n", p.key, static_cast<int64_t>(v)); break;
-      case ParamKind::choice: {
-        std::string_view rest = p.choices;
-        for (int i = 0; i < static_cast<int>(v); ++i) rest = rest.substr(rest.find('|') + 1);
-        out += fmt::format("{} = \"{}\"\n", p.key, rest.substr(0, rest.find('|')));
-        break;
-      }
+      case ParamKind::choice: out += fmt::format("{} = \"{}\"\n", p.key, choice_name(p, static_cast<int>(v))); break;
       case ParamKind::real: out += fmt::format("{} = {}\n", p.key, in_unit(*p.real(const_cast<Scene&>(s)), p.to_si)); break;
     }
   }

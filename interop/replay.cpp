@@ -6,46 +6,74 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 
 #include "core/input_error.hpp"
 #include "core/material.hpp"
-#include "core/scene_reader.hpp"
-#include "run/derived.hpp"
-#include "io/sha256.hpp"
 #include "measure/observers.hpp"
-#include "run/state_files.hpp"
-#include "version.hpp"
+#include "run/engines.hpp"
+#include "run/run.hpp"
 
 namespace hopper {
 namespace {
 
-// What observers may ask of the engine, answered from the snapshot being replayed.
+// A recorded run as the run loop's engine (run/run.hpp run_phases): each advance is the
+// next dump, checked to be the next sample; with none left it does not advance, which
+// ends the run. What observers may ask of an engine is answered from the current dump.
 class ReplayedRun final : public Simulator {
  public:
-  explicit ReplayedRun(double dt) : dt_(dt) {}
-  void set(const Snapshot* s) { snap_ = s; }
+  ReplayedRun(const Scene& s, std::vector<std::string> files)
+      : s_(s), files_(std::move(files)),
+        every_(std::max<std::int64_t>(1, std::llround(s.run.sample_interval_s / s.time.dt_s))) {
+    snap_ = snapshot_from_dump(s_, read_lammps_dump(files_[0]), nullptr);
+    step0_ = std::int64_t(snap_.step);
+  }
+  std::int64_t first_step() const { return step0_; }
+  std::int64_t every() const { return every_; }
+  // The next dump, checked against the current one, or nothing when none is left; no
+  // dump but the one `steps` after the current may come next (0: any later sample).
+  std::optional<Snapshot> next_dump(std::int64_t steps) {
+    if (next_ >= files_.size()) return std::nullopt;
+    const LammpsDumpFrame f = read_lammps_dump(files_[next_++]);
+    file_ = f.file;
+    const std::int64_t at = std::int64_t(snap_.step);
+    if ((f.step - step0_) % every_ != 0 || f.step <= at)
+      throw InputError(fmt::format("{}: step {} is not a sample after step {}: dumps must come every {} steps "
+                                   "(run.sample_interval_s / time.dt_s) from the first, {}",
+                                   f.file, f.step, at, every_, files_[0]));
+    if (steps > 0 && f.step != at + steps)
+      throw InputError(fmt::format("{}: step {}: the dump of step {} is missing (dumps must come every {} steps "
+                                   "from the first, {})",
+                                   f.file, f.step, at + steps, every_, files_[0]));
+    return snapshot_from_dump(s_, f, &snap_);
+  }
+  const std::string& file() const { return file_; }  // the dump last read
+  const Snapshot& current() const { return snap_; }
+
   std::string engine_name() const override { return "lammps"; }
   void add_grains(std::span<const GrainSpec>) override { refuse("add grains"); }
   void remove_grains(std::span<const std::uint32_t>, RemoveMode) override { refuse("remove grains"); }
   void kick_grains(std::span<const GrainKick>) override { refuse("kick grains"); }
   void set_outlet_open(bool) override {}
-  void advance(double) override { refuse("advance"); }
-  double time_step() const override { return dt_; }
-  void snapshot(Snapshot& out) const override { out = *snap_; }
-  double time() const override { return snap_->time_s; }
-  std::uint64_t step() const override { return snap_->step; }
-  std::size_t grain_count() const override { return snap_->size(); }
+  void advance(double dt) override {
+    if (auto next = next_dump(std::llround(dt / s_.time.dt_s))) snap_ = std::move(*next);
+  }
+  double time_step() const override { return s_.time.dt_s; }
+  void snapshot(Snapshot& out) const override { out = snap_; }
+  double time() const override { return snap_.time_s; }
+  std::uint64_t step() const override { return snap_.step; }
+  std::size_t grain_count() const override { return snap_.size(); }
   double kinetic_energy() const override {  // disks: I = m r^2 / 2
     double e = 0;
-    for (std::size_t k = 0; k < snap_->size(); ++k) {
-      const double m = snap_->mass[k], r = snap_->radius[k], w = snap_->omega[k];
-      e += 0.5 * m * (snap_->vx[k] * snap_->vx[k] + snap_->vy[k] * snap_->vy[k]) + 0.25 * m * r * r * w * w;
+    for (std::size_t k = 0; k < snap_.size(); ++k) {
+      const double m = snap_.mass[k], r = snap_.radius[k], w = snap_.omega[k];
+      e += 0.5 * m * (snap_.vx[k] * snap_.vx[k] + snap_.vy[k] * snap_.vy[k]) + 0.25 * m * r * r * w * w;
     }
     return e;
   }
   double max_grain_top() const override {
     double t = -HUGE_VAL;
-    for (std::size_t k = 0; k < snap_->size(); ++k) t = std::max(t, snap_->y[k] + snap_->radius[k]);
+    for (std::size_t k = 0; k < snap_.size(); ++k) t = std::max(t, snap_.y[k] + snap_.radius[k]);
     return t;
   }
   void save_state(std::ostream&) const override { refuse("save state"); }
@@ -55,9 +83,27 @@ class ReplayedRun final : public Simulator {
   [[noreturn]] static void refuse(const char* what) {
     throw std::logic_error(fmt::format("a replayed run cannot {}", what));
   }
-  double dt_;
-  const Snapshot* snap_ = nullptr;
+  const Scene& s_;
+  std::vector<std::string> files_;
+  std::size_t next_ = 1;
+  std::int64_t every_, step0_ = 0;
+  std::string file_;
+  Snapshot snap_;
 };
+
+// The settled pile the run started from: the first dump.
+FillInfo fill_of(const Snapshot& snap, const std::string& pile_from) {
+  FillInfo fill;
+  double m_big = 0, m_all = 0, top = 0;
+  for (std::size_t k = 0; k < snap.size(); ++k) {
+    (snap.species[k] ? fill.n_big : fill.n_small) += 1;
+    m_all += snap.mass[k], m_big += snap.species[k] ? snap.mass[k] : 0;
+    top = std::max(top, snap.y[k] + snap.radius[k]);
+  }
+  fill.mass_fraction_big = m_all > 0 ? m_big / m_all : 0;
+  fill.pile_top_m = top, fill.settled = true, fill.pile_from = pile_from;
+  return fill;
+}
 
 }  // namespace
 
@@ -135,94 +181,56 @@ Results replay_dumps(const Scene& scene, const std::string& dump_dir, const Repl
   s.run.target_rel_error = 0, s.run.max_transient_s = 0;  // a finished run cannot be stopped early
   const auto files = list_lammps_dumps(dump_dir);
   if (files.size() < 2) throw InputError(dump_dir + ": one dump only; a run needs the opening and samples after it");
-  const std::int64_t every = std::max<std::int64_t>(1, std::llround(s.run.sample_interval_s / s.time.dt_s));
   const std::int64_t n_tr = std::llround(s.run.transient_s / s.run.sample_interval_s);
   const std::int64_t n_me = std::llround(s.run.duration_s / s.run.sample_interval_s);
 
-  ReplayedRun sim(s.time.dt_s);
+  // The first dump is the opening; the loop of our runs measures the rest.
+  ReplayedRun sim(s, files);
   auto observers = make_observers(s, out_dir);
   for (auto& o : observers) o->bind(observers);
-  Snapshot snap = snapshot_from_dump(s, read_lammps_dump(files[0]), nullptr), prev;
-  const std::int64_t step0 = std::int64_t(snap.step);
-  sim.set(&snap);
-  for (auto& o : observers) o->begin_phase(PhaseKind::open, snap);
-  for (auto& o : observers) o->end_phase(PhaseKind::open, snap);
-  PhaseKind phase = n_tr > 0 ? PhaseKind::transient : PhaseKind::measure;
-  for (auto& o : observers) o->begin_phase(phase, snap);
-
-  Results r;
-  FillInfo& fill = r.fill;
-  double m_big = 0, m_all = 0, top = 0;
-  for (std::size_t k = 0; k < snap.size(); ++k) {
-    (snap.species[k] ? fill.n_big : fill.n_small) += 1;
-    m_all += snap.mass[k], m_big += snap.species[k] ? snap.mass[k] : 0;
-    top = std::max(top, snap.y[k] + snap.radius[k]);
-  }
-  fill.mass_fraction_big = m_all > 0 ? m_big / m_all : 0;
-  fill.pile_top_m = top, fill.settled = true, fill.pile_from = info.pile_from;
-
-  std::int64_t last_k = 0, measured = 0;
-  double t_prev = snap.time_s;
-  std::uint64_t recycled = 0;
-  for (std::size_t i = 1; i < files.size(); ++i) {
-    const LammpsDumpFrame f = read_lammps_dump(files[i]);
-    if ((f.step - step0) % every != 0 || f.step <= step0 + last_k * every)
-      throw InputError(fmt::format("{}: step {} is not a sample after step {}: dumps must come every {} steps "
-                                   "(run.sample_interval_s / time.dt_s) from the first, {}",
-                                   f.file, f.step, step0 + last_k * every, every, files[0]));
-    prev = std::move(snap);
-    snap = snapshot_from_dump(s, f, &prev);
-    sim.set(&snap);
-    const std::int64_t k = (f.step - step0) / every;
-    if (k > n_tr + n_me) {
-      fmt::print(stderr, "import: {}: after the planned {} samples, ignored (and every later dump)\n", f.file,
-                 n_tr + n_me);
-      break;
-    }
-    if (phase == PhaseKind::transient && k > n_tr) {
-      for (auto& o : observers) o->end_phase(phase, prev);
-      phase = PhaseKind::measure;
-      for (auto& o : observers) o->begin_phase(phase, prev);
-    }
-    const std::int64_t index = phase == PhaseKind::transient ? k - 1 : k - 1 - n_tr;
-    const Sample smp{snap, phase, snap.time_s - t_prev, sim, index, phase == PhaseKind::transient ? n_tr : n_me};
-    Actions act;
-    for (auto& o : observers) o->observe(smp, act);
+  RunState st;
+  st.observers = &observers;
+  st.fill = fill_of(sim.current(), info.pile_from);
+  st.phases = {{PhaseKind::open, 0}};
+  if (n_tr > 0) st.phases.push_back({PhaseKind::transient, n_tr});
+  st.phases.push_back({PhaseKind::measure, n_me});
+  LoopIo io;
+  io.refuse_actions = [&](const Actions& act) {
     if (!act.remove.empty() || !act.kick.empty() || act.insert_transient_s > 0)
       fmt::print(stderr, "import: {}: an observer asked for an action ({}); a finished run cannot be edited\n",
-                 f.file, act.why);
-    if (is_measured(phase)) r.t_s.push_back(snap.time_s), ++measured;
-    t_prev = snap.time_s;
-    last_k = k;
-  }
-  for (auto& o : observers) o->end_phase(phase, snap);
+                 sim.file(), act.why);
+  };
+  Rng rng(s.seed);
+  Progress quiet(false);
+  run_phases(s, sim, st, rng, quiet, io);
+  if (sim.next_dump(0))
+    fmt::print(stderr, "import: {}: after the planned {} samples, ignored (and every later dump)\n", sim.file(),
+               n_tr + n_me);
+
+  const std::int64_t step0 = sim.first_step(), every = sim.every(), measured = std::int64_t(st.t_s.size());
   if (measured == 0)
     throw InputError(fmt::format("{}: no measured sample: the dumps end at step {}, the transient ({} samples of {} "
                                  "steps) at step {}",
-                                 dump_dir, snap.step, n_tr, every, step0 + n_tr * every));
+                                 dump_dir, sim.step(), n_tr, every, step0 + n_tr * every));
   if (measured < n_me)
     fmt::print(stderr, "import: {}: {} of the {} planned measured samples (the LAMMPS run ended early?)\n", dump_dir,
                measured, n_me);
-  for (auto gen : snap.generation) recycled += gen;
-
-  r.engine = info.engine, r.version = info.version, r.git = kGitDescribe, r.seed = s.seed, r.threads = 1;
-  const std::string canon = canonical_toml(scene);
-  r.hopper = true;
-  r.scene = {scene.source, "hopper", sha256_hex(canon), fill_hash(scene, "dem"), canon};
-  for (const auto& q : derived_quantities(scene)) r.derived.push_back({q.name, q.value, q.unit});
-  r.grains = snap.size();
-  for (const auto& o : observers) {
-    Measurement m;
-    o->write(m);
-    if (!(m.estimates.empty() && m.values.empty() && m.profiles.empty() && m.series.empty() && m.extra.empty()))
-      r.measurements[o->name()] = std::move(m);
-  }
-  r.timing.steps = snap.step - std::uint64_t(step0);
-  r.timing.recycled = recycled;
+  // Measured by this build, run by another code: its engine and version, no build of ours;
+  // the fill hash of the DEM pile the deck was exported from.
+  Results r = results_header(scene, engine_name(Engine::dem), 1);
+  r.engine = info.engine, r.version = info.version, r.build.clear();
+  r.fill = st.fill;
+  r.t_s = st.t_s;
+  r.grains = sim.grain_count();
+  collect_measurements(observers, r);
+  Snapshot last;
+  sim.snapshot(last);
+  for (auto gen : last.generation) r.timing.recycled += gen;
+  r.timing.steps = last.step - std::uint64_t(step0);
   r.timing.measured_sim_s = double(measured) * double(every) * s.time.dt_s;
   r.timing.wall_s = info.loop_wall_s;
   if (info.loop_wall_s > 0) {
-    r.timing.particle_steps_per_s = double(r.timing.steps) * double(snap.size()) / info.loop_wall_s;
+    r.timing.particle_steps_per_s = double(r.timing.steps) * double(last.size()) / info.loop_wall_s;
     r.timing.measured_wall_s = info.loop_wall_s * r.timing.measured_sim_s / (double(r.timing.steps) * s.time.dt_s);
   }
   return r;

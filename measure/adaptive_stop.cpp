@@ -15,7 +15,7 @@ AdaptiveStop::AdaptiveStop(const Scene& s)
       target_(s.run.target_rel_error),
       min_duration_s_(s.run.min_duration_s),
       blocks_(int(s.run.block_count)),
-      quantity_(kTargetQuantities[s.run.target_quantity]) {}
+      quantity_(target_series(s.run.target_quantity)) {}
 
 const std::vector<double>* AdaptiveStop::find(const std::string& observer, const std::string& key) const {
   if (!all_) return nullptr;
@@ -44,8 +44,7 @@ void AdaptiveStop::observe(const Sample& s, Actions& out) {
   if (!is_measured(s.phase)) return;
   measured_s_ += s.dt_s;
   if (target_ <= 0 || measured_s_ + 0.5 * sample_s_ < min_duration_s_) return;
-  const auto dot = quantity_.find('.');
-  const auto* series = find(quantity_.substr(0, dot), quantity_.substr(dot + 1));
+  const auto* series = find(quantity_.observer, quantity_.series);
   if (!series || series->size() < std::size_t(2 * blocks_)) return;
   const BlockEstimate e = block_average(*series, blocks_);
   rel_error_ = std::abs(e.stderr_ / e.mean);
@@ -74,7 +73,7 @@ void AdaptiveStop::write(Measurement& m) const {
     m.values["target_rel_error"] = target_;
     m.values["target_reached"] = reached_;
     m.values["rel_error_at_stop"] = rel_error_;
-    m.extra["target_quantity"] = quantity_;
+    m.extra["target_quantity"] = std::string(quantity_.observer) + "." + quantity_.series;
   }
 }
 

@@ -33,7 +33,7 @@ class AdaptiveStop final : public Observer {
   const std::vector<std::unique_ptr<Observer>>* all_ = nullptr;
   double sample_s_, transient_s_, max_transient_s_, target_, min_duration_s_;
   int blocks_;
-  std::string quantity_;
+  TargetSeries quantity_;
   double transient_used_s_ = 0;
   std::uint8_t transient_steady_ = 0, reached_ = 0;
   double measured_s_ = 0, rel_error_ = NAN;

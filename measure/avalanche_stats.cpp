@@ -10,16 +10,13 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "measure/stats.hpp"
+
 namespace hopper {
 
 namespace {
 
 constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
-
-double chi2_survival(double chi2, int ndf) {
-  if (ndf <= 0) return nan_v;
-  return boost::math::cdf(boost::math::complement(boost::math::chi_squared(ndf), chi2));
-}
 
 void check_confidence(double confidence) {
   if (!(confidence > 0 && confidence < 1))

@@ -2,11 +2,12 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
 #include <stdexcept>
+
+#include "measure/stats.hpp"
 
 namespace hopper {
 
@@ -50,11 +51,6 @@ IncludedPoints select_points(std::span<const BeverlooPoint> points, double g_eff
     throw std::invalid_argument(fmt::format("{}: needs at least {} included points, got {}",
                                             what, min_points, p.d_m.size()));
   return p;
-}
-
-double chi2_survival(double chi2, int ndf) {
-  if (ndf <= 0) return std::numeric_limits<double>::quiet_NaN();
-  return boost::math::cdf(boost::math::complement(boost::math::chi_squared(ndf), chi2));
 }
 
 // chi^2 and the Jacobian (rows weighted by 1/sigma) of Q = A (D - k d)^n at theta.

@@ -1,45 +1,53 @@
 #include "stats.hpp"
 
+#include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <vector>
 
 namespace hopper {
+
+MeanError mean_and_stderr(std::span<const double> x) {
+  const auto n = static_cast<double>(x.size());
+  if (x.empty()) return {NAN, NAN};
+  double m = 0, ss = 0;
+  for (double v : x) m += v;
+  m /= n;
+  if (x.size() < 2) return {m, NAN};
+  for (double v : x) ss += (v - m) * (v - m);
+  return {m, std::sqrt(ss / (n - 1) / n)};
+}
+
+double chi2_survival(double chi2, int ndf) {
+  if (ndf <= 0) return NAN;
+  return boost::math::cdf(boost::math::complement(boost::math::chi_squared(ndf), chi2));
+}
+
 namespace {
-struct MeanErr {
-  double mean, err;
-};
-MeanErr blocked(std::span<const double> s, int blocks) {
+
+MeanError blocked(std::span<const double> s, int blocks) {
   const std::size_t n = s.size();
   if (n == 0) return {NAN, NAN};
-  if (blocks < 2 || n < std::size_t(blocks)) {
-    double m = 0;
-    for (double v : s) m += v;
-    return {m / double(n), NAN};
-  }
+  if (blocks < 2 || n < std::size_t(blocks)) return {mean_and_stderr(s).mean, NAN};
   std::vector<double> means(blocks, 0.0);
   for (int b = 0; b < blocks; ++b) {
     const std::size_t lo = n * b / blocks, hi = n * (b + 1) / blocks;
     for (std::size_t k = lo; k < hi; ++k) means[b] += s[k];
     means[b] /= double(hi - lo);
   }
-  double m = 0, v = 0;
-  for (double x : means) m += x;
-  m /= blocks;
-  for (double x : means) v += (x - m) * (x - m);
-  v /= (blocks - 1);
-  return {m, std::sqrt(v / blocks)};
+  return mean_and_stderr(means);  // of the block means
 }
+
 }  // namespace
 
 BlockEstimate block_average(std::span<const double> s, int blocks) {
   BlockEstimate e;
   const auto all = blocked(s, blocks);
-  e.mean = all.mean, e.stderr_ = all.err, e.blocks = blocks;
+  e.mean = all.mean, e.stderr_ = all.stderr_, e.blocks = blocks;
   const std::size_t h = s.size() / 2;
   const int hb = std::max(2, blocks / 2);
   const auto a = blocked(s.subspan(0, h), hb), b = blocked(s.subspan(h), hb);
   e.first_half = a.mean, e.second_half = b.mean;
-  const double comb = std::sqrt(a.err * a.err + b.err * b.err);
+  const double comb = std::sqrt(a.stderr_ * a.stderr_ + b.stderr_ * b.stderr_);
   e.steady = std::isfinite(comb) && std::abs(a.mean - b.mean) <= 3.0 * comb;
   return e;
 }

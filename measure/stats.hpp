@@ -1,6 +1,7 @@
-// Means with error bars from correlated time series: block averaging (the series is
-// cut into B equal blocks; the error is the standard error of the block means), and a
-// steadiness test (the halves' means agree within 3 combined errors).
+// Means with error bars: of independent values (the standard error sd / sqrt(n)); of
+// correlated time series, block averaging (the series is cut into B equal blocks; the
+// error is the standard error of the block means) and a steadiness test (the halves'
+// means agree within 3 combined errors); the chi^2 survival function of fits and tests.
 #pragma once
 #include <span>
 
@@ -14,5 +15,15 @@ struct BlockEstimate {
 };
 
 BlockEstimate block_average(std::span<const double> series, int blocks);
+
+struct MeanError {
+  double mean = 0, stderr_ = 0;
+};
+// The mean of x and its standard error sqrt(sum (x - mean)^2 / (n - 1) / n); NaN for an
+// empty x, stderr_ NaN for one value.
+MeanError mean_and_stderr(std::span<const double> x);
+
+// P(chi^2_ndf >= chi2), the p-value of a chi^2 test or fit; NaN for ndf <= 0.
+double chi2_survival(double chi2, int ndf);
 
 }  // namespace hopper

@@ -8,12 +8,14 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/scene.hpp"
 #include "core/simulator.hpp"
 #include "io/results_record.hpp"
 #include "measure/observer.hpp"
+#include "run/progress.hpp"
 #include "run/state_files.hpp"
 
 namespace hopper {
@@ -47,5 +49,26 @@ struct RunOutcome {
 void require_stable(const Scene& s);
 
 RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt);
+
+// The loop itself, shared by run_scene and the replay of recorded snapshots
+// (interop/replay.cpp): st.phases from st.cursor over `sim`, every sample to every observer
+// of st.observers. A `sim` that stops advancing (a recorded run with no snapshot left) ends
+// the run with the phase it is in.
+struct LoopIo {
+  std::string checkpoint;  // written every output.checkpoint_interval_s and when stopped ("": none)
+  std::string pile_out;    // the settled pile, at the end of settle ("": none)
+  const volatile std::sig_atomic_t* stop = nullptr;
+  bool resumed = false;    // st comes from a checkpoint: the loop is inside its current phase
+  // Set: what observers ask for after a sample is handed to it, not done (a recorded run
+  // cannot be edited, stopped early or extended).
+  std::function<void(const Actions&)> refuse_actions;
+};
+void run_phases(const Scene& s, Simulator& sim, RunState& st, Rng& rng, Progress& pr, const LoopIo& io);
+
+// Who made the results, from what: engine, versions, seed, threads, the scene (its
+// canonical TOML, hashes with the fill hash of `engine`) and its derived quantities.
+Results results_header(const Scene& s, std::string_view engine, int threads);
+// What every observer measured, into r.measurements (those that measured nothing left out).
+void collect_measurements(const std::vector<std::unique_ptr<Observer>>& observers, Results& r);
 
 }  // namespace hopper

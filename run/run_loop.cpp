@@ -26,17 +26,6 @@ double elapsed(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Who made these results, from what.
-Results results_header(const Scene& s, const std::string& engine, int threads) {
-  Results r;
-  r.engine = engine, r.version = kVersion, r.git = kGitDescribe, r.build = kBuild, r.seed = s.seed, r.threads = threads;
-  const std::string canon = canonical_toml(s);
-  r.hopper = s.kind == SceneKind::hopper;
-  r.scene = {s.source, r.hopper ? "hopper" : "free", sha256_hex(canon), fill_hash(s, engine), canon};
-  for (const auto& q : derived_quantities(s)) r.derived.push_back({q.name, q.value, q.unit});
-  return r;
-}
-
 nlohmann::json final_grains(const Snapshot& fs) {  // validation scenes: the grains' end state
   nlohmann::json g = nlohmann::json::array();
   for (std::size_t k = 0; k < fs.size(); ++k)
@@ -60,29 +49,112 @@ void apply_edits(Simulator& sim, const Actions& a, Snapshot& snap, std::vector<s
   for (auto& o : obs) o->on_edit(snap, ids);
 }
 
-}  // namespace
+// The phases of one run, in order, over one engine (or one recorded run): run_phases().
+class Loop {
+ public:
+  Loop(const Scene& s, Simulator& sim, RunState& st, Rng& rng, Progress& pr, const LoopIo& io)
+      : s_(s), sim_(sim), st_(st), obs_(*st.observers), rng_(rng), pr_(pr), io_(io),
+        dt_sample_(s.run.sample_interval_s), every_(s.output.checkpoint_interval_s),
+        sample_steps_(std::llround(dt_sample_ / sim.time_step())), next_ckpt_(sim.time() + every_) {}
 
-void require_stable(const Scene& s) {
-  const auto st = stability(s);
-  if (st.ok) return;
-  if (!s.time.allow_unstable) throw SceneError(st.message);
-  fmt::print(stderr, "warning: {}: time.dt_s = {:g} s exceeds the stability limit {:.4g} s; running anyway "
-                     "(time.allow_unstable = true), blow-up detection on\n",
-             s.source, s.time.dt_s, st.dt_limit_s);
-}
+  void run() {
+    Cursor& cur = st_.cursor;
+    bool started = io_.resumed;  // a resumed run is inside its current phase
+    for (; cur.phase < st_.phases.size() && !ended_; ++cur.phase, cur.k = 0, started = false) {
+      const Phase p = st_.phases[cur.phase];  // a copy: observers may insert phases
+      if (!started) {
+        if (p.kind == PhaseKind::open) sim_.set_outlet_open(true), next_ckpt_ = sim_.time() + every_;
+        sim_.snapshot(snap_);
+        for (auto& o : obs_) o->begin_phase(p.kind, snap_);
+      }
+      if (p.kind == PhaseKind::pour) pour(s_, sim_, rng_, pr_, st_.fill);
+      if (p.kind == PhaseKind::settle) settle(s_, sim_, pr_, st_.fill);
+      if (is_sampled(p.kind))
+        pr_.phase(phase_name(p.kind), sim_.time(), sim_.time() + double(p.samples - cur.k) * dt_sample_, sim_.step());
+      while (cur.k < p.samples && !ended_) step_sample(p);
+      sim_.snapshot(snap_);
+      for (auto& o : obs_) o->end_phase(p.kind, snap_);
+      if (p.kind == PhaseKind::settle && !io_.pile_out.empty()) save_pile(io_.pile_out, s_, sim_, st_.fill, rng_);
+      if (p.kind == PhaseKind::transient) pr_.done("outlet open, transient discarded");
+    }
+  }
 
-RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
-  require_stable(s);
-  Progress pr(opt.progress);
-  const auto wall0 = std::chrono::steady_clock::now();
-  const std::uint64_t step0 = sim.step();
-  const bool hopper = s.kind == SceneKind::hopper;
-  sim.set_stop_flag(opt.stop);
-  Rng rng(s.seed);
+ private:
+  // Advances toward the end of the current sample (a signal may stop it between two
+  // steps), measures the sample once it is whole, checkpoints when due.
+  void step_sample(const Phase& p) {
+    Cursor& cur = st_.cursor;
+    const auto w0 = std::chrono::steady_clock::now();
+    const std::uint64_t st0 = sim_.step();
+    if (cur.sample_end_step == 0) cur.sample_end_step = sim_.step() + sample_steps_, cur.sample_start_s = sim_.time();
+    sim_.advance(double(cur.sample_end_step - sim_.step()) * sim_.time_step());
+    const bool stop = io_.stop && *io_.stop;
+    // An engine always advances unless stopped; a recorded run (a replay) that does not
+    // has no snapshot left: the run ends with this phase.
+    if (!stop && sim_.step() == st0) {
+      ended_ = true;
+      return;
+    }
+    if (sim_.step() >= cur.sample_end_step) measure_sample(p, w0, st0);
+    if (!io_.checkpoint.empty() && (stop || (every_ > 0 && sim_.time() >= next_ckpt_ - 1e-12))) {
+      save_checkpoint(io_.checkpoint, s_, sim_, st_, rng_);
+      next_ckpt_ = sim_.time() + every_;
+    }
+    if (stop)
+      throw Interrupted(fmt::format("interrupted at t = {:.6g} s; checkpoint written to {} (continue with "
+                                    "--resume)",
+                                    sim_.time(), io_.checkpoint.empty() ? "nowhere (no output folder)" : io_.checkpoint));
+  }
+
+  // A whole sample: every observer measures it, then the loop does what they ask.
+  void measure_sample(const Phase& p, std::chrono::steady_clock::time_point w0, std::uint64_t st0) {
+    Cursor& cur = st_.cursor;
+    cur.sample_end_step = 0;
+    sim_.snapshot(snap_);
+    const Sample smp{snap_, p.kind, sim_.time() - cur.sample_start_s, sim_, cur.k, p.samples};
+    Actions act;
+    for (auto& o : obs_) o->observe(smp, act);
+    if (is_measured(p.kind)) {
+      st_.t_s.push_back(sim_.time());
+      cur.measured_wall_s += elapsed(w0), cur.measured_steps += sim_.step() - st0;
+      cur.measured_sim_s += smp.dt_s;
+    }
+    ++cur.k;
+    if (io_.refuse_actions) {  // a recorded run: nothing to edit, stop or extend
+      io_.refuse_actions(act);
+      return;
+    }
+    apply_edits(sim_, act, snap_, obs_);
+    if (act.insert_transient_s > 0) {  // a transient, then the rest of this phase
+      std::vector<Phase> next = {{PhaseKind::transient, std::llround(act.insert_transient_s / dt_sample_)}};
+      if (cur.k < p.samples) next.push_back({p.kind, p.samples - cur.k});
+      st_.phases.insert(st_.phases.begin() + std::ptrdiff_t(cur.phase) + 1, next.begin(), next.end());
+    }
+    if (act.stop_phase || act.insert_transient_s > 0) cur.k = p.samples;
+    pr_.update(sim_.time(), sim_.step(), act.why);
+  }
+
+  const Scene& s_;
+  Simulator& sim_;
+  RunState& st_;
+  std::vector<std::unique_ptr<Observer>>& obs_;
+  Rng& rng_;
+  Progress& pr_;
+  const LoopIo& io_;
+  const double dt_sample_, every_;
+  const std::int64_t sample_steps_;
+  double next_ckpt_;
+  bool ended_ = false;
+  Snapshot snap_;
+};
+
+// The scene's observers, the caller's extra ones, then the snapshot files when asked
+// (`files`: null when none), bound to each other.
+std::vector<std::unique_ptr<Observer>> run_observers(const Scene& s, const RunOptions& opt, SnapshotFiles*& files) {
   auto observers = make_observers(s, opt.out_dir);
   if (opt.extra_observers)
     for (auto& o : opt.extra_observers(s)) observers.push_back(std::move(o));
-  SnapshotFiles* files = nullptr;
+  files = nullptr;
   if (!opt.out_dir.empty() && opt.write_snapshots &&
       (s.output.snapshot_interval_s > 0 || s.output.dense_window_on())) {
     auto f = std::make_unique<SnapshotFiles>(s, opt.out_dir);
@@ -90,93 +162,26 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
     observers.push_back(std::move(f));
   }
   for (auto& o : observers) o->bind(observers);
-  RunState st;
-  st.observers = &observers;
-  const std::string ckpt = opt.out_dir.empty() ? "" : opt.out_dir + "/checkpoint.bin";
-  if (opt.resume) {
-    if (ckpt.empty()) throw SceneError("--resume needs an output folder");
-    load_checkpoint(ckpt, s, sim, st, rng);
-  } else {
-    if (hopper && !opt.pile_in.empty()) st.fill = load_pile(opt.pile_in, s, sim, rng, opt.pile_any_fill);
-    st.phases = plan_phases(s, !opt.pile_in.empty(), opt.fill_only);
-  }
-  const double dt_sample = s.run.sample_interval_s, every = s.output.checkpoint_interval_s;
-  const std::int64_t sample_steps = std::llround(dt_sample / sim.time_step());
-  double next_ckpt = sim.time() + every;
-  bool started = opt.resume;  // a resumed run is inside its current phase
-  Cursor& cur = st.cursor;
-  Snapshot snap;
-  for (; cur.phase < st.phases.size(); ++cur.phase, cur.k = 0, started = false) {
-    const Phase p = st.phases[cur.phase];  // a copy: observers may insert phases
-    if (!started) {
-      if (p.kind == PhaseKind::open) sim.set_outlet_open(true), next_ckpt = sim.time() + every;
-      sim.snapshot(snap);
-      for (auto& o : observers) o->begin_phase(p.kind, snap);
-    }
-    if (p.kind == PhaseKind::pour) pour(s, sim, rng, pr, st.fill);
-    if (p.kind == PhaseKind::settle) settle(s, sim, pr, st.fill);
-    if (is_sampled(p.kind))
-      pr.phase(phase_name(p.kind), sim.time(),
-               sim.time() + double(p.samples - cur.k) * dt_sample, sim.step());
-    while (cur.k < p.samples) {
-      const auto w0 = std::chrono::steady_clock::now();
-      const std::uint64_t st0 = sim.step();
-      if (cur.sample_end_step == 0) cur.sample_end_step = sim.step() + sample_steps, cur.sample_start_s = sim.time();
-      sim.advance(double(cur.sample_end_step - sim.step()) * sim.time_step());
-      const bool stop = opt.stop && *opt.stop;
-      Actions act;
-      if (sim.step() >= cur.sample_end_step) {  // a whole sample: measure it
-        cur.sample_end_step = 0;
-        sim.snapshot(snap);
-        const Sample smp{snap, p.kind, sim.time() - cur.sample_start_s, sim, cur.k, p.samples};
-        for (auto& o : observers) o->observe(smp, act);
-        if (is_measured(p.kind)) {
-          st.t_s.push_back(sim.time());
-          cur.measured_wall_s += elapsed(w0), cur.measured_steps += sim.step() - st0;
-          cur.measured_sim_s += smp.dt_s;
-        }
-        ++cur.k;
-        apply_edits(sim, act, snap, observers);
-        if (act.insert_transient_s > 0) {  // a transient, then the rest of this phase
-          std::vector<Phase> next = {{PhaseKind::transient, std::llround(act.insert_transient_s / dt_sample)}};
-          if (cur.k < p.samples) next.push_back({p.kind, p.samples - cur.k});
-          st.phases.insert(st.phases.begin() + std::ptrdiff_t(cur.phase) + 1, next.begin(), next.end());
-        }
-        if (act.stop_phase || act.insert_transient_s > 0) cur.k = p.samples;
-        pr.update(sim.time(), sim.step(), act.why);
-      }
-      if (!ckpt.empty() && (stop || (every > 0 && sim.time() >= next_ckpt - 1e-12))) {
-        save_checkpoint(ckpt, s, sim, st, rng);
-        next_ckpt = sim.time() + every;
-      }
-      if (stop)
-        throw Interrupted(fmt::format("interrupted at t = {:.6g} s; checkpoint written to {} (continue with "
-                                      "--resume)",
-                                      sim.time(), ckpt.empty() ? "nowhere (no output folder)" : ckpt));
-    }
-    sim.snapshot(snap);
-    for (auto& o : observers) o->end_phase(p.kind, snap);
-    if (p.kind == PhaseKind::settle && !opt.out_dir.empty()) save_pile(opt.out_dir + "/pile.bin", s, sim, st.fill, rng);
-    if (p.kind == PhaseKind::transient) pr.done("outlet open, transient discarded");
-  }
+  return observers;
+}
 
-  RunOutcome out;
+// The results of a finished run: header, measurements, timing; the run's last line.
+void finish_results(const Scene& s, Simulator& sim, const RunOptions& opt, const RunState& st,
+                    const SnapshotFiles* files, std::uint64_t step0, double wall_s, Progress& pr, RunOutcome& out) {
+  const bool hopper = s.kind == SceneKind::hopper;
+  const Cursor& cur = st.cursor;
   Results& r = out.results;
   r = results_header(s, sim.engine_name(), opt.threads);
   r.grains = sim.grain_count();
   r.fill = st.fill;
   r.t_s = st.t_s;
-  for (const auto& o : observers) {
-    Measurement m;
-    o->write(m);
-    if (!is_empty(m)) r.measurements[o->name()] = std::move(m);
-  }
+  collect_measurements(*st.observers, r);
   if (files) r.snapshots = files->files();
   sim.snapshot(out.final_state);
   for (auto g : out.final_state.generation) r.timing.recycled += g;
   if (!hopper && out.final_state.size() <= 100) r.final_grains = final_grains(out.final_state);
   r.timing.steps = sim.step() - step0;
-  r.timing.wall_s = elapsed(wall0);
+  r.timing.wall_s = wall_s;
   r.timing.measured_wall_s = cur.measured_wall_s;
   r.timing.measured_sim_s = cur.measured_sim_s;
   r.timing.particle_steps_per_s =
@@ -190,6 +195,68 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
   } else if (!hopper) {
     pr.done("done");
   }
+}
+
+}  // namespace
+
+Results results_header(const Scene& s, std::string_view engine, int threads) {
+  Results r;
+  r.engine = engine, r.version = kVersion, r.git = kGitDescribe, r.build = kBuild, r.seed = s.seed, r.threads = threads;
+  const std::string canon = canonical_toml(s);
+  r.hopper = s.kind == SceneKind::hopper;
+  r.scene = {s.source, r.hopper ? "hopper" : "free", sha256_hex(canon), fill_hash(s, engine), canon};
+  for (const auto& q : derived_quantities(s)) r.derived.push_back({q.name, q.value, q.unit});
+  return r;
+}
+
+void collect_measurements(const std::vector<std::unique_ptr<Observer>>& observers, Results& r) {
+  for (const auto& o : observers) {
+    Measurement m;
+    o->write(m);
+    if (!is_empty(m)) r.measurements[o->name()] = std::move(m);
+  }
+}
+
+void require_stable(const Scene& s) {
+  const auto st = stability(s);
+  if (st.ok) return;
+  if (!s.time.allow_unstable) throw SceneError(st.message);
+  fmt::print(stderr, "warning: {}: time.dt_s = {:g} s exceeds the stability limit {:.4g} s; running anyway "
+                     "(time.allow_unstable = true), blow-up detection on\n",
+             s.source, s.time.dt_s, st.dt_limit_s);
+}
+
+void run_phases(const Scene& s, Simulator& sim, RunState& st, Rng& rng, Progress& pr, const LoopIo& io) {
+  Loop(s, sim, st, rng, pr, io).run();
+}
+
+RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
+  require_stable(s);
+  Progress pr(opt.progress);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::uint64_t step0 = sim.step();
+  sim.set_stop_flag(opt.stop);
+  Rng rng(s.seed);
+  SnapshotFiles* files = nullptr;
+  auto observers = run_observers(s, opt, files);
+  RunState st;
+  st.observers = &observers;
+  LoopIo io;
+  io.checkpoint = opt.out_dir.empty() ? "" : opt.out_dir + "/checkpoint.bin";
+  io.pile_out = opt.out_dir.empty() ? "" : opt.out_dir + "/pile.bin";
+  io.stop = opt.stop;
+  io.resumed = opt.resume;
+  if (opt.resume) {
+    if (io.checkpoint.empty()) throw SceneError("--resume needs an output folder");
+    load_checkpoint(io.checkpoint, s, sim, st, rng);
+  } else {
+    if (s.kind == SceneKind::hopper && !opt.pile_in.empty())
+      st.fill = load_pile(opt.pile_in, s, sim, rng, opt.pile_any_fill);
+    st.phases = plan_phases(s, !opt.pile_in.empty(), opt.fill_only);
+  }
+  run_phases(s, sim, st, rng, pr, io);
+  RunOutcome out;
+  finish_results(s, sim, opt, st, files, step0, elapsed(wall0), pr, out);
   return out;
 }
 

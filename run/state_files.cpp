@@ -7,6 +7,7 @@
 
 #include "core/binary_io.hpp"
 #include "core/input_error.hpp"
+#include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
 #include "io/atomic_file.hpp"
 #include "io/sha256.hpp"
@@ -66,13 +67,24 @@ void read_state_file(const std::string& path, const char* what, F&& body) {
 
 }  // namespace
 
-std::string fill_hash(const Scene& s, const std::string& engine) {
+std::string fill_hash(const Scene& s, std::string_view engine) {
+  // The canonical TOML less the parameters that do not shape the pile (ParamSpec::shapes_pile);
+  // a section with none that does goes whole, with the blank line that ends it. Lines of
+  // lists ([[wall]], [[grain]]) are kept.
   std::istringstream in(canonical_toml(s));
-  std::string line, section, kept = "engine = " + engine + "\n";
+  std::string line, section, kept = fmt::format("engine = {}\n", engine);
+  bool section_kept = true;
   while (std::getline(in, line)) {
-    if (!line.empty() && line[0] == '[' && line[1] != '[') section = line;
-    if (section == "[run]" || section == "[output]" || section == "[measure]" || section == "[clog]") continue;  // not the fill
-    if (section == "[hopper]" && line.rfind("outlet_mm", 0) == 0) continue;
+    if (!line.empty() && line[0] == '[' && line[1] != '[') {
+      section = line.substr(1, line.size() - 2);
+      section_kept = section_shapes_pile(section);
+    }
+    if (!section_kept) continue;
+    const auto eq = line.find(" = ");
+    if (!line.empty() && line[0] != '[' && eq != std::string::npos) {
+      const ParamSpec* p = find_param(section, std::string_view(line).substr(0, eq));
+      if (p && !p->shapes_pile) continue;
+    }
     kept += line + "\n";
   }
   return sha256_hex(kept);

@@ -7,6 +7,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -30,8 +31,9 @@ struct Cursor {
   double next_checkpoint_s = 0;
 };
 
-// A hash of what determines the settled pile (everything but the outlet, [run], [output]).
-std::string fill_hash(const Scene& s, const std::string& engine);
+// A hash of what determines the settled pile: the parameters that shape it
+// (ParamSpec::shapes_pile: everything but the outlet, [run], [clog], [measure], [output]).
+std::string fill_hash(const Scene& s, std::string_view engine);
 
 void save_pile(const std::string& path, const Scene& s, const Simulator& sim, const FillInfo& f, const Rng& rng);
 // `any_fill`: accept a pile of another time step or material (trade studies).

@@ -24,7 +24,7 @@ struct Probe {
 
 // Two small grains head-on at the scene's impact-speed bound, with the scene's material
 // and time step: the measured restitution, and at e = 1, mu = 0 the relative energy error.
-Probe collision_probe(const Scene& base, const std::string& engine) {
+Probe collision_probe(const Scene& base, Engine engine) {
   Probe p;
   const double d = base.grains.small_diameter_m, v = impact_speed(base);
   auto make = [&](double e) {
@@ -47,7 +47,7 @@ Probe collision_probe(const Scene& base, const std::string& engine) {
     const double e0 = sim->kinetic_energy();
     const double t_c = stability(s).contact_time_s;
     // Close the gap, collide, separate: at least 50 of the engine's own steps (Box2D's are long).
-    const double step = engine == "box2d" ? s.box2d.dt_s : s.time.dt_s;
+    const double step = engine == Engine::box2d ? s.box2d.dt_s : s.time.dt_s;
     sim->advance(std::max(0.1 * d / v + 3 * t_c, 50 * step));
     sim->snapshot(snap);
     energy_ratio = sim->kinetic_energy() / e0;
@@ -84,31 +84,31 @@ std::vector<TradeSetting> default_ladder(const std::string& scene_path, const st
     std::string note = f == fracs.front() ? "reference: smallest time step" : "";
     if (scene_dt) note += note.empty() ? "the scene as given" : "; the scene as given";
     if (f > s.time.max_dt_fraction_rayleigh * (1 + 1e-9)) note += "past the limit (allow_unstable)";
-    l.push_back({fmt::format("dt = {:.3g} t_R{}", f, scene_dt ? " (scene)" : ""), "dem",
+    l.push_back({fmt::format("dt = {:.3g} t_R{}", f, scene_dt ? " (scene)" : ""), Engine::dem,
                  scene_dt ? std::vector<std::string>{}
                           : std::vector<std::string>{fmt::format("time.dt_s={:.6g}", f * tr), "time.allow_unstable=true"},
                  note, l.size() > 0});
   }
   for (double soft : {10.0, 100.0})  // t_R ~ 1/sqrt(E): dt grows with sqrt(soft) at the same fraction
-    l.push_back({fmt::format("E / {:g}, dt x {:.3g}", soft, std::sqrt(soft)), "dem",
+    l.push_back({fmt::format("E / {:g}, dt x {:.3g}", soft, std::sqrt(soft)), Engine::dem,
                  {fmt::format("material.youngs_modulus_pa={:.6g}", e / soft),
                   fmt::format("material.wall_youngs_modulus_pa={:.6g}", s.material.wall_youngs_modulus_pa / soft),
                   fmt::format("time.dt_s={:.6g}", dt * std::sqrt(soft))},
                  "softened grains, same dt / t_R", true});
   // Model only what the scene needs: what leaving out friction saves, what snapshot files cost.
-  l.push_back({"mu = 0 (no springs, no rotation)", "dem", {"material.friction=0", "material.wall_friction=0"},
+  l.push_back({"mu = 0 (no springs, no rotation)", Engine::dem, {"material.friction=0", "material.wall_friction=0"},
                "another physics: shows the cost of the tangential model", true, false, true});
   if (s.kind == SceneKind::hopper) {
     const double hb = s.hopper.baffle_height_m, hp = s.fill.fill_height_m;
     for (double f : {0.7, 0.5})
-      l.push_back({fmt::format("fill x {:g}", f), "dem",
+      l.push_back({fmt::format("fill x {:g}", f), Engine::dem,
                    {fmt::format("fill.fill_height_mm={:.6g}", 1e3 * (hb + f * (hp - hb)))},
                    "lower fill: fewer grains"});
     if (lo.snapshot_row)
-      l.push_back({"snapshot files every sample", "dem", {fmt::format("output.snapshot_interval_s={:.6g}",
+      l.push_back({"snapshot files every sample", Engine::dem, {fmt::format("output.snapshot_interval_s={:.6g}",
                                                                      s.run.sample_interval_s)},
                  "the cost of writing CSV + VTP force maps", true, true, true});
-    l.push_back({"Box2D (rigid limit)", "box2d", {}, "rigid bodies, scaled units"});
+    l.push_back({"Box2D (rigid limit)", Engine::box2d, {}, "rigid bodies, scaled units"});
   }
   return l;
 }
@@ -144,7 +144,11 @@ std::vector<TradeRow> recompute_tradeoff(const std::string& scene_path, const st
   std::vector<TradeRow> rows;
   for (const auto& e : j) {
     TradeRow r;
-    r.setting = {e["setting"], e["engine"], e["overrides"].get<std::vector<std::string>>(), e["note"],
+    const auto engine = parse_engine(e["engine"].get<std::string>());
+    if (!engine)
+      throw SceneError(fmt::format("{}/tradeoff.json: engine {} is not one of {}", out_dir, e["engine"].dump(),
+                                   engine_list(", ")));
+    r.setting = {e["setting"], *engine, e["overrides"].get<std::vector<std::string>>(), e["note"],
                  false, false, e.value("informational", false)};
     for (const auto& l : ladder)
       if (l.name == r.setting.name && !e.contains("informational")) r.setting.informational = l.informational;
@@ -182,8 +186,8 @@ std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vec
       const Scene s = read_scene(scene_path, ov);
       rows[k].dt_fraction_rayleigh = stability(s).dt_fraction_rayleigh;
       require_stable(s);
-      if (ladder[k].engine == "box2d") make_engine(s, "box2d", 1);  // refused settings fail here, not in a process
-      SweepRow r{fmt::format("run_{:02d}", k), ladder[k].engine, ladder[k].overrides, ladder[k].snapshots, "", false};
+      if (ladder[k].engine == Engine::box2d) make_engine(s, Engine::box2d, 1);  // refused settings fail here, not in a process
+      SweepRow r{fmt::format("run_{:02d}", k), std::string(engine_name(ladder[k].engine)), ladder[k].overrides, ladder[k].snapshots, "", false};
       if (s.kind == SceneKind::hopper && k == 0 && ref_pile.empty()) ref_pile = shared_pile_path(o, r);
       if (s.kind == SceneKind::hopper && (k == 0 || ladder[k].reuse_pile)) r.pile = ref_pile, r.pile_any_fill = true;
       if (k == 0 && pile.empty()) r.pile.clear(), r.pile_any_fill = false;  // the reference makes the shared pile
@@ -222,13 +226,13 @@ std::string tradeoff_markdown(const std::vector<TradeRow>& rows) {
       "restitution | energy error (e=1) | Pareto |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& r : rows) {
     if (!r.ok) {
-      md += fmt::format("| {} | {} | {:.3g} | failed: {} | | | | | | | |\n", r.setting.name, r.setting.engine,
+      md += fmt::format("| {} | {} | {:.3g} | failed: {} | | | | | | | |\n", r.setting.name, engine_name(r.setting.engine),
                         r.dt_fraction_rayleigh, r.error.substr(0, 160));
       continue;
     }
     md += fmt::format("| {} | {} | {:.3g} | {:.1f} | {:.1f} +- {:.1f} | {:+.1f} +- {:.1f} | {:.4f} | {:+.4f} | {:.4f} | "
                       "{:.2e} | {} |\n",
-                      r.setting.name, r.setting.engine, r.dt_fraction_rayleigh, r.wall_per_sim_s, r.flow, r.flow_err,
+                      r.setting.name, engine_name(r.setting.engine), r.dt_fraction_rayleigh, r.wall_per_sim_s, r.flow, r.flow_err,
                       r.flow_dev, r.flow_dev_err, r.packing, r.packing_dev, r.restitution, r.energy_drift,
                       r.pareto ? "yes" : r.setting.informational ? "(not ranked)" : "");
   }
@@ -241,7 +245,7 @@ void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& row
       "setting,engine,ok,dt_fraction_rayleigh,wall_per_sim_s,total_wall_s,flow,flow_err,flow_dev,flow_dev_err,packing,"
       "packing_dev,restitution,energy_drift,pareto,informational\n";
   for (const auto& r : rows) {
-    j.push_back({{"setting", r.setting.name}, {"engine", r.setting.engine}, {"overrides", r.setting.overrides},
+    j.push_back({{"setting", r.setting.name}, {"engine", engine_name(r.setting.engine)}, {"overrides", r.setting.overrides},
                  {"note", r.setting.note}, {"informational", r.setting.informational}, {"ok", r.ok}, {"error", r.error},
                  {"dt_fraction_rayleigh", r.dt_fraction_rayleigh}, {"wall_per_sim_s", r.wall_per_sim_s},
                  {"total_wall_s", r.total_wall_s}, {"flow_mS_per_s", r.flow}, {"flow_err", r.flow_err},
@@ -249,7 +253,7 @@ void write_tradeoff(const std::string& out_dir, const std::vector<TradeRow>& row
                  {"packing_dev", r.packing_dev}, {"restitution", r.restitution}, {"energy_drift", r.energy_drift},
                  {"pareto", r.pareto}});
     csv += fmt::format("\"{}\",{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{}\n",
-                       r.setting.name, r.setting.engine, r.ok, r.dt_fraction_rayleigh, r.wall_per_sim_s,
+                       r.setting.name, engine_name(r.setting.engine), r.ok, r.dt_fraction_rayleigh, r.wall_per_sim_s,
                        r.total_wall_s, r.flow, r.flow_err, r.flow_dev, r.flow_dev_err, r.packing, r.packing_dev,
                        r.restitution, r.energy_drift, r.pareto, r.setting.informational);
   }

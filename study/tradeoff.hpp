@@ -7,11 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "run/engines.hpp"
+
 namespace hopper {
 
 struct TradeSetting {
   std::string name;
-  std::string engine;                  // dem or box2d
+  Engine engine = Engine::dem;
   std::vector<std::string> overrides;  // --set style
   std::string note;
   bool reuse_pile = false;  // start from the reference row's settled pile (same grains)

@@ -115,6 +115,14 @@ expect_nothing() {  # expect_nothing OUT PATTERN -- command...: exit 2 naming PA
 expect_nothing "$tmp/o1" "--engine: 'bullet' is not one of dem, box2d" -- "$hopper" run $two --engine bullet --out "$tmp/o1"
 expect_nothing "$tmp/o2" "--engine: 'bullet' is not one of dem, box2d" -- "$hopper" fill $d --engine bullet --out "$tmp/o2"
 expect_nothing "$tmp/o3" "box2d.dt_s" -- "$hopper" run $two --engine box2d --out "$tmp/o3"
+# Choices are parsed once where they come in (run/engines.hpp, the scene reader): the message
+# names the option or the key and every allowed name.
+cli_error "--engine: 'bullet' is not one of dem, box2d" -- "$hopper" export lammps $d --engine bullet --out "$tmp/oe"
+nothing_at "$tmp/oe" "export --engine bullet"
+cli_error "--emit: 'pbs' is not one of slurm, parallel" -- "$hopper" sweep tests/sweep/tiny.toml --emit pbs --out "$tmp/os"
+nothing_at "$tmp/os" "sweep --emit pbs"
+expect_nothing "$tmp/oq" "--set: run.target_quantity: 'flow' is not one of outlet_flow.flow_rate|key_area.flow_rate|key_area.packing_fraction|key_area.normal_velocity" -- "$hopper" run $d --set run.target_quantity=flow --out "$tmp/oq"
+expect_nothing "$tmp/ou" "clog.unclog: 'shake' is not one of none|remove_arch|kick" -- "$hopper" clog $d --avalanches 2 --set clog.unclog=shake --out "$tmp/ou"
 expect_nothing "$tmp/o4" "--pile $tmp/nopile.bin: no such file" -- "$hopper" run $d --pile "$tmp/nopile.bin" --out "$tmp/o4"
 expect_nothing "$tmp/o5" "--pile $tmp/scenedir: is a directory, not a pile file" -- "$hopper" run $d --pile "$tmp/scenedir" --out "$tmp/o5"
 echo "not a pile" > "$tmp/garbage.bin"

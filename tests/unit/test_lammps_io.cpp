@@ -282,3 +282,38 @@ TEST(LammpsReplay, RefusesInconsistentDumps) {
   write_dump(dir / "dump.10000.txt", 10000, {{1, 0.01, 0.02, 0, 0, r}, {2, 0.012, 0.02, 0, 0, 1.7 * r}});
   EXPECT_THROW(replay_dumps(s, dir.string(), {}), InputError);  // a radius of neither species
 }
+
+// The replay is our run loop over the dumps (run/run.hpp run_phases): the planned samples
+// are measured and dumps after them ignored with a note; a missing dump is refused by name
+// (a sample cannot span two intervals in the loop).
+TEST(LammpsReplay, RunsThePlannedSamplesOfTheLoop) {
+  Scene s = test::small_hopper();
+  s.run.transient_s = 0.01, s.run.duration_s = 0.02, s.run.sample_interval_s = 0.01, s.run.block_count = 2;
+  const double r = s.small_radius(), Hb = s.hopper.baffle_height_m;
+  const auto dir = fresh_dir("plan");
+  // One grain crosses Hb in each sample after the first.
+  auto frame = [&](int k) {
+    std::vector<Grain> g;
+    for (int i = 0; i < 5; ++i) g.push_back({i + 1, 0.004 + 0.004 * i, i < k ? Hb - 0.003 : Hb + 0.003, 0, -0.1, r});
+    return g;
+  };
+  for (int k = 0; k <= 5; ++k) write_dump(dir / ("dump." + std::to_string(k * 10000) + ".txt"), k * 10000, frame(k));
+  testing::internal::CaptureStderr();
+  const Results res = replay_dumps(s, dir.string(), {});
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("dump.40000.txt: after the planned 3 samples, ignored"), std::string::npos) << err;
+  ASSERT_EQ(res.t_s.size(), 2u);  // 1 transient + 2 measured samples, dumps 1..3
+  EXPECT_NEAR(res.t_s.back(), 0.03, 1e-12);
+  EXPECT_NEAR(res.measurements.at("outlet_flow").values.at("mass_out_kg"), 2 * s.small_mass(), 1e-15);
+  EXPECT_EQ(res.timing.steps, 30000u);
+  EXPECT_EQ(res.scene.fill_hash, fill_hash(s, "dem"));
+  fs::remove(dir / "dump.20000.txt");
+  try {
+    replay_dumps(s, dir.string(), {});
+    ADD_FAILURE() << "a missing dump was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dump.30000.txt: step 30000: the dump of step 20000 is missing"),
+              std::string::npos)
+        << e.what();
+  }
+}

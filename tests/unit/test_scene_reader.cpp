@@ -7,6 +7,8 @@
 
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
+#include "run/engines.hpp"
+#include "run/state_files.hpp"
 
 using namespace hopper;
 
@@ -206,4 +208,77 @@ TEST(SceneReader, GrainsCsvRefusesMalformedRows) {
       << read_error(scene);
   std::filesystem::remove(csv);
   EXPECT_NE(read_error(scene).find(csv + ": no such file"), std::string::npos) << read_error(scene);
+}
+
+// Choices are parsed once into their enums; a name that is not one of them is refused with
+// the file, the key and the allowed names.
+TEST(SceneReader, TargetQuantityIsParsedIntoItsEnum) {
+  const Scene s = parse_scene("[run]\ntarget_quantity = \"key_area.packing_fraction\"\n", "x.toml");
+  EXPECT_EQ(s.run.target_quantity, TargetQuantity::key_area_packing_fraction);
+  EXPECT_STREQ(target_series(s.run.target_quantity).observer, "key_area");
+  EXPECT_STREQ(target_series(s.run.target_quantity).series, "packing_fraction");
+  const auto e = error_of("[run]\ntarget_quantity = \"flow\"\n");
+  EXPECT_NE(e.find("x.toml: run.target_quantity: 'flow' is not one of outlet_flow.flow_rate|key_area.flow_rate|"
+                   "key_area.packing_fraction|key_area.normal_velocity"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(error_of("", {"clog.unclog=shake"}).find("clog.unclog: 'shake' is not one of none|remove_arch|kick"),
+            std::string::npos);
+  // The table's names are the enum's series, in the enum's order.
+  const ParamSpec& p = *find_param("run", "target_quantity");
+  for (int i = 0; i <= int(p.hi); ++i) {
+    const TargetSeries& t = target_series(static_cast<TargetQuantity>(i));
+    EXPECT_EQ(choice_name(p, i), std::string(t.observer) + "." + t.series) << i;
+    EXPECT_EQ(choice_index(p, choice_name(p, i)), i);
+  }
+  EXPECT_EQ(choice_index(p, "outlet_flow"), -1);
+}
+
+// Which parameters shape the settled pile is a flag of each in the one table; the fill hash
+// leaves out the others. The hash of the tests' scene is the one every committed pile and
+// golden carries (computed by the section-name filter this replaced).
+TEST(SceneReader, TheFillHashKeepsOnlyWhatShapesThePile) {
+  const std::string dir = std::string(HOPPER_SOURCE_DIR) + "/tests/scenes/small_hopper.toml";
+  const Scene s = read_scene(dir);
+  EXPECT_EQ(fill_hash(s, "dem"), "8e03f07fbc9ebfcc14add66600ea0d02a4738ddaa40d8fee2215f9e2bf6c8aab");
+  EXPECT_EQ(fill_hash(s, "box2d"), "7c7a727e60bb8fbb7bf9ba5ff33a51f0d2a38f29c94ebcfd52b6458697884655");
+  for (const auto& p : scene_params()) {
+    const bool after_fill = p.section == "run" || p.section == "clog" || p.section == "measure" ||
+                            p.section == "output" || (p.section == "hopper" && p.key == "outlet_mm");
+    EXPECT_EQ(p.shapes_pile, !after_fill) << p.section << "." << p.key;
+  }
+  EXPECT_FALSE(section_shapes_pile("run"));
+  EXPECT_TRUE(section_shapes_pile("hopper"));
+  // A change of what may differ between fill and run keeps the hash; of the mixture, not.
+  for (const char* same : {"hopper.outlet_mm=10", "run.duration_s=7", "clog.unclog=kick", "measure.fields=false",
+                           "output.snapshot_interval_s=0.2", "run.target_quantity=key_area.flow_rate"})
+    EXPECT_EQ(fill_hash(read_scene(dir, {same}), "dem"), fill_hash(s, "dem")) << same;
+  for (const char* other : {"grains.big_mass_fraction=0.2", "scene.seed=2", "time.dt_s=5e-7", "fill.grain_count=100"})
+    EXPECT_NE(fill_hash(read_scene(dir, {other}), "dem"), fill_hash(s, "dem")) << other;
+}
+
+TEST(SceneReader, EngineNamesAreOneList) {
+  EXPECT_EQ(engine_names(), (std::vector<std::string>{"dem", "box2d"}));
+  EXPECT_EQ(engine_list(", "), "dem, box2d");
+  for (const auto& e : kEngines) EXPECT_EQ(parse_engine(engine_name(e.engine)), e.engine);
+  EXPECT_FALSE(parse_engine("bullet"));
+  const Scene s = read_scene(std::string(HOPPER_SOURCE_DIR) + "/tests/scenes/small_hopper.toml");
+  try {
+    make_engine(s, std::string("bullet"), 1);
+    ADD_FAILURE() << "an unknown engine was made";
+  } catch (const SceneError& e) {
+    EXPECT_STREQ(e.what(), "--engine: 'bullet' is not one of dem, box2d");
+  }
+  EXPECT_EQ(make_engine(s, Engine::dem, 1)->engine_name(), "dem");
+  EXPECT_EQ(make_engine(s, Engine::box2d, 1)->engine_name(), "box2d");
+}
+
+// The smallest grain: d_S (1 - polydispersity), or the smallest explicit grain of a free scene.
+TEST(SceneReader, SmallestGrainOfAMixture) {
+  const Scene s = parse_scene("[grains]\nsmall_diameter_mm = 2\npolydispersity = 0.1\n", "x.toml");
+  EXPECT_DOUBLE_EQ(s.min_diameter(), 1.8e-3);
+  const Scene f = parse_scene("[scene]\nkind = \"free\"\n[[grain]]\nx_mm = 0\ny_mm = 0\ndiameter_mm = 3\n[[grain]]\n"
+                              "x_mm = 10\ny_mm = 0\ndiameter_mm = 1.5\n",
+                              "x.toml");
+  EXPECT_DOUBLE_EQ(f.min_diameter(), 1.5e-3);
 }
