@@ -4,9 +4,9 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <thread>
 
 #include "app/input_checks.hpp"
+#include "core/cpu_budget.hpp"
 #include "core/input_error.hpp"
 #include "io/results_json.hpp"
 #include "study/sweep_emit.hpp"
@@ -22,7 +22,7 @@ int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
   SweepOptions o;
   o.scene_path = f.scene_path, o.base = f.base;
   o.out_dir = a.out.empty() ? "out/" + std::filesystem::path(a.file).stem().string() : a.out;
-  o.jobs = a.jobs > 0 ? a.jobs : f.jobs > 0 ? f.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
+  o.jobs = a.jobs > 0 ? a.jobs : f.jobs > 0 ? f.jobs : cpu_budget().usable();
   o.threads = a.threads > 0 ? a.threads : f.threads;
   o.progress = !a.quiet;
   o.stop = stop;

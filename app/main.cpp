@@ -12,6 +12,7 @@
 #include "app/input_checks.hpp"
 #include "app/python_tool.hpp"
 #include "compare/compare_command.hpp"
+#include "core/cpu_budget.hpp"
 #include "core/material.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
@@ -209,6 +210,7 @@ int cmd_params(bool markdown) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  exec_with_passive_omp_wait(argv);  // sleeping OpenMP waits (core/cpu_budget.hpp); returns when already set
   CLI::App app{"hopper: DEM of bidisperse granular flow through a 2D hopper"};
   app.set_version_flag("--version", fmt::format("hopper {} ({})", kVersion, kGitDescribe));
   app.require_subcommand(1);
@@ -332,6 +334,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cli::report_parse_error(app, e, argc, argv);
   }
+  if (std::string note; c.threads = usable_threads(c.threads, cpu_budget(), &note), !note.empty())
+    fmt::print(stderr, "{}\n", note);  // never more threads than CPUs (issue 22)
   if (*movie) {
     movie_runs.insert(movie_runs.end(), movie_flags.begin(), movie_flags.end());
     return run_python_tool("hopperplot.movie", movie_runs);
@@ -352,6 +356,7 @@ int main(int argc, char** argv) {
       SweepOptions so{c.scene_path, overrides(c), c.out.empty() ? "out/clog_study" : c.out, cstudy_jobs, c.threads,
                       !c.quiet, ""};
       so.stop = &g_stop;
+      const OutputFolder folder(so.out_dir);  // held: a second study would truncate the runs' log.txt
       std::signal(SIGINT, on_signal);
       fmt::print("{}", run_clog_study(study, so));
       return 0;

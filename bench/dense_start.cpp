@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dense_pile.hpp"
+#include "core/cpu_budget.hpp"
 #include "core/material.hpp"
 #include "core/scene_reader.hpp"
 #include "lammps_input.hpp"
@@ -35,13 +36,14 @@ std::size_t count_contacts(const DemEngine& e) {  // grain-grain pairs that carr
 }  // namespace
 
 int main(int argc, char** argv) {
+  exec_with_passive_omp_wait(argv);  // as `hopper` (core/cpu_budget.hpp); GOMP_SPINCOUNT=... keeps spinning
   std::string scene_path = "data/scenes/paper.toml", lammps_dir;
   std::vector<std::string> sets;
   long steps = 20000;
   int threads = 1;
   double load_scale = 1.0;
   std::string layout = "deposit";
-  bool closed = false, no_run = false;
+  bool closed = false, no_run = false, raw_threads = false;
   CLI::App app{"hopper_bench_run: time our DEM engine on a dense pile built without a pour (benchmark only)"};
   app.add_option("scene", scene_path, "scene file (TOML); default data/scenes/paper.toml");
   app.add_option("--set", sets, "override a parameter: section.key=value (repeatable)");
@@ -55,7 +57,13 @@ int main(int argc, char** argv) {
   app.add_flag("--closed", closed, "keep the outlet closed (a static pile)");
   app.add_option("--write-lammps", lammps_dir, "also write dense.data and in.dense for LAMMPS into this folder");
   app.add_flag("--no-run", no_run, "build (and write) only; do not time");
+  app.add_flag("--raw-threads", raw_threads,
+               "use --threads as given: no lowering to the usable CPUs, no one-thread below "
+               "DemEngine::kParallelMinGrains (to measure what those guard against)");
   CLI11_PARSE(app, argc, argv);
+  const int asked = threads;
+  if (std::string note; !raw_threads && (threads = usable_threads(threads, cpu_budget(), &note), !note.empty()))
+    fmt::print(stderr, "{}\n", note);  // as `hopper run` does
 
   try {
     const Scene s = read_scene(scene_path, sets);
@@ -71,6 +79,8 @@ int main(int argc, char** argv) {
     j["version"] = fmt::format("{} ({})", kVersion, kGitDescribe);
     j["scene"] = s.source;
     j["threads"] = threads;
+    j["threads_asked"] = asked;
+    j["raw_threads"] = raw_threads;
     j["grains"] = pile.grains.size();
     j["n_small"] = pile.n_small, j["n_big"] = pile.n_big, j["dropped"] = pile.dropped;
     j["mass_fraction_big"] = pile.mass_fraction_big;
@@ -96,6 +106,7 @@ int main(int argc, char** argv) {
     }
     if (!no_run) {
       auto e = bench::make_dense_engine(s, pile, threads, !closed);
+      if (raw_threads) e->set_parallel_min_grains(0);
       e->compute_forces();  // zero velocities: only to count the initial contacts
       j["contacts_initial"] = count_contacts(*e);
       j["max_overlap_initial"] = e->max_overlap_fraction();

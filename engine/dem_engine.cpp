@@ -117,7 +117,7 @@ void DemEngine::drift_and_kick() {
   const double* __restrict xb = g_.x_built.data();
   const double* __restrict yb = g_.y_built.data();
   const std::uint8_t* __restrict act = g_.active.data();
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : md2)
+#pragma omp parallel for num_threads(team()) schedule(static) reduction(max : md2)
   for (std::size_t k = 0; k < n; ++k) {
     if (!act[k]) continue;
     vx[k] += h * fx[k] * im[k];
@@ -149,7 +149,7 @@ void DemEngine::pair_forces() {
   double* __restrict pfx = pairs_.fx.data();
   double* __restrict pfy = pairs_.fy.data();
   double* __restrict pft = pairs_.ft.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t a = pi[k], b = pj[k];
     const double dx = x[a] - x[b], dy = y[a] - y[b], rs = r[a] + r[b];
@@ -207,7 +207,7 @@ void DemEngine::gather_and_kick(bool kick) {
   double* __restrict wxi = walls_list_.xi.data();
   double* __restrict wfx = walls_list_.fx.data();
   double* __restrict wfy = walls_list_.fy.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     if (!act[a]) {
       fxo[a] = fyo[a] = tqo[a] = 0;

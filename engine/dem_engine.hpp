@@ -25,6 +25,11 @@ struct DemStats {  // counters for progress lines and benchmarks
 class DemEngine final : public Simulator {
  public:
   DemEngine(const Scene& scene, int threads = 1);
+  // Below this many grains a scene steps on one thread whatever was asked: each parallel
+  // region costs a fork and a barrier of some microseconds, more than a small scene's
+  // whole pass. Measured crossover, bench/REPORT.md "Threads": 2 threads first beat 1 at
+  // about 1,000 grains on the 2-core development machine (threads_crossover.sh).
+  static constexpr std::size_t kParallelMinGrains = 1000;
   std::string engine_name() const override { return "dem"; }
   void add_grains(std::span<const GrainSpec> grains) override;
   void remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) override;
@@ -50,6 +55,7 @@ class DemEngine final : public Simulator {
   void rebuild_lists(bool sort);
   void compute_forces();  // one force evaluation at the current state (advances the springs)
   double max_overlap_fraction() const;
+  void set_parallel_min_grains(std::size_t n) { parallel_min_grains_ = n; }  // tests, benchmarks
 
  private:
   void drift_and_kick();
@@ -63,6 +69,8 @@ class DemEngine final : public Simulator {
 
   Scene scene_;
   int threads_;
+  std::size_t parallel_min_grains_ = kParallelMinGrains;
+  int team() const { return g_.size() >= parallel_min_grains_ ? threads_ : 1; }  // threads of a pass
   double dt_, g_star_, skin_;
   bool friction_;  // mu > 0 anywhere: tangential springs and rotation are modelled
   PairMaterial gg_, gw_;

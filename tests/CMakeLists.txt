@@ -18,6 +18,7 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TAR
 add_test(NAME movie COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_movie.sh $<TARGET_FILE:hopper>)
 add_test(NAME cli_corrupt_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_corrupt_files.sh $<TARGET_FILE:hopper>)
 add_test(NAME cli_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_lammps.sh $<TARGET_FILE:hopper>)
+add_test(NAME cli_out_lock COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_out_lock.sh $<TARGET_FILE:hopper>)
 add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_plot.sh $<TARGET_FILE:hopper>)
 add_test(NAME compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare.sh $<TARGET_FILE:hopper>)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:hopper>)

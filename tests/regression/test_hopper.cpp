@@ -72,6 +72,7 @@ TEST(Hopper, ThreadCountDoesNotChangeTheBits) {
   s.fill.fill_height_m = 0.025;  // fewer grains: this test is about the bits, not the flow
   s.run.transient_s = 0.01, s.run.duration_s = 0.02;
   DemEngine a(s, 1), c(s, 2);
+  c.set_parallel_min_grains(0);  // really 2 threads, however few grains
   run_scene(s, a, RunOptions{});
   run_scene(s, c, RunOptions{});
   EXPECT_EQ(test::state_bytes(a), test::state_bytes(c));

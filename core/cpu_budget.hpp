@@ -1,0 +1,45 @@
+// How many CPUs this process may really use, and the OpenMP set-up that follows from it.
+// nproc / hardware_concurrency() count the node's CPUs; a container or batch job may get
+// fewer, through its affinity mask or a cgroup CPU quota. More OpenMP threads than that
+// only cost: each parallel region ends in a barrier that waits for a descheduled thread
+// (issue 22: --threads 3 on a 2-CPU quota ran 100x slower than one thread).
+#pragma once
+#include <string>
+#include <string_view>
+
+namespace hopper {
+
+// CPUs granted by a cgroup v2 cpu.max line: "max 100000" -> 0 (no limit),
+// "150000 100000" -> 2 (a fraction of a CPU still needs a thread: ceil). -1: unparsable.
+int cpus_from_cpu_max(std::string_view cpu_max);
+
+// The same for cgroup v1 cpu.cfs_quota_us / cpu.cfs_period_us: quota -1 -> 0 (no limit).
+int cpus_from_cfs(long long quota_us, long long period_us);
+
+// The tightest CPU quota on this process's cgroup and its ancestors (v2 cpu.max, else v1
+// cpu.cfs_quota_us), 0 when there is none. `root` prefixes /proc/self/cgroup and
+// /sys/fs/cgroup, so that tests can fake them.
+int cgroup_cpu_limit(const std::string& root = "");
+
+// CPUs in the calling thread's affinity mask (sched_getaffinity), at least 1.
+int affinity_cpus();
+
+struct CpuBudget {
+  int affinity = 1;  // CPUs in the affinity mask
+  int quota = 0;     // CPUs the cgroup quota grants, 0: no quota
+  int usable() const { return quota > 0 && quota < affinity ? quota : affinity; }
+};
+CpuBudget cpu_budget(const std::string& root = "");
+
+// `requested` threads, lowered to what `budget` allows; when lowered, `note` (if given)
+// gets one line saying so and why.
+int usable_threads(int requested, const CpuBudget& budget, std::string* note = nullptr);
+
+// OpenMP threads that wait at a barrier should sleep, not spin, on a machine shared with
+// other work. libgomp reads OMP_WAIT_POLICY / GOMP_SPINCOUNT once, in a constructor that
+// runs before main(), so setenv() in main is too late: when the user has set neither,
+// this sets OMP_WAIT_POLICY=passive and re-executes the program (/proc/self/exe, same
+// pid, argv and other environment). Returns only if it did not re-execute.
+void exec_with_passive_omp_wait(char** argv);
+
+}  // namespace hopper
