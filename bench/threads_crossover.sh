@@ -7,7 +7,8 @@
 # Prints "grains steps t1_s t2_s t1/t2" (> 1: two threads pay).
 #
 #   bench/threads_crossover.sh            BENCH_GRAINS="64 128 ..." REPS=2 PS=1.2e7
-#   OMP_WAIT_POLICY / GOMP_SPINCOUNT: unset, the runs wait passively as `hopper` does.
+#   NICE=-20 (root): a CFS weight that gets these short runs near-quiet cores on a busy
+#   machine (default 5). OMP_WAIT_POLICY / GOMP_SPINCOUNT: unset, the runs wait passively as `hopper` does.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${BENCH_BIN:-build/bench/hopper_bench_run}
@@ -22,7 +23,7 @@ for n in $grains; do
   best1=1e9 best2=1e9
   for _ in $(seq "$reps"); do
     for t in 1 2; do
-      w=$(nice -n 5 "$bin" data/scenes/paper.toml --set fill.grain_count="$n" --closed --raw-threads \
+      w=$(nice -n "${NICE:-5}" "$bin" data/scenes/paper.toml --set fill.grain_count="$n" --closed --raw-threads \
             --threads "$t" --steps "$steps" | python3 -c 'import json,sys; print(json.load(sys.stdin)["wall_s"])')
       if [ "$t" = 1 ]; then best1=$(python3 -c "print(min($best1, $w))"); else best2=$(python3 -c "print(min($best2, $w))"); fi
     done

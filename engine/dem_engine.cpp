@@ -13,6 +13,14 @@
 
 namespace hopper {
 
+// A step has three parallel regions; with 2 threads each costs a fork and a barrier of
+// 9.3 us at best with passive waits (bench/omp_region_cost.sh), against 38 ns per grain
+// and step on one thread (data/bench/cpp-2core.csv) and a 1.9x speed-up of the work at
+// best: 2 threads win only from 3 x 9.3 us / (38 ns x (1 - 1/1.9)) = 1,550 grains. On
+// fewer they only cost (issue 22: 90 grains ran 2.3x slower on 2 threads). bench/REPORT.md,
+// "Threads", has the measurement.
+const std::size_t DemEngine::kParallelMinGrains = 1500;
+
 DemEngine::DemEngine(const Scene& scene, int threads)
     : scene_(scene), threads_(std::max(threads, 1)), dt_(scene.time.dt_s), g_star_(scene.gravity.effective()) {
   gg_ = grain_grain_material(scene);

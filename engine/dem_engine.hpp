@@ -25,11 +25,8 @@ struct DemStats {  // counters for progress lines and benchmarks
 class DemEngine final : public Simulator {
  public:
   DemEngine(const Scene& scene, int threads = 1);
-  // Below this many grains a scene steps on one thread whatever was asked: each parallel
-  // region costs a fork and a barrier of some microseconds, more than a small scene's
-  // whole pass. Measured crossover, bench/REPORT.md "Threads": 2 threads first beat 1 at
-  // about 1,000 grains on the 2-core development machine (threads_crossover.sh).
-  static constexpr std::size_t kParallelMinGrains = 1000;
+  // Below this many grains a scene steps on one thread whatever was asked (dem_engine.cpp).
+  static const std::size_t kParallelMinGrains;
   std::string engine_name() const override { return "dem"; }
   void add_grains(std::span<const GrainSpec> grains) override;
   void remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) override;
