@@ -59,6 +59,7 @@ void add_clog_study(CLI::App& app, Commands& out) {
                    SweepOptions so{c->scene_path, overrides(*c), c->out.empty() ? "out/clog_study" : c->out, *jobs,
                                    c->threads, !c->quiet, ""};
                    so.stop = stop_on_signals(false);
+                   const OutputFolder folder(so.out_dir);  // held: a second study would truncate the runs' log.txt
                    fmt::print("{}", run_clog_study(*study, so));
                    return 0;
                  }});

@@ -6,6 +6,7 @@
 
 #include "app/cli_errors.hpp"
 #include "app/commands.hpp"
+#include "core/cpu_budget.hpp"
 #include "core/input_error.hpp"
 #include "core/simulator.hpp"
 #include "run/run.hpp"
@@ -14,6 +15,7 @@
 using namespace hopper;
 
 int main(int argc, char** argv) {
+  exec_with_passive_omp_wait(argv);  // sleeping OpenMP waits (core/cpu_budget.hpp); returns when already set
   CLI::App app{"hopper: DEM of bidisperse granular flow through a 2D hopper"};
   app.set_version_flag("--version", fmt::format("hopper {} ({})", kVersion, kGitDescribe));
   app.require_subcommand(1);

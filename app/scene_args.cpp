@@ -5,6 +5,7 @@
 #include "app/cli_errors.hpp"
 #include "app/commands.hpp"
 #include "app/input_checks.hpp"
+#include "core/cpu_budget.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
 #include "run/engines.hpp"
@@ -27,7 +28,14 @@ void add_scene_options(CLI::App* sub, SceneArgs& a, bool runs) {
       ->check(cli::integer_in(std::int64_t(seed.lo), std::int64_t(seed.hi)));
   if (!runs) return;
   sub->add_option("--out", a.out, "output folder (default out/<scene name>)");
-  sub->add_option("--threads", a.threads, "OpenMP threads (results are identical for any count)")
+  sub->add_option_function<int>(
+         "--threads",
+         [&a](const int& v) {  // never more threads than CPUs (issue 22): lowered with a note
+           std::string note;
+           a.threads = usable_threads(v, cpu_budget(), &note);
+           if (!note.empty()) fmt::print(stderr, "{}\n", note);
+         },
+         "OpenMP threads (results are identical for any count; at most the CPUs this process may use)")
       ->check(cli::integer_in(1, 256));
   sub->add_option("--engine", a.engine, fmt::format("{} (default) or {}", engine_name(Engine::dem),
                                                      engine_name(Engine::box2d)))

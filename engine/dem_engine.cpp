@@ -13,6 +13,14 @@
 
 namespace hopper {
 
+// A step has three parallel regions; with 2 threads each costs a fork and a barrier of
+// 9.3 us at best with passive waits (bench/omp_region_cost.sh), against 38 ns per grain
+// and step on one thread (data/bench/cpp-2core.csv) and a 1.9x speed-up of the work at
+// best: 2 threads win only from 3 x 9.3 us / (38 ns x (1 - 1/1.9)) = 1,550 grains. On
+// fewer they only cost (issue 22: 90 grains ran 2.3x slower on 2 threads). bench/REPORT.md,
+// "Threads", has the measurement.
+const std::size_t DemEngine::kParallelMinGrains = 1500;
+
 DemEngine::DemEngine(const Scene& scene, int threads)
     : scene_(scene), threads_(std::max(threads, 1)), dt_(scene.time.dt_s), g_star_(scene.gravity.effective()) {
   gg_ = grain_grain_material(scene);
@@ -117,7 +125,7 @@ void DemEngine::drift_and_kick() {
   const double* __restrict xb = g_.x_built.data();
   const double* __restrict yb = g_.y_built.data();
   const std::uint8_t* __restrict act = g_.active.data();
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : md2)
+#pragma omp parallel for num_threads(team()) schedule(static) reduction(max : md2)
   for (std::size_t k = 0; k < n; ++k) {
     if (!act[k]) continue;
     vx[k] += h * fx[k] * im[k];
@@ -149,7 +157,7 @@ void DemEngine::pair_forces() {
   double* __restrict pfx = pairs_.fx.data();
   double* __restrict pfy = pairs_.fy.data();
   double* __restrict pft = pairs_.ft.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (std::size_t k = 0; k < np; ++k) {
     const std::uint32_t a = pi[k], b = pj[k];
     const double dx = x[a] - x[b], dy = y[a] - y[b], rs = r[a] + r[b];
@@ -207,7 +215,7 @@ void DemEngine::gather_and_kick(bool kick) {
   double* __restrict wxi = walls_list_.xi.data();
   double* __restrict wfx = walls_list_.fx.data();
   double* __restrict wfy = walls_list_.fy.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     if (!act[a]) {
       fxo[a] = fyo[a] = tqo[a] = 0;
