@@ -327,6 +327,11 @@ int main(int argc, char** argv) {
   compare->add_option("b", cmp.b, "the same for the other side")->required();
   compare->add_option("--tolerances", cmp.tolerances, "tolerance set (TOML; default by engines and scene hash)");
   compare->add_option("--report", cmp.report_dir, "write REPORT.md, plots and verdict.json into this folder");
+  compare->footer(
+      "Default tolerances: a golden side's own tolerances.toml (beside its results.json), else\n"
+      "data/tolerances/regression.toml (same engine and scene sha256), dem_vs_box2d.toml (engines\n"
+      "differ) or timestep.toml. Exit: 0 PASS, 1 FAIL (a metric out of tolerance), 2 bad input,\n"
+      "3 NOTHING JUDGED (no rule of the set applies to any metric: the set does not fit these runs).");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -24,21 +24,55 @@ std::string tolerance_file(const std::string& set_name) {
   return (std::filesystem::path(kSourceDir) / "data" / "tolerances" / (set_name + ".toml")).string();
 }
 
+namespace {
+
+// A golden: a run directory (or its results.json) with tolerances.toml beside results.json
+// (data/golden/two_grains/). Its own set says what another run must reproduce.
+std::string golden_tolerances(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path p(path);
+  const std::filesystem::path dir = std::filesystem::is_directory(p, ec) ? p : p.parent_path();
+  const std::filesystem::path tol = dir / "tolerances.toml";
+  if (std::filesystem::exists(dir / "results.json", ec) && std::filesystem::is_regular_file(tol, ec))
+    return tol.string();
+  return "";
+}
+
+}  // namespace
+
 int run_compare(const CompareRequest& req, const PlotRunner& plots) {
   Comparison c = compare_paths(req.a, req.b);
   ToleranceSet set;
-  if (req.tolerances.empty()) {
+  std::string why;
+  if (!req.tolerances.empty()) {
+    set = read_tolerances(req.tolerances);
+    why = "given by --tolerances";
+  } else if (const std::string ga = golden_tolerances(req.a), gb = golden_tolerances(req.b); !ga.empty() || !gb.empty()) {
+    // The golden's own set before any default: a --set changes the scene hash, and the
+    // provenance default would pick a set that knows nothing of the golden's metrics.
+    const bool from_a = !ga.empty();
+    set = read_tolerances(from_a ? ga : gb);
+    set.source = display_path(from_a ? ga : gb);
+    why = fmt::format("{} is a golden: its own tolerances.toml", from_a ? "A" : "B");
+  } else {
     const std::string name = default_tolerance_set(c);
     set = read_tolerances(tolerance_file(name));
     set.source = display_path(tolerance_file(name));
-    const char* why = name == "regression"     ? "same engine and scene sha256"
-                      : name == "dem_vs_box2d" ? "the engines differ"
-                                               : "same engine, scenes differ";
-    fmt::print("tolerances: {} (default: {})\n", set.source, why);
-  } else {
-    set = read_tolerances(req.tolerances);
-    fmt::print("tolerances: {}\n", set.source);
+    why = fmt::format("default: {}", name == "regression"     ? "same engine and scene sha256"
+                                     : name == "dem_vs_box2d" ? "the engines differ"
+                                                              : "same engine, scenes differ");
   }
+  fmt::print("tolerances: {} ({})\n", set.source, why);
+  // What differs between the runs, before any verdict (the report lists every line).
+  constexpr std::size_t kShown = 20;
+  if (c.differences.empty()) fmt::print("differs: nothing (resolved scenes, engines, seeds, threads, builds equal)\n");
+  for (std::size_t i = 0; i < c.differences.size() && i < kShown; ++i) {
+    std::string line = "differs: " + c.differences[i];
+    if (line.size() > kTerminalWidth) line = line.substr(0, kTerminalWidth - 3) + "...";
+    fmt::print("{}\n", line);
+  }
+  if (c.differences.size() > kShown)
+    fmt::print("differs: ... and {} more (see the report)\n", c.differences.size() - kShown);
   apply_tolerances(c.metrics, set);
   fmt::print("{}", terminal_table(c));
   if (!req.report_dir.empty()) {
@@ -46,7 +80,7 @@ int run_compare(const CompareRequest& req, const PlotRunner& plots) {
     write_report(c, set, req.report_dir, plots);
     fmt::print("report: {}/REPORT.md, {}/verdict.json\n", req.report_dir, req.report_dir);
   }
-  return overall_pass(c) ? 0 : 1;
+  return overall_exit_code(overall_verdict(c));
 }
 
 }  // namespace hopper

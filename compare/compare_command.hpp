@@ -22,7 +22,10 @@ struct CompareRequest {
 // The default tolerance file for a set name: SOURCE/data/tolerances/NAME.toml.
 std::string tolerance_file(const std::string& set_name);
 
-// Returns 0 when every metric is within tolerance, 1 when one is not. Throws InputError
+// Returns 0 (PASS) when metrics were judged and none failed, 1 (FAIL) when one did, 3
+// (NOTHING JUDGED) when no rule judged any metric. Default tolerances: a golden side's own
+// tolerances.toml (a folder holding it beside results.json, data/golden/two_grains/), else
+// the provenance default above. Throws InputError
 // (exit 2) for bad input: an unreadable or malformed results, table or tolerance file, a
 // sweep against a run, nothing in common. Everything is read and checked before the
 // report directory is made.

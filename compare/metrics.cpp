@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 
+#include "compare/provenance_diff.hpp"
 #include "compare/stats.hpp"
 #include "compare/sweep_tables.hpp"
 #include "core/input_error.hpp"
@@ -58,6 +59,7 @@ void add_provenance(const Results& a, const Results& b, const std::string& row, 
   line("measured simulated time (s)", fmt::format("{:.6g}", a.timing.measured_sim_s),
        fmt::format("{:.6g}", b.timing.measured_sim_s));
   line("wall time (s)", fmt::format("{:.4g}", a.timing.wall_s), fmt::format("{:.4g}", b.timing.wall_s));
+  for (const auto& d : provenance_differences(a, b)) out.differences.push_back(row.empty() ? d : row + ": " + d);
 }
 
 // The sizes list of a clogging measurement, when it has one (expected shape, issue 11:
@@ -113,6 +115,7 @@ const char* kind_name(MetricKind k) {
     case MetricKind::distribution: return "distribution";
     case MetricKind::rate: return "rate";
     case MetricKind::series: return "series";
+    case MetricKind::derived: return "derived";
   }
   return "?";
 }
@@ -155,9 +158,30 @@ Metric compare_estimate(const std::string& name, const Estimate& a, const Estima
   return m;
 }
 
+std::string value_role(const std::string& name) {
+  // Inputs of the protocol and counts of its bookkeeping: what the run was asked to do
+  // (target_avalanches, interval_s = clog.interval_tau in seconds, the adaptive stop's
+  // target) or how it got there (retries, where the tail fit started, how many it used).
+  static const std::set<std::string> settings = {
+      "clogging.target_avalanches", "clogging.interval_s",     "clogging.unclog_retries", "clogging.tail_start",
+      "clogging.tail_count",        "adaptive.target_rel_error", "adaptive.transient_used_s", "adaptive.measured_s",
+      "adaptive.target_reached",    "adaptive.rel_error_at_stop", "adaptive.transient_steady"};
+  if (settings.contains(name)) return "setting";
+  // The flow-rate estimate in other units and its total, without the error bar: judged
+  // through outlet_flow.flow_rate's Welch test.
+  if (name == "outlet_flow.flow_rate_kg_per_s" || name == "outlet_flow.mass_out_kg") return "derived";
+  // Every other clogging value is a function of the avalanche sizes and the arches, which
+  // clogging.avalanche_sizes (KS), .mean (Welch) and clogging.arch_rate (Poisson) test.
+  if (name.starts_with("clogging.")) return "derived";
+  return "";
+}
+
 Metric compare_value(const std::string& name, double a, double b) {
   Metric m;
   m.name = name, m.kind = MetricKind::value, m.a = a, m.b = b;
+  const std::string role = value_role(name);
+  m.setting = role == "setting";
+  if (role == "derived") m.kind = MetricKind::derived;
   // A plain value's unit is in its key ("critical_height_mm", "flow_rate_kg_per_s").
   if (!finite_pair(a, b, m)) return m;
   m.difference = a - b;

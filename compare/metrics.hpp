@@ -10,6 +10,15 @@
 // | distribution | clogging.extra.avalanche_sizes         | integer sizes                    | two-sample Kolmogorov-Smirnov |
 // | rate         | clogging.extra.arches per measured s   | count / exposure                 | conditional binomial (Poisson rates) |
 // | series       | measurements.M.series.K, same t_s      | sample by sample; A, B = means   | none: largest relative difference |
+// | derived      | clogging.values (CI bounds, fits, ...) | plain number                     | none: judged through its test above |
+//
+// Derived numbers are functions of a distribution or rate that has its own test (a CI's
+// bound, a fitted tail scale, a mean size, a clog count): their relative difference says
+// nothing a test does not say better (a CI's lower bound 0.94 against 5.6 is p = 0.8 by
+// KS), so only a rule naming kind = "derived" judges them (identity checks: identical.toml,
+// regression.toml). Settings (protocol inputs and bookkeeping counts: target_avalanches,
+// interval_s, unclog_retries, tail_start, tail_count) are not results at all: listed apart
+// (Metric::setting), never judged.
 //
 // Series are chaotic sample by sample: between two physics settings they are compared
 // through their means (a series' observer writes its block-averaged mean as an estimate),
@@ -31,7 +40,7 @@
 
 namespace hopper {
 
-enum class MetricKind { estimate, value, profile, field, distribution, rate, series };
+enum class MetricKind { estimate, value, profile, field, distribution, rate, series, derived };
 enum class Verdict { pass, fail, info };
 
 const char* kind_name(MetricKind k);     // "estimate", "value", ...
@@ -57,6 +66,7 @@ struct Metric {
   // NaN, grids that differ) only information.
   std::string not_compared;
   bool mismatch = false;
+  bool setting = false;  // an input or bookkeeping count: listed apart, never judged
   // Filled by apply_tolerances (compare/tolerances.hpp).
   Verdict verdict = Verdict::info;
   std::string rule, reason;
@@ -98,6 +108,9 @@ struct Comparison {
   std::string label_a, label_b;  // the paths given
   std::string engine_a, engine_b;
   std::vector<ProvenanceLine> provenance;
+  // What differs between the runs' resolved scenes, engines, seeds, threads and builds
+  // ("material.friction: 0.5 vs 0.495"; sweeps: "ROW: ..."), compare/provenance_diff.hpp.
+  std::vector<std::string> differences;
   std::vector<Metric> metrics;
   std::vector<ProfileOverlay> profiles;
   std::vector<SeriesOverlay> series;
@@ -126,6 +139,12 @@ struct FieldSet {
 FieldSet read_field_set(const Measurement& fields, const std::filesystem::path& dir);
 
 double relative_difference(double a, double b);
+
+// Plain values of a measurement that are not measured results: "setting" (an input or a
+// bookkeeping count, never judged), "derived" (a function of a tested distribution or
+// rate: kind derived; also outlet_flow's kg/s and mass out, the flow-rate estimate in
+// other units) or "" (a result, kind value).
+std::string value_role(const std::string& name);
 
 // The metrics of one pair of measurements under the same name (pure: no files).
 Metric compare_estimate(const std::string& name, const Estimate& a, const Estimate& b);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 
@@ -23,43 +24,65 @@ std::string g(double v, int digits = 6) {
   return fmt::format("{:.{}g}", v, digits);
 }
 
-std::string with_error(double v, double e, const char* pm) {
-  if (!std::isfinite(e)) return g(v);
-  return fmt::format("{} {} {}", g(v), pm, g(e, 2));
+std::string with_error(double v, double e, const char* pm, int digits = 6) {
+  if (!std::isfinite(e)) return g(v, digits);
+  return fmt::format("{} {} {}", g(v, digits), pm, g(e, 2));
 }
 
-std::string label(const Metric& m) {
+// A profile shares its name with the estimate of the same quantity (key_area.flow_rate):
+// "(profile)" names it apart, so every row of a table names one metric.
+bool shares_name(const Comparison& c, const Metric& m) {
+  return std::any_of(c.metrics.begin(), c.metrics.end(),
+                     [&](const Metric& o) { return &o != &m && o.row == m.row && o.name == m.name; });
+}
+
+std::string label(const Comparison& c, const Metric& m) {
   std::string s = m.row.empty() ? m.name : m.row + "/" + m.name;
+  if (m.kind == MetricKind::profile && shares_name(c, m)) s += " (profile)";
   if (!m.unit.empty() && m.unit != "-") s += " [" + m.unit + "]";
   return s;
 }
 
-std::string side(const Metric& m, bool a, const char* pm) {
+// `digits`: 6 in the report, 4 on the terminal (120 columns).
+std::string side(const Metric& m, bool a, const char* pm, int digits = 6) {
   const double v = a ? m.a : m.b, e = a ? m.err_a : m.err_b;
   switch (m.kind) {
     case MetricKind::distribution: return std::isnan(v) ? "-" : fmt::format("{} sizes", g(v));
-    case MetricKind::field: return std::isnan(v) ? "-" : g(v, 5) + " (mean)";
-    default: return with_error(v, e, pm);
+    case MetricKind::field: return std::isnan(v) ? "-" : g(v, std::min(digits, 5)) + " (mean)";
+    default: return with_error(v, e, pm, digits);
   }
 }
 
-std::string difference(const Metric& m, const char* pm) {
+std::string difference(const Metric& m, const char* pm, int digits = 6, bool percent = true) {
   if (!m.not_compared.empty()) return "-";
   switch (m.kind) {
     case MetricKind::distribution: return fmt::format("D = {}", g(m.difference, 3));
     case MetricKind::field: return fmt::format("RMS {} (max {})", g(m.rms, 3), g(m.max_abs, 3));
     default: {
-      std::string s = with_error(m.difference, m.difference_err, pm);
-      if (std::isfinite(m.relative)) s += fmt::format(" ({} %)", g(100 * m.relative, 3));
+      std::string s = with_error(m.difference, m.difference_err, pm, digits);
+      if (percent && std::isfinite(m.relative)) s += fmt::format(" ({} %)", g(100 * m.relative, 3));
       return s;
     }
   }
+}
+
+// `s` cut to `width` characters ("..." at the end when cut).
+std::string fit(const std::string& s, std::size_t width) {
+  if (s.size() <= width) return s;
+  return width <= 3 ? s.substr(0, width) : s.substr(0, width - 3) + "...";
 }
 
 std::string test_text(const Metric& m) { return m.not_compared.empty() ? m.test : m.not_compared; }
 
 std::string verdict_text(const Metric& m) {
   return m.reason.empty() ? verdict_name(m.verdict) : fmt::format("{} ({})", verdict_name(m.verdict), m.reason);
+}
+
+// The terminal's verdict: PASS and FAIL with their reason; info with its cause only
+// ("ignored", "derived", "NaN in both"): the rule's note is in the report.
+std::string short_verdict(const Metric& m) {
+  if (m.verdict != Verdict::info || m.reason.empty()) return verdict_text(m);
+  return fmt::format("info ({})", m.reason.substr(0, m.reason.find(':')));
 }
 
 std::string safe_name(const std::string& row, const std::string& name) {
@@ -70,14 +93,23 @@ std::string safe_name(const std::string& row, const std::string& name) {
 }
 
 struct Counts {
-  int pass = 0, fail = 0, info = 0;
+  int pass = 0, fail = 0, info = 0, settings = 0;
 };
 
 Counts count(const Comparison& c) {
   Counts n;
   for (const auto& m : c.metrics)
-    (m.verdict == Verdict::pass ? n.pass : m.verdict == Verdict::fail ? n.fail : n.info)++;
+    (m.setting ? n.settings : m.verdict == Verdict::pass ? n.pass : m.verdict == Verdict::fail ? n.fail : n.info)++;
   return n;
+}
+
+std::string summary(const Comparison& c) {
+  const Counts n = count(c);
+  const Overall o = overall_verdict(c);
+  std::string s = fmt::format("{}: {} pass, {} fail, {} info", overall_name(o), n.pass, n.fail, n.info);
+  if (n.settings) s += fmt::format(", {} settings (not judged)", n.settings);
+  if (o == Overall::nothing_judged) s += fmt::format(": no rule judged any metric (exit {})", overall_exit_code(o));
+  return s;
 }
 
 std::string md_cell(std::string s) {
@@ -88,28 +120,71 @@ std::string md_cell(std::string s) {
 
 }  // namespace
 
-bool overall_pass(const Comparison& c) {
-  return std::none_of(c.metrics.begin(), c.metrics.end(), [](const Metric& m) { return m.verdict == Verdict::fail; });
+Overall overall_verdict(const Comparison& c) {
+  const Counts n = count(c);
+  if (n.fail > 0) return Overall::fail;
+  return n.pass > 0 ? Overall::pass : Overall::nothing_judged;
 }
 
+const char* overall_name(Overall o) {
+  switch (o) {
+    case Overall::pass: return "PASS";
+    case Overall::fail: return "FAIL";
+    case Overall::nothing_judged: return "NOTHING JUDGED";
+  }
+  return "?";
+}
+
+int overall_exit_code(Overall o) {
+  switch (o) {
+    case Overall::pass: return 0;
+    case Overall::fail: return 1;
+    case Overall::nothing_judged: return 3;
+  }
+  return 1;
+}
+
+bool overall_pass(const Comparison& c) { return overall_verdict(c) == Overall::pass; }
+
 std::string terminal_table(const Comparison& c) {
-  std::vector<std::array<std::string, 6>> rows{{"metric", "A", "B", "A - B", "test", "verdict"}};
+  // Column caps (the verdict takes what is left of 120): long labels and numbers are cut
+  // with "...", the report has them whole.
+  // A - B, the test and the rule are in the report; the verdict's reason names the
+  // quantity that decided it (|z|, relative, p).
+  constexpr std::array<std::size_t, 3> cap{40, 20, 20};
+  std::vector<std::array<std::string, 4>> rows{{"metric", "A", "B", "verdict"}};
   for (const auto& m : c.metrics)
-    rows.push_back({label(m), side(m, true, "+-"), side(m, false, "+-"), difference(m, "+-"), test_text(m),
-                    verdict_text(m)});
-  std::array<std::size_t, 6> width{};
+    if (!m.setting) rows.push_back({label(c, m), side(m, true, "+-", 4), side(m, false, "+-", 4), short_verdict(m)});
+  std::array<std::size_t, 3> width{};
   for (const auto& r : rows)
-    for (std::size_t k = 0; k < 5; ++k) width[k] = std::max(width[k], r[k].size());
+    for (std::size_t k = 0; k < 3; ++k) width[k] = std::min(cap[k], std::max(width[k], r[k].size()));
   std::string out;
   for (const auto& r : rows) {
     std::string line;
-    for (std::size_t k = 0; k < 6; ++k)
-      line += k < 5 ? fmt::format("{:<{}}  ", r[k], width[k]) : r[k];
-    out += line + "\n";
+    for (std::size_t k = 0; k < 3; ++k) line += fmt::format("{:<{}}  ", fit(r[k], width[k]), width[k]);
+    out += fit(line + r[3], kTerminalWidth) + "\n";
   }
-  for (const auto& n : c.notes) out += "note: " + n + "\n";
-  const Counts n = count(c);
-  out += fmt::format("{}: {} pass, {} fail, {} info\n", overall_pass(c) ? "PASS" : "FAIL", n.pass, n.fail, n.info);
+  std::string settings;
+  for (const auto& m : c.metrics)
+    if (m.setting) settings += fmt::format("{}{} {} vs {}", settings.empty() ? "" : "; ", label(c, m), g(m.a, 4), g(m.b, 4));
+  if (!settings.empty()) {
+    // Wrapped at 120 columns, breaking after "; ".
+    std::string line = "settings (inputs, bookkeeping; not judged): ";
+    std::size_t pos = 0;
+    while (pos < settings.size()) {
+      std::size_t next = settings.find("; ", pos);
+      std::string item = settings.substr(pos, next == std::string::npos ? std::string::npos : next + 2 - pos);
+      pos = next == std::string::npos ? settings.size() : next + 2;
+      if (line.size() + item.size() > kTerminalWidth && line.size() > 2) {
+        while (!line.empty() && line.back() == ' ') line.pop_back();
+        out += line + "\n", line = "  ";
+      }
+      line += item;
+    }
+    out += fit(line, kTerminalWidth) + "\n";
+  }
+  for (const auto& n : c.notes) out += fit("note: " + n, kTerminalWidth) + "\n";
+  out += summary(c) + "\n";
   return out;
 }
 
@@ -134,6 +209,7 @@ json verdict_json(const Comparison& c, const ToleranceSet& set) {
                        {"rel_rms", num(m.rel_rms)},
                        {"test", m.test},
                        {"not_compared", m.not_compared},
+                       {"setting", m.setting},
                        {"verdict", verdict_name(m.verdict)},
                        {"rule", m.rule},
                        {"reason", m.reason}});
@@ -144,8 +220,10 @@ json verdict_json(const Comparison& c, const ToleranceSet& set) {
   return {{"a", c.label_a},
           {"b", c.label_b},
           {"tolerances", set.source},
+          {"verdict", overall_name(overall_verdict(c))},
           {"overall_pass", overall_pass(c)},
-          {"counts", {{"pass", n.pass}, {"fail", n.fail}, {"info", n.info}}},
+          {"counts", {{"pass", n.pass}, {"fail", n.fail}, {"info", n.info}, {"settings", n.settings}}},
+          {"differences", c.differences},
           {"provenance", prov},
           {"metrics", metrics},
           {"notes", c.notes}};
@@ -226,11 +304,13 @@ json write_plot_plan(const Comparison& c, const std::string& dir) {
 }
 
 std::string markdown_report(const Comparison& c, const ToleranceSet& set, const json& plan, bool pngs_drawn) {
-  const Counts n = count(c);
   std::string md = fmt::format("# Comparison: {} against {}\n\n", c.label_a, c.label_b);
-  md += fmt::format("**{}**: {} pass, {} fail, {} info. Tolerances: `{}`{}.\n\n", overall_pass(c) ? "PASS" : "FAIL",
-                    n.pass, n.fail, n.info, set.source,
+  md += fmt::format("**{}**. Tolerances: `{}`{}.\n\n", summary(c), set.source,
                     set.description.empty() ? "" : " (" + set.description + ")");
+  md += "## What differs between the runs (resolved scenes, engines, seeds, threads, builds)\n\n";
+  if (c.differences.empty()) md += "Nothing.\n";
+  for (const auto& d : c.differences) md += "- `" + md_cell(d) + "`\n";
+  md += "\n";
   md += "Generated by `hopper compare` (compare/report.cpp); verdict.json holds every number.\n\n";
   const bool rows = std::any_of(c.provenance.begin(), c.provenance.end(), [](const auto& p) { return !p.row.empty(); });
   md += fmt::format("## Provenance (information, not verdicts)\n\n|{} what | A | B | equal |\n|{} --- | --- | --- | --- |\n",
@@ -242,11 +322,18 @@ std::string markdown_report(const Comparison& c, const ToleranceSet& set, const 
         "Profiles: A and B at the worst point. Fields: means over the cells both grids fill.\n\n"
         "| metric | A | B | A - B | test | verdict | rule |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& m : c.metrics)
-    md += fmt::format("| `{}` | {} | {} | {} | {} | {} | `{}` |\n", md_cell(label(m)), side(m, true, "±"),
+    if (!m.setting)
+    md += fmt::format("| `{}` | {} | {} | {} | {} | {} | `{}` |\n", md_cell(label(c, m)), side(m, true, "±"),
                       side(m, false, "±"), difference(m, "±"), md_cell(test_text(m)),
                       md_cell(m.verdict == Verdict::fail ? "**FAIL**" + (m.reason.empty() ? "" : " (" + m.reason + ")")
                                                          : verdict_text(m)),
                       m.rule.empty() ? "-" : m.rule);
+  if (std::any_of(c.metrics.begin(), c.metrics.end(), [](const Metric& m) { return m.setting; })) {
+    md += "\n## Settings (protocol inputs and bookkeeping counts: listed, never judged)\n\n| setting | A | B |\n"
+          "| --- | --- | --- |\n";
+    for (const auto& m : c.metrics)
+      if (m.setting) md += fmt::format("| `{}` | {} | {} |\n", md_cell(label(c, m)), g(m.a), g(m.b));
+  }
   if (!c.notes.empty()) {
     md += "\n## Notes\n\n";
     for (const auto& note : c.notes) md += "- " + md_cell(note) + "\n";

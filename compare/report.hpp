@@ -22,7 +22,16 @@ namespace hopper {
 // Draws the plan at `plan_path`; returns the tool's exit code (0: every PNG written).
 using PlotRunner = std::function<int(const std::string& plan_path)>;
 
-bool overall_pass(const Comparison& c);  // no metric FAILs
+// The comparison's verdict: FAIL when a metric fails; NOTHING JUDGED when none passed or
+// failed (no rule applied: a wrong tolerance set reads as agreement otherwise); else PASS.
+enum class Overall { pass, fail, nothing_judged };
+Overall overall_verdict(const Comparison& c);
+const char* overall_name(Overall o);  // "PASS", "FAIL", "NOTHING JUDGED"
+int overall_exit_code(Overall o);     // 0, 1, 3 (2 is bad input)
+bool overall_pass(const Comparison& c);  // overall_verdict == pass
+// At most 120 columns: metric, A, B, A - B, verdict (why); settings listed apart below it,
+// then the summary line. The tests and full reasons are in the report.
+constexpr std::size_t kTerminalWidth = 120;
 std::string terminal_table(const Comparison& c);
 nlohmann::json verdict_json(const Comparison& c, const ToleranceSet& set);
 // `pngs_drawn`: whether the plot tool succeeded (the report then links the PNGs).

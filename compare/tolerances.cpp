@@ -15,7 +15,7 @@ namespace {
 
 constexpr MetricKind kAllKinds[] = {MetricKind::estimate, MetricKind::value,        MetricKind::profile,
                                     MetricKind::field,    MetricKind::distribution, MetricKind::rate,
-                                    MetricKind::series};
+                                    MetricKind::series,   MetricKind::derived};
 constexpr const char* kRuleKeys = "match, kind, max_z, max_rel, max_abs, min_p, max_rel_rms, require, ignore, note";
 
 [[noreturn]] void fail(const std::string& file, const std::string& key, const std::string& what) {
@@ -49,6 +49,7 @@ bool limit_applies(std::string_view key, MetricKind k) {
     case K::distribution: return key == "min_p";
     case K::rate: return key == "min_p" || key == "max_rel";
     case K::series: return key == "max_rel" || key == "max_abs";
+    case K::derived: return key == "max_rel" || key == "max_abs";
   }
   return false;
 }
@@ -56,7 +57,8 @@ bool limit_applies(std::string_view key, MetricKind k) {
 // For estimates and values |a - b| is the difference itself (max_abs is "packing within
 // 0.05 absolute"); profiles and fields carry their largest point difference in max_abs.
 double quantity(const Metric& m, const Limit& l) {
-  if (l.quantity == &Metric::max_abs && (m.kind == MetricKind::estimate || m.kind == MetricKind::value))
+  if (l.quantity == &Metric::max_abs &&
+      (m.kind == MetricKind::estimate || m.kind == MetricKind::value || m.kind == MetricKind::derived))
     return std::abs(m.difference);
   return m.*(l.quantity);
 }
@@ -64,7 +66,8 @@ double quantity(const Metric& m, const Limit& l) {
 bool rule_applies(const ToleranceRule& r, const Metric& m) {
   if (!glob_match(r.match, m.name)) return false;
   if (r.kind && *r.kind != m.kind) return false;
-  if (!r.kind && m.kind == MetricKind::series) return false;  // only a rule naming series judges them
+  // Only a rule naming series or derived judges them (compare/metrics.hpp says why).
+  if (!r.kind && (m.kind == MetricKind::series || m.kind == MetricKind::derived)) return false;
   if (r.ignore) return true;
   for (const auto& l : kLimits)
     if (!std::isnan(r.*(l.bound)) && limit_applies(l.key, m.kind)) return true;
@@ -261,10 +264,16 @@ const ToleranceRule* find_rule(const ToleranceSet& set, const Metric& m) {
 }
 
 void judge(Metric& m, const ToleranceSet& set) {
+  if (m.setting) {  // an input or a bookkeeping count: no tolerance set judges it
+    m.verdict = Verdict::info, m.rule = "", m.reason = "setting: an input or bookkeeping count, not judged";
+    return;
+  }
   const ToleranceRule* r = find_rule(set, m);
   m.rule = r ? r->match : "";
   if (!r) {
-    m.verdict = Verdict::info, m.reason = "no rule applies";
+    m.verdict = Verdict::info;
+    m.reason = m.kind == MetricKind::derived ? "derived: a function of a tested statistic, not judged by itself"
+                                             : "no rule applies";
     return;
   }
   if (r->ignore) {

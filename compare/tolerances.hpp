@@ -4,7 +4,7 @@
 //
 //   [[rule]]
 //   match = "outlet_flow.flow_rate"   # glob on "measurement.key": * any run, ? one char, [a-z] [!x] classes
-//   kind = "estimate"                 # optional: estimate, value, profile, field, distribution, rate, series
+//   kind = "estimate"                 # optional: estimate, value, profile, field, distribution, rate, series, derived
 //   max_z = 3                         # |a - b| / sqrt(ea^2 + eb^2) (profiles, fields: the worst point's pull)
 //   max_rel = 0.02                    # |a - b| / max(|a|, |b|) (profiles: largest point difference / profile scale)
 //   max_abs = 0.05                    # |a - b| (profiles, fields: the largest point/cell difference)
@@ -18,9 +18,11 @@
 // sets a limit that kind has (estimate: max_z, max_rel, max_abs, min_p; value: max_rel,
 // max_abs; profile: min_p, max_z, max_abs, max_rel; field: max_rel_rms, max_abs, min_p, max_z;
 // distribution: min_p; rate: min_p, max_rel; series: max_rel, max_abs, the largest sample
-// difference; only rules that name kind = "series" apply to series) or is `ignore`. So `match = "*"` with
+// difference; derived: max_rel, max_abs; only rules that name kind = "series" apply to series,
+// only rules that name kind = "derived" to derived numbers) or is `ignore`. So `match = "*"` with
 // `max_z` covers the metrics with error bars and lets plain values fall through to the
-// next rule. A metric no rule applies to is information only.
+// next rule. A metric no rule applies to is information only; a setting (Metric::setting)
+// is never judged, whatever the rules say.
 //
 // Bad files (TOML errors, unknown keys, wrong types, bad patterns, limits out of range)
 // throw InputError "FILE: rule[N].KEY: what is wrong (allowed: ...)", N counted from 1.

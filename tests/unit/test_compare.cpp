@@ -7,9 +7,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include "compare/compare_command.hpp"
 #include "compare/metrics.hpp"
+#include "compare/provenance_diff.hpp"
 #include "compare/report.hpp"
 #include "compare/sweep_tables.hpp"
 #include "compare/tolerances.hpp"
@@ -501,6 +504,113 @@ TEST(CompareCommand, ExitCodes) {
   EXPECT_NE(input_error([&] { run_compare({a, (t.path / "schema.json").string(), "", ""}, none); })
                 .find("schema_version 7"),
             std::string::npos);
+}
+
+// --- issue 23: verdicts ----------------------------------------------------------------
+
+// A set that applies to nothing the runs share judged nothing: not a PASS (exit 3).
+TEST(CompareVerdicts, NothingJudgedIsItsOwnVerdict) {
+  TempDir t;
+  write_run(t.path / "a", hand_made());
+  std::ofstream(t.path / "series_only.toml") << "[[rule]]\nmatch = \"kinetic_energy.*\"\nkind = \"series\"\nmax_rel = 1e-9\n";
+  const std::string a = (t.path / "a").string();
+  EXPECT_EQ(run_compare({a, a, (t.path / "series_only.toml").string(), ""}, PlotRunner()), 3);
+  Comparison c;
+  compare_runs({hand_made(), "."}, {hand_made(), "."}, "", c);
+  apply_tolerances(c.metrics, parse_tolerances(
+                                  "[[rule]]\nmatch = \"kinetic_energy.*\"\nkind = \"series\"\nmax_rel = 1e-9\n", "t"));
+  EXPECT_EQ(overall_verdict(c), Overall::nothing_judged);
+  EXPECT_FALSE(overall_pass(c));
+  EXPECT_NE(terminal_table(c).find("NOTHING JUDGED: 0 pass, 0 fail, 5 info"), std::string::npos) << terminal_table(c);
+  EXPECT_EQ(verdict_json(c, {})["verdict"], "NOTHING JUDGED");
+}
+
+// A golden (tolerances.toml beside results.json) brings its own set: a --set (another scene
+// hash) no longer falls to timestep.toml, which has no rule for the golden's metrics.
+TEST(CompareVerdicts, GoldenToleranceSetIsTheDefault) {
+  TempDir t;
+  write_run(t.path / "gold", hand_made());
+  std::ofstream(t.path / "gold" / "tolerances.toml") << "[[rule]]\nmatch = \"outlet_flow.flow_rate\"\nmax_rel = 0\n";
+  Results other = hand_made(500.5);  // 0.1 %, 0.05 sigma: timestep.toml passes it
+  other.scene.sha256 = "sha-2";
+  write_run(t.path / "run", other);
+  const PlotRunner none;
+  EXPECT_EQ(run_compare({(t.path / "gold").string(), (t.path / "run").string(), "", ""}, none), 1);
+  EXPECT_EQ(run_compare({(t.path / "run").string(), (t.path / "gold" / "results.json").string(), "", ""}, none), 1);
+  // Without the golden's set the same pair passes: what the trap was.
+  fs::remove(t.path / "gold" / "tolerances.toml");
+  EXPECT_EQ(run_compare({(t.path / "gold").string(), (t.path / "run").string(), "", ""}, none), 0);
+}
+
+TEST(CompareVerdicts, ProvenanceDifferencesNameEveryKey) {
+  Results a = hand_made(), b = hand_made();
+  a.scene.resolved_toml = "[material]\nfriction = 0.5\nyoungs_modulus_pa = 1e9\n[hopper]\noutlet_mm = 12\n";
+  b.scene.resolved_toml = "[material]\nfriction = 0.495\nyoungs_modulus_pa = 1e9\n[hopper]\noutlet_mm = 16\nx = \"y\"\n";
+  b.engine = "box2d", b.seed = 2, b.threads = 4, b.build = "clang";
+  const auto d = provenance_differences(a, b);
+  const std::vector<std::string> want = {"hopper.outlet_mm: 12 vs 16", "hopper.x: (absent) vs \"y\"",
+                                         "material.friction: 0.5 vs 0.495", "engine: dem vs box2d", "seed: 1 vs 2",
+                                         "threads: 1 vs 4", "build:  vs clang"};
+  EXPECT_EQ(d, want);
+  EXPECT_TRUE(provenance_differences(a, a).empty());
+  Comparison c;
+  compare_runs({a, "."}, {b, "."}, "", c);
+  EXPECT_EQ(c.differences, want);
+}
+
+// Settings and numbers derived from tested statistics are never judged by a `*` rule;
+// the tests themselves (KS, Welch, Poisson) are.
+TEST(CompareVerdicts, SettingsAndDerivedNumbersAreNotJudged) {
+  Results a = hand_made(), b = hand_made();
+  auto& ca = a.measurements["clogging"].values;
+  auto& cb = b.measurements["clogging"].values;
+  ca["unclog_retries"] = 2, cb["unclog_retries"] = 0;          // bookkeeping
+  ca["tail_start"] = 10, cb["tail_start"] = 8;                  // where a fit started
+  ca["mean_size_ci_lower"] = 0.94, cb["mean_size_ci_lower"] = 5.6;  // a CI's bound (KS p = 0.8)
+  Comparison c;
+  compare_runs({a, "."}, {b, "."}, "", c);
+  EXPECT_TRUE(find(c, "clogging.unclog_retries").setting);
+  EXPECT_TRUE(find(c, "clogging.tail_start").setting);
+  EXPECT_EQ(find(c, "clogging.mean_size_ci_lower").kind, MetricKind::derived);
+  // The shipped statistical sets: nothing of the three fails; identical.toml still sees the CI.
+  for (const char* set : {"dem_vs_box2d", "timestep"}) {
+    Comparison k = c;
+    apply_tolerances(k.metrics, read_tolerances(tolerance_file(set)));
+    for (const auto& m : k.metrics)
+      if (m.name.starts_with("clogging.")) EXPECT_EQ(m.verdict, Verdict::info) << set << " " << m.name << ": " << m.reason;
+  }
+  Comparison k = c;
+  apply_tolerances(k.metrics, read_tolerances(tolerance_file("identical")));
+  EXPECT_EQ(find(k, "clogging.mean_size_ci_lower").verdict, Verdict::fail);
+  EXPECT_EQ(find(k, "clogging.unclog_retries").verdict, Verdict::info);  // a setting: never
+  const std::string table = terminal_table(k);
+  EXPECT_EQ(table.find("\nclogging.unclog_retries"), std::string::npos) << table;  // not a table row
+  EXPECT_NE(table.find("settings (inputs, bookkeeping; not judged): clogging.tail_start 10 vs 8; "
+                       "clogging.unclog_retries 2 vs 0"),
+            std::string::npos)
+      << table;
+}
+
+// The terminal table fits 120 columns and names each metric once (a profile apart from the
+// estimate of the same name).
+TEST(CompareVerdicts, TerminalTableFits120ColumnsOneNamePerMetric) {
+  Results a = hand_made(), b = hand_made(530);
+  for (Results* r : {&a, &b}) {
+    r->measurements["key_area"].estimates["normal_velocity"] = estimate(0.2, 0.01);
+    r->measurements["a_measurement_with_a_very_long_name"].values["and_an_even_longer_key_for_its_value"] = 1;
+  }
+  Comparison c;
+  compare_runs({a, "."}, {b, "."}, "", c);
+  apply_tolerances(c.metrics, read_tolerances(tolerance_file("dem_vs_box2d")));
+  const std::string table = terminal_table(c);
+  std::istringstream in(table);
+  std::set<std::string> names;
+  for (std::string line; std::getline(in, line);) {
+    EXPECT_LE(line.size(), kTerminalWidth) << line;
+    const std::string first = line.substr(0, line.find("  "));
+    EXPECT_TRUE(names.insert(first).second) << "named twice: " << first;
+  }
+  EXPECT_NE(table.find("key_area.normal_velocity (profile) [m/s]"), std::string::npos) << table;
 }
 
 }  // namespace
