@@ -110,4 +110,54 @@ expect 2 "b: missing" -- "$hopper" compare "$tmp/a"
 # 5. Two sweeps row by row (a one-row table against itself).
 expect 0 "r/outlet_flow.flow_rate" -- "$hopper" compare "$tmp/sweep" "$tmp/sweep"
 
+# 6. Issue 23 traps. (a) A set that judges nothing is NOTHING JUDGED, exit 3, not PASS.
+printf '[[rule]]\nmatch = "nothing.*"\nmax_z = 3\n' > "$tmp/nothing.toml"
+expect 3 "NOTHING JUDGED: 0 pass, 0 fail" -- "$hopper" compare "$tmp/a" "$tmp/a2" --tolerances "$tmp/nothing.toml"
+# (b) A golden (tolerances.toml beside results.json) brings its own set by default: a run
+# with one scene key changed (another sha256: timestep.toml, which passes 0.1 %) fails it.
+mkdir -p "$tmp/gold" && cp "$tmp/a/results.json" "$tmp/gold/"
+printf '[[rule]]\nmatch = "outlet_flow.flow_rate"\nkind = "estimate"\nmax_rel = 0\n' > "$tmp/gold/tolerances.toml"
+py "$tmp/a/results.json" "$tmp/mu.json" <<'EOF2'
+import json, re, sys
+r = json.load(open(sys.argv[1]))
+r["scene"]["sha256"] = "1" * 64
+r["scene"]["resolved_toml"] = re.sub(r"\nfriction = 0.5\n", "\nfriction = 0.495\n", r["scene"]["resolved_toml"])
+r["measurements"]["outlet_flow"]["estimates"]["flow_rate"]["mean"] *= 1.001
+json.dump(r, open(sys.argv[2], "w"))
+EOF2
+expect 0 "timestep.toml (default: same engine, scenes differ)" -- "$hopper" compare "$tmp/a" "$tmp/mu.json"
+out=$("$hopper" compare "$tmp/gold" "$tmp/mu.json" 2>&1); rc=$?
+[ "$rc" = 1 ] && ok || { bad "a run against a golden with its own tolerances.toml: exit $rc (wanted 1)"; echo "$out"; }
+# (c) The first line says the set and why; then what differs between the resolved scenes.
+[ "$(echo "$out" | head -1)" = "tolerances: $tmp/gold/tolerances.toml (A is a golden: its own tolerances.toml)" ] && ok ||
+  { bad "first line is not the golden's set and why"; echo "$out" | head -2; }
+[ "$(echo "$out" | sed -n 2p)" = "differs: material.friction: 0.5 vs 0.495" ] && ok ||
+  { bad "second line does not name the changed scene key"; echo "$out" | head -3; }
+expect 0 "differs: nothing (resolved scenes, engines, seeds, threads, builds equal)" -- "$hopper" compare "$tmp/a" "$tmp/a2"
+expect 0 "differs: engine: dem vs box2d" -- "$hopper" compare "$tmp/a" "$tmp/box.json"
+# (d, e) Settings are listed apart and never judged; numbers derived from the clogging
+# statistics (a CI's bound 0.94 against 5.6) are not judged by their relative difference.
+py "$tmp/a/results.json" "$tmp/clogA.json" "$tmp/clogB.json" <<'EOF2'
+import json, sys
+r = json.load(open(sys.argv[1]))
+c = r["measurements"].setdefault("clogging", {"estimates": {}, "values": {}, "profiles": {}, "series": {}, "extra": {}})
+c.setdefault("values", {}).update({"unclog_retries": 2, "tail_start": 10, "mean_size_ci_lower": 0.94})
+json.dump(r, open(sys.argv[2], "w"))
+c["values"].update({"unclog_retries": 0, "tail_start": 8, "mean_size_ci_lower": 5.6})
+r["engine"] = "box2d"
+json.dump(r, open(sys.argv[3], "w"))
+EOF2
+out=$("$hopper" compare "$tmp/clogA.json" "$tmp/clogB.json" 2>&1); rc=$?
+[ "$rc" = 0 ] && ok || { bad "settings or a derived CI bound judged: exit $rc"; echo "$out" | grep FAIL; }
+settings=$(echo "$out" | sed -n '/^settings (inputs, bookkeeping; not judged): /,/^PASS/p')  # wrapped at 120 columns
+echo "$settings" | grep -q "clogging.tail_start 10 vs 8;" && echo "$settings" | grep -q "clogging.unclog_retries 2 vs 0" &&
+  ok || { bad "settings not listed apart"; echo "$out"; }
+echo "$out" | grep -qE "^clogging.(unclog_retries|tail_start) " && { bad "a setting is a table row"; echo "$out"; } || ok
+echo "$out" | grep -qE "^clogging.mean_size_ci_lower .* info \(derived\)" && ok || { bad "the CI bound is not info (derived)"; echo "$out"; }
+# (g) The terminal output fits 120 columns and names each metric once.
+out=$("$hopper" compare "$tmp/a" "$tmp/box.json" 2>&1)
+[ "$(echo "$out" | awk 'length > 120' | wc -l)" = 0 ] && ok || { bad "lines over 120 columns"; echo "$out" | awk 'length > 120'; }
+dups=$(echo "$out" | sed -n '/^metric /,/^\(PASS\|FAIL\|NOTHING\)/p' | awk -F'  ' '{print $1}' | sort | uniq -d)
+[ -z "$dups" ] && ok || bad "metrics named twice in the table: $dups"
+
 finish

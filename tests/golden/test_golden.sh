@@ -43,6 +43,9 @@ for name in two_grains dem_short box2d_short clog_short; do
   set=$(set_for "$name" "$tmp/$name")
   "$hopper" compare "data/golden/$name" "$tmp/$name" --tolerances "$set" > "$tmp/$name.cmp" 2>&1
   rc=$?
+  # A golden made from other case arguments (cases.tsv changed since) is stale, not a regression.
+  stale=$(grep -E "^differs: [a-z_]+\.[a-z_.]+: " "$tmp/$name.cmp" | head -3)
+  [ -z "$stale" ] || { bad "data/golden/$name is stale (its scene is not cases.tsv's): regenerate it (HOPPER_REGEN_GOLDEN=1)"; echo "$stale"; }
   [ "$rc" = 0 ] && ok || { bad "$name differs from its golden under $set (exit $rc)"; grep FAIL "$tmp/$name.cmp" | head -5; }
   [ "$set" = data/tolerances/identical.toml ] && echo "$name: bit-identical to data/golden/$name (same build)" \
     || echo "$name: golden made by another build ($(build_of "data/golden/$name")): compared under $set"
@@ -55,9 +58,31 @@ done
 E=$("$hopper" params | sed -n 's/^material.youngs_modulus_pa = \([^ ]*\) .*/\1/p')
 mu=$("$hopper" params | sed -n 's/^material.friction = \([^ ]*\) .*/\1/p')
 E1=$($py -c "print(repr(float('$E') * 1.01))"); mu1=$($py -c "print(repr(float('$mu') * 1.01))")
+flowing() {  # flowing RUN LABEL: the outlet flow well away from zero (no sample at 0, mean > 5 stderr)
+  $py - "$1/results.json" "$2" <<'EOF' && ok || bad "$2: the flow is not well away from zero (a golden at the edge of clogging)"
+import json, sys
+f = json.load(open(sys.argv[1]))["measurements"]["outlet_flow"]
+e, s = f["estimates"]["flow_rate"], f["series"]["flow_rate"]["values"]
+zeros = sum(1 for x in s if x == 0)
+print(f"{sys.argv[2]}: flow rate {e['mean']:.2f} +- {e['stderr']:.2f} m_S/s, {zeros} of {len(s)} samples at zero")
+assert zeros == 0 and e["mean"] > 5 * e["stderr"], (zeros, e)
+EOF
+}
+flowing "$tmp/dem_short" "dem_short"
 perturbed() {  # perturbed NAME LABEL --set ...: must fail against the golden, under both sets
   local name=$1 label=$2; shift 2
   run_case "$name" "$tmp/${name}_$label" "$@" || { bad "$name $label: run failed"; return; }
+  # A 1 % change moves dem_short smoothly, not across a clog (the golden and the change both flow).
+  [ "$name" = dem_short ] && flowing "$tmp/${name}_$label" "$name with $label"
+  # A golden with its own tolerances.toml is judged by it by default: no --tolerances needed
+  # (before issue 23 a --set's new scene hash chose timestep.toml, which judged nothing).
+  if [ -e "data/golden/$name/tolerances.toml" ]; then
+    "$hopper" compare "data/golden/$name" "$tmp/${name}_$label" > "$tmp/p.cmp" 2>&1
+    rc=$?
+    [ "$rc" = 1 ] && ok || { bad "$name with $label: plain 'hopper compare' exit $rc (wanted 1: FAIL under the golden's own set)"; head -4 "$tmp/p.cmp"; }
+    head -1 "$tmp/p.cmp" | grep -qF "tolerances: data/golden/$name/tolerances.toml (A is a golden" && ok ||
+      { bad "$name with $label: the golden's own set not chosen by default"; head -1 "$tmp/p.cmp"; }
+  fi
   for set in data/tolerances/identical.toml "$( [ -e data/golden/$name/tolerances.toml ] && echo data/golden/$name/tolerances.toml || echo data/tolerances/regression.toml)"; do
     "$hopper" compare "data/golden/$name" "$tmp/${name}_$label" --tolerances "$set" > "$tmp/p.cmp" 2>&1
     rc=$?
