@@ -68,6 +68,11 @@ void add_compare(CLI::App& app, Commands& out) {
   compare->add_option("--tolerances", cmp->tolerances,
                       "tolerance set: a TOML file or a set name (`hopper paths`; default by engines and scene hash)");
   compare->add_option("--report", cmp->report_dir, "write REPORT.md, plots and verdict.json into this folder");
+  compare->footer(
+      "Default tolerances: a golden side's own tolerances.toml (beside its results.json), else\n"
+      "data/tolerances/regression.toml (same engine and scene sha256), dem_vs_box2d.toml (engines\n"
+      "differ) or timestep.toml. Exit: 0 PASS, 1 FAIL (a metric out of tolerance), 2 bad input,\n"
+      "3 NOTHING JUDGED (no rule of the set applies to any metric: the set does not fit these runs).");
   out.push_back({compare, [cmp] {
                    return run_compare(*cmp, [](const std::string& plan) {
                      return run_python_tool("hopperplot.compare_plots", {plan});

@@ -27,7 +27,10 @@ std::string tolerance_file(const std::string& set_name);
 // tolerance_file(NAME); anything else is a file path, as given.
 std::string tolerance_path(const std::string& arg);
 
-// Returns 0 when every metric is within tolerance, 1 when one is not. Throws InputError
+// Returns 0 (PASS) when metrics were judged and none failed, 1 (FAIL) when one did, 3
+// (NOTHING JUDGED) when no rule judged any metric. Default tolerances: a golden side's own
+// tolerances.toml (a folder holding it beside results.json, data/golden/two_grains/), else
+// the provenance default above. Throws InputError
 // (exit 2) for bad input: an unreadable or malformed results, table or tolerance file, a
 // sweep against a run, nothing in common. Everything is read and checked before the
 // report directory is made.

@@ -30,6 +30,7 @@ void write_verdict(const std::string& path, const VerdictFile& v) {
                        {"rel_rms", json_number(m.rel_rms)},
                        {"test", m.test},
                        {"not_compared", m.not_compared},
+                       {"setting", m.setting},
                        {"verdict", m.verdict},
                        {"rule", m.rule},
                        {"reason", m.reason}});
@@ -39,8 +40,10 @@ void write_verdict(const std::string& path, const VerdictFile& v) {
   write_json_file(path, {{"a", v.a},
                          {"b", v.b},
                          {"tolerances", v.tolerances},
+                         {"verdict", v.verdict},
                          {"overall_pass", v.overall_pass},
-                         {"counts", {{"pass", v.pass}, {"fail", v.fail}, {"info", v.info}}},
+                         {"counts", {{"pass", v.pass}, {"fail", v.fail}, {"info", v.info}, {"settings", v.settings}}},
+                         {"differences", v.differences},
                          {"provenance", prov},
                          {"metrics", metrics},
                          {"notes", v.notes}});
@@ -52,7 +55,9 @@ VerdictFile read_verdict(const std::string& path) {
   try {
     v.a = j.at("a"), v.b = j.at("b"), v.tolerances = j.at("tolerances"), v.overall_pass = j.at("overall_pass");
     const json& c = j.at("counts");
-    v.pass = c.at("pass"), v.fail = c.at("fail"), v.info = c.at("info");
+    v.verdict = j.at("verdict"), v.pass = c.at("pass"), v.fail = c.at("fail"), v.info = c.at("info");
+    v.settings = c.at("settings");
+    v.differences = j.at("differences").get<std::vector<std::string>>();
     for (const auto& p : j.at("provenance")) v.provenance.push_back({p.at("row"), p.at("what"), p.at("a"), p.at("b"),
                                                                      p.at("equal")});
     for (const auto& m : j.at("metrics")) {
@@ -60,7 +65,7 @@ VerdictFile read_verdict(const std::string& path) {
       v.metrics.push_back({m.at("row"), m.at("name"), m.at("kind"), m.at("unit"), n("a"), n("b"), n("err_a"),
                            n("err_b"), n("difference"), n("difference_err"), n("relative"), n("z"), n("p_value"),
                            n("rms"), n("max_abs"), n("rel_rms"), m.at("test"), m.at("not_compared"), m.at("verdict"),
-                           m.at("rule"), m.at("reason")});
+                           m.at("rule"), m.at("reason"), m.at("setting")});
     }
     v.notes = j.at("notes").get<std::vector<std::string>>();
   } catch (const json::exception& e) {

@@ -1,6 +1,6 @@
 // verdict.json, what `hopper compare --report DIR` concluded (compare/report.cpp fills the
 // record from a comparison; written and read only here): the two sides, the tolerance
-// set, the overall pass, the counts, the provenance lines, every metric's numbers
+// set, the overall verdict and pass, the counts (settings apart), what differs between the runs, the provenance lines, every metric's numbers
 // (NaN as null) with its verdict ("PASS", "FAIL", "info"), rule and reason, and the notes.
 #pragma once
 #include <cmath>
@@ -14,6 +14,7 @@ struct VerdictMetric {
   double a = NAN, b = NAN, err_a = NAN, err_b = NAN, difference = NAN, difference_err = NAN, relative = NAN, z = NAN,
          p_value = NAN, rms = NAN, max_abs = NAN, rel_rms = NAN;
   std::string test, not_compared, verdict, rule, reason;
+  bool setting = false;  // an input or bookkeeping count: listed, never judged
 };
 
 struct VerdictProvenance {
@@ -23,8 +24,10 @@ struct VerdictProvenance {
 
 struct VerdictFile {
   std::string a, b, tolerances;
+  std::string verdict;  // "PASS", "FAIL" or "NOTHING JUDGED" (no rule judged any metric)
   bool overall_pass = false;
-  int pass = 0, fail = 0, info = 0;
+  int pass = 0, fail = 0, info = 0, settings = 0;
+  std::vector<std::string> differences;  // what differs between the runs' scenes, engines, seeds, threads, builds
   std::vector<VerdictProvenance> provenance;
   std::vector<VerdictMetric> metrics;
   std::vector<std::string> notes;

@@ -540,8 +540,9 @@ VERDICTS = ("pass", "fail", "info")  # compare/metrics.cpp writes them "PASS", "
 
 def read_verdict(path: str | Path) -> dict:
     """REPORT/verdict.json (or the report folder holding it) of `hopper compare --report`:
-    {a, b, tolerances, overall_pass, counts: {pass, fail, info}, provenance, metrics, notes},
-    checked: each metric has a name and a verdict of VERDICTS (any case), and the counts add up."""
+    {a, b, tolerances, verdict, overall_pass, counts: {pass, fail, info, settings}, differences,
+    provenance, metrics, notes}, checked: each metric has a name and a verdict of VERDICTS (any
+    case), and the counts add up (a metric with setting true counts as a setting, never judged)."""
     f = _file_in(path, "verdict.json")
     j = read_json(f)
     try:
@@ -549,15 +550,19 @@ def read_verdict(path: str | Path) -> dict:
         if not isinstance(j["overall_pass"], bool):
             raise TypeError("overall_pass is not true or false")
         tally = {v: 0 for v in VERDICTS}
+        settings = 0
         for m in metrics:
             v = str(m["verdict"]).lower()
             if not isinstance(m["name"], str) or v not in VERDICTS:
                 raise ValueError(f"metric {m.get('name')!r}: verdict {m.get('verdict')!r}")
-            tally[v] += 1
+            if m.get("setting", False):
+                settings += 1
+            else:
+                tally[v] += 1
     except (KeyError, TypeError, ValueError) as e:
         raise PlotInputError(f"{f}: not a compare verdict (needs overall_pass, counts, metrics with name and "
                              f"verdict; missing or wrong: {e})") from None
-    if {v: counts.get(v) for v in VERDICTS} != tally:
+    if {v: counts.get(v) for v in VERDICTS} != tally or counts.get("settings", 0) != settings:
         raise PlotInputError(f"{f}: counts {counts} do not match its {len(metrics)} metrics ({tally})")
     return j
 
