@@ -84,23 +84,14 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
   recycle_every_ = steps_per(scene_.recycle.check_interval_s, dt_);
   sanity_every_ = steps_per(scene_.safety.check_interval_s, dt_);
 
-  // Sideways limits of grain centres: the hopper's walls, or a free scene's [domain]
-  // box when it is given (a derived domain has no sideways limit here).
-  xmin_ = -std::numeric_limits<double>::infinity();
-  xmax_ = std::numeric_limits<double>::infinity();
-  if (scene_.kind == SceneKind::hopper) {
-    xmin_ = 0, xmax_ = scene_.hopper.width_m;
-  } else if (scene_.domain.xmax_m > scene_.domain.xmin_m) {
-    xmin_ = scene_.domain.xmin_m, xmax_ = scene_.domain.xmax_m;
-  }
-  // The same impact-speed bound as the DEM engine's limits (free fall over the domain).
-  v_fall_ = impact_speed(scene_);
+  limits_ = blow_up_limits(scene_);
+  const double v_fall = impact_speed(scene_);  // free fall over the domain height, m/s
   const double v_cap = b2_maxTranslation / (double(dt_sub_b2_) * sqrt_s_);
-  if (v_cap < kTranslationCapMargin * v_fall_)
+  if (v_cap < kTranslationCapMargin * v_fall)
     refuse("length_scale", fmt::format("{:g} with dt_s = {:g} s and {} substeps: Box2D caps a grain's speed at "
                                        "{:.3g} m/s (2 units per world step), less than {:g} x the free-fall speed "
                                        "{:.3g} m/s; use a smaller length_scale or dt_s, or more substeps",
-                                       s_, dt_, substeps_, v_cap, kTranslationCapMargin, v_fall_));
+                                       s_, dt_, substeps_, v_cap, kTranslationCapMargin, v_fall));
 
   if (scene_.kind == SceneKind::free) {  // explicit grains, as the DEM engine does
     std::vector<GrainSpec> init;
@@ -108,10 +99,6 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
       init.push_back({gi.x_m, gi.y_m, gi.vx_m_s, gi.vy_m_s, gi.omega_rad_s, 0.5 * gi.diameter_m, 0});
     add_grains(init);
   }
-}
-
-double Box2dEngine::v_max() const {  // safety.max_speed_m_s; 0: 10 x (impact-speed bound + initial speeds)
-  return scene_.safety.max_speed_m_s > 0 ? scene_.safety.max_speed_m_s : 10 * (v_fall_ + max_initial_speed_);
 }
 
 Box2dEngine::~Box2dEngine() = default;
@@ -212,8 +199,6 @@ void Box2dEngine::add_grains(std::span<const GrainSpec> specs) {
     const auto id = std::uint32_t(grains_.size());
     gr.body = create_body(g.x, g.y, 0.0, g.vx, g.vy, g.omega, g.radius, gr.mass, id);
     grains_.push_back(gr);
-    const double v0 = std::hypot(g.vx, g.vy) + std::abs(g.omega) * g.radius;
-    max_initial_speed_ = std::max(max_initial_speed_, v0);
   }
 }
 
@@ -236,6 +221,7 @@ void Box2dEngine::advance(double duration_s) {
     if (std::int64_t(step_ % std::uint64_t(sanity_every_)) == 0) check_sanity();
     if ((i + 1) % kStopCheckSteps == 0 && stop_requested()) break;
   }
+  check_sanity();  // what a caller sees after advance() has been checked (as the DEM engine)
 }
 
 void Box2dEngine::recycle() {
@@ -313,29 +299,21 @@ void Box2dEngine::kick_grains(std::span<const GrainKick> kicks) {
   }
 }
 
-void Box2dEngine::blow_up(std::uint32_t id, const std::string& what) const {
+void Box2dEngine::blow_up(const std::string& what) const {
   throw SimulationError(fmt::format(
-      "box2d: step {} (t = {:.6g} s): grain {} {}. Likely cause: box2d.dt_s = {:g} s too large for this "
+      "box2d: step {} (t = {:.6g} s): {}. Likely cause: box2d.dt_s = {:g} s too large for this "
       "scene (try a smaller dt_s or more substeps), or grains inserted overlapping a wall.",
-      step_, time(), id, what, dt_));
+      step_, time(), what, dt_));
 }
 
 void Box2dEngine::check_sanity() const {
-  const double vmax = v_max();
   for (std::uint32_t id = 0; id < grains_.size(); ++id) {
     const Grain& g = grains_[id];
     if (!g.active) continue;
     const b2Vec2 p = g.body->GetPosition(), v = g.body->GetLinearVelocity();
-    const float w = g.body->GetAngularVelocity();
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(v.x) || !std::isfinite(v.y) ||
-        !std::isfinite(w))
-      blow_up(id, "has a non-finite position or velocity (NaN/inf)");
-    const double x = p.x / s_;
-    if (x < xmin_ || x > xmax_)
-      blow_up(id, fmt::format("left the domain sideways (x = {:.4g} mm, allowed [{:.4g}, {:.4g}] mm)", x * 1e3,
-                              xmin_ * 1e3, xmax_ * 1e3));
-    const double speed = std::hypot(v.x, v.y) / sqrt_s_;
-    if (speed > vmax) blow_up(id, fmt::format("moves at {:.4g} m/s, above the limit {:.4g} m/s", speed, vmax));
+    const double x = p.x / s_, y = p.y / s_, vx = v.x / sqrt_s_, vy = v.y / sqrt_s_;
+    const BlowUp b = limits_.check(x, y, vx, vy, g.body->GetAngularVelocity() * sqrt_s_);
+    if (b != BlowUp::none) blow_up(limits_.describe(b, id, x, y, vx, vy));
   }
 }
 
@@ -382,17 +360,6 @@ void Box2dEngine::snapshot(Snapshot& out) const {
   }
 }
 
-double Box2dEngine::kinetic_energy() const {  // active grains; a queued grain is not moving
-  double e = 0;
-  for (const Grain& g : grains_) {
-    if (!g.active) continue;
-    const b2Vec2 v = g.body->GetLinearVelocity();
-    const double w = g.body->GetAngularVelocity() * sqrt_s_;
-    e += 0.5 * g.mass * (double(v.x) * v.x + double(v.y) * v.y) / s_ + 0.25 * g.mass * g.radius * g.radius * w * w;
-  }
-  return e;
-}
-
 double Box2dEngine::max_grain_top() const {
   double top = -std::numeric_limits<double>::infinity();
   for (const Grain& g : grains_)
@@ -409,7 +376,7 @@ void Box2dEngine::save_state(std::ostream& o) const {
   bin::put(o, time());
   bin::put(o, std::uint8_t(outlet_open_));
   bin::put(o, recycled_total_);
-  bin::put(o, max_initial_speed_);
+  bin::put(o, 0.0);  // was the largest initial speed; the limits are the scene's now (file version 1 kept)
   bin::put(o, std::uint64_t(grains_.size()));
   for (std::uint32_t id = 0; id < grains_.size(); ++id) {
     const Grain& g = grains_[id];
@@ -444,12 +411,12 @@ void Box2dEngine::load_state(std::istream& in) {
                                          s, dt, s_, dt_));
   std::uint64_t step = 0, recycled = 0, n = 0;
   std::uint8_t open = 0;
-  double v0 = 0;
+  double unused = 0;
   bin::get(in, step);
   bin::get(in, t);
   bin::get(in, open);
   bin::get(in, recycled);
-  bin::get(in, v0);
+  bin::get(in, unused);
   bin::get(in, n);
   if (n > (std::uint64_t(1) << 32)) throw std::runtime_error("box2d state is corrupt (grain count)");
   bin::require_records(in, n, kBox2dGrainRecordBytes, "box2d grains");  // before allocating n records
@@ -497,7 +464,6 @@ void Box2dEngine::load_state(std::istream& in) {
   queue_.assign(queue.begin(), queue.end());
   step_ = step;
   recycled_total_ = recycled;
-  max_initial_speed_ = v0;
   set_outlet_open(open != 0);
   (void)t;  // time() = step * dt; t is stored for readers of the file
 }

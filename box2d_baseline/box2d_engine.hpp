@@ -39,6 +39,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/blow_up_limits.hpp"
 #include "core/scene.hpp"
 #include "core/simulator.hpp"
 
@@ -85,7 +86,6 @@ class Box2dEngine final : public Simulator {
   std::uint64_t step() const override { return step_; }
   double time_step() const override { return dt_; }
   std::size_t grain_count() const override { return grains_.size(); }
-  double kinetic_energy() const override;
   double max_grain_top() const override;
   // Box2D's float state is written bit-exactly; its warm-start impulses (the
   // contact cache) cannot be set through the API, so a loaded run restarts its
@@ -113,7 +113,7 @@ class Box2dEngine final : public Simulator {
   void world_step();
   void recycle();
   void check_sanity() const;
-  [[noreturn]] void blow_up(std::uint32_t id, const std::string& what) const;
+  [[noreturn]] void blow_up(const std::string& what) const;
 
   Scene scene_;
   double s_, sqrt_s_, mass_k_;  // length scale, sqrt(s), Box2D mass per kg
@@ -129,10 +129,7 @@ class Box2dEngine final : public Simulator {
   std::deque<std::uint32_t> queue_;  // ids waiting to re-enter at the top (FIFO)
   std::uint64_t step_ = 0, recycled_total_ = 0;
   std::int64_t recycle_every_, sanity_every_;
-  double v_fall_;                 // impact_speed(scene): free fall over the domain height, m/s
-  double max_initial_speed_ = 0;  // of the grains added, m/s
-  double v_max() const;           // runaway-speed limit, m/s (SPEC 4, safety.max_speed_m_s)
-  double xmin_, xmax_;            // sideways limits of grain centres (free scenes may have none: +-inf)
+  BlowUpLimits limits_;           // SPEC 4, shared with the DEM engine (core/blow_up_limits.hpp)
 };
 
 std::unique_ptr<Simulator> make_box2d_engine(const Scene& scene);

@@ -50,8 +50,9 @@ void Box2dStateCheck::finish(const std::vector<std::uint32_t>& queue) const {
     if (queued[id]) corrupt(fmt::format("recycling queue names grain {} twice", id));
     queued[id] = 1;
   }
+  // Inactive grains not queued were removed for good (RemoveMode::leave).
   for (std::size_t id = 0; id < n; ++id)
-    if (active_[id] == queued[id]) corrupt(fmt::format("grain {}: active flag and recycling queue disagree", id));
+    if (active_[id] && queued[id]) corrupt(fmt::format("grain {} is active but in the recycling queue", id));
 
   // Overlaps of active grains, by a sweep along x (see engine/dem_state_check.cpp).
   std::vector<std::uint32_t> order(x_.size());

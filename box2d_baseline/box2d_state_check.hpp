@@ -20,7 +20,8 @@ class Box2dStateCheck {
   // target = re-entry x, y (m), vx, vy (m/s), omega (rad/s).
   void grain(std::uint64_t id, double radius_m, double mass_kg, std::uint8_t species, std::uint8_t active,
              const float (&body)[6], const double (&target)[5]);
-  // After all grains: the recycling queue is exactly the inactive grains; no overlaps.
+  // After all grains: the recycling queue names inactive grains, each once (an inactive
+  // grain not in it was removed for good); no overlaps.
   void finish(const std::vector<std::uint32_t>& queue) const;
 
  private:

@@ -55,7 +55,12 @@ class Simulator {
   virtual double time() const = 0;
   virtual std::uint64_t step() const = 0;
   virtual std::size_t grain_count() const = 0;
-  virtual double kinetic_energy() const = 0;  // translational + rotational, J
+  // Translational + rotational, J: kinetic_energy(Snapshot) of this instant (snapshot.hpp).
+  double kinetic_energy() const {
+    Snapshot s;
+    snapshot(s);
+    return hopper::kinetic_energy(s);
+  }
   virtual double max_grain_top() const = 0;   // highest y + r of active grains, m (-inf if none)
   // Full state (grains, contact history, recycling queue, step counter).
   virtual void save_state(std::ostream& out) const = 0;

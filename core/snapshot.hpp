@@ -30,4 +30,18 @@ struct Snapshot {
   }
 };
 
+// Kinetic energy of the active grains, J: translational 1/2 m v^2 plus rotational
+// 1/2 I omega^2 with a disk's I = m r^2 / 2, summed in id order. The one definition:
+// both engines (Simulator::kinetic_energy), the observers and the pour's settle
+// criterion use it (a grain waiting in the recycling queue is not moving).
+inline double kinetic_energy(const Snapshot& s) {
+  double e = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!s.active[k]) continue;
+    const double m = s.mass[k], r = s.radius[k], w = s.omega[k];
+    e += 0.5 * m * (s.vx[k] * s.vx[k] + s.vy[k] * s.vy[k]) + 0.25 * m * r * r * w * w;
+  }
+  return e;
+}
+
 }  // namespace hopper

@@ -50,7 +50,7 @@ DemEngine::DemEngine(const Scene& scene, int threads)
   grid_.nx = std::max(1, int(std::ceil((x1 - x0) / grid_.cell)));
   grid_.ny = std::max(1, int(std::ceil((y1 - y0) / grid_.cell)));
 
-  v_max_ = scene.safety.max_speed_m_s > 0 ? scene.safety.max_speed_m_s : 10.0 * impact_speed(scene);
+  limits_ = blow_up_limits(scene);
   recycle_every_ = std::max<std::int64_t>(1, std::llround(scene.recycle.check_interval_s / dt_));
   sanity_every_ = std::max<std::int64_t>(1, std::llround(scene.safety.check_interval_s / dt_));
 
@@ -75,6 +75,7 @@ void DemEngine::add_grains(std::span<const GrainSpec> add) {
     g_.id[a] = std::uint32_t(a), g_.generation[a] = 0, g_.species[a] = s.species, g_.active[a] = 1, g_.fresh[a] = 1;
   }
   index_of_id_.resize(n);
+  for (std::size_t a = n0; a < n; ++a) index_of_id_[a] = std::uint32_t(a);  // edits before the next build
   queue_.reserve(n), top_scratch_.reserve(n);  // recycling never allocates later
   need_build_ = true;
 }
@@ -290,16 +291,6 @@ void DemEngine::advance(double duration_s) {
     if ((k + 1) % kStopCheckSteps == 0 && stop_requested()) break;
   }
   check_sanity();  // what a caller sees after advance() has always been checked
-}
-
-double DemEngine::kinetic_energy() const {
-  double e = 0;
-  for (std::size_t k = 0; k < g_.size(); ++k) {
-    if (!g_.active[k]) continue;
-    e += 0.5 * (g_.vx[k] * g_.vx[k] + g_.vy[k] * g_.vy[k]) / g_.inv_mass[k] +
-         0.5 * g_.omega[k] * g_.omega[k] / g_.inv_inertia[k];
-  }
-  return e;
 }
 
 double DemEngine::max_grain_top() const {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/blow_up_limits.hpp"
 #include "core/contact_law.hpp"
 #include "grain_state.hpp"
 #include "neighbor_list.hpp"
@@ -36,7 +37,6 @@ class DemEngine final : public Simulator {
   std::uint64_t step() const override { return step_; }
   double time_step() const override { return dt_; }
   std::size_t grain_count() const override { return g_.size(); }
-  double kinetic_energy() const override;
   double max_grain_top() const override;
   void save_state(std::ostream& out) const override;
   void load_state(std::istream& in) override;
@@ -79,7 +79,7 @@ class DemEngine final : public Simulator {
   std::uint64_t builds_since_sort_ = 0;
   bool need_build_ = true;
   double max_disp2_ = 0;
-  double v_max_;                      // runaway-speed limit, m/s
+  BlowUpLimits limits_;               // SPEC 4, shared with the Box2D engine
   std::int64_t recycle_every_, sanity_every_;
   DemStats stats_;
   std::vector<std::uint32_t> index_of_id_;

@@ -37,27 +37,16 @@ void DemEngine::check_sanity() const {
                        "{:.3g} s){}",
                        dt_, st.dt_limit_s, st.ok ? "; or grains were placed overlapping" : "");
   };
-  const double W = scene_.hopper.width_m, dmax = scene_.max_diameter();
   for (std::size_t k = 0; k < n; ++k) {
     if (!g_.active[k]) continue;
-    const double v2 = g_.vx[k] * g_.vx[k] + g_.vy[k] * g_.vy[k];
-    if (!std::isfinite(g_.x[k] + g_.y[k] + v2 + g_.omega[k]))
-      blow_up(fmt::format("grain {} has a non-finite position or velocity", g_.id[k]), dt_cause());
-    if (v2 > v_max_ * v_max_)
-      blow_up(fmt::format("grain {} moves at {:.3g} m/s, above the runaway limit {:.3g} m/s (safety.max_speed_m_s)",
-                          g_.id[k], std::sqrt(v2), v_max_),
-              "energy is growing without input: " + dt_cause());
-    if (scene_.kind == SceneKind::hopper) {
-      if (g_.x[k] < -dmax || g_.x[k] > W + dmax)
-        blow_up(fmt::format("grain {} left the hopper sideways at x = {:.4g} mm", g_.id[k], g_.x[k] * 1e3),
-                "it tunnelled through a side wall: " + dt_cause());
-    } else {
-      const double gx0 = grid_.x0, gy0 = grid_.y0, gx1 = gx0 + grid_.nx * grid_.cell,
-                   gy1 = gy0 + grid_.ny * grid_.cell;
-      if (g_.x[k] < gx0 || g_.x[k] > gx1 || g_.y[k] < gy0 || g_.y[k] > gy1)
-        blow_up(fmt::format("grain {} left the domain at ({:.4g}, {:.4g}) mm", g_.id[k], g_.x[k] * 1e3,
-                            g_.y[k] * 1e3),
-                "the [domain] box is too small for this scene, or " + dt_cause());
+    const BlowUp b = limits_.check(g_.x[k], g_.y[k], g_.vx[k], g_.vy[k], g_.omega[k]);
+    if (b == BlowUp::none) continue;
+    const std::string what = limits_.describe(b, g_.id[k], g_.x[k], g_.y[k], g_.vx[k], g_.vy[k]);
+    switch (b) {
+      case BlowUp::runaway: blow_up(what, "energy is growing without input: " + dt_cause());
+      case BlowUp::sideways: blow_up(what, "it tunnelled through a side wall: " + dt_cause());
+      case BlowUp::outside_domain: blow_up(what, "the [domain] box is too small for this scene, or " + dt_cause());
+      default: blow_up(what, dt_cause());
     }
   }
   const double lim = scene_.safety.max_overlap_fraction;

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/blow_up_limits.hpp"
 #include "core/material.hpp"
 
 namespace hopper {
@@ -107,7 +108,8 @@ void check_dem_state(const Scene& scene, const GrainState& g, const PairList& p,
   }
   // Speeds, and what one step's kick adds, within the engine's runaway limit: a finite but
   // absurd value would overflow to inf within a step, between two blow-up checks.
-  const double v_max = scene.safety.max_speed_m_s > 0 ? scene.safety.max_speed_m_s : 10.0 * impact_speed(scene);
+  const BlowUpLimits limits = blow_up_limits(scene);  // the engine's own (core/blow_up_limits.hpp)
+  const double v_max = limits.max_speed_m_s;
   const double dt = scene.time.dt_s;
   for (std::size_t k = 0; k < n; ++k) {
     if (!g.active[k]) continue;
@@ -117,12 +119,10 @@ void check_dem_state(const Scene& scene, const GrainState& g, const PairList& p,
     if (!(std::hypot(g.fx[k], g.fy[k]) * g.inv_mass[k] * dt <= v_max && std::abs(g.torque[k]) * g.inv_inertia[k] * r * dt <= v_max))
       corrupt(fmt::format("grain {}: force or torque would exceed the runaway speed in one step", g.id[k]));
   }
-  if (scene.kind == SceneKind::hopper) {  // the engine's blow-up check would stop at once, blaming the time step
-    const double d_max = scene.max_diameter(), w = scene.hopper.width_m;
-    for (std::size_t k = 0; k < n; ++k)
-      if (g.active[k] && (g.x[k] < -d_max || g.x[k] > w + d_max))
-        corrupt(fmt::format("grain {} is outside the hopper (x = {:.6g} m)", g.id[k], g.x[k]));
-  }
+  for (std::size_t k = 0; k < n; ++k)  // the engine's blow-up check would stop at once, blaming the time step
+    if (g.active[k] && limits.check(g.x[k], g.y[k], 0, 0, 0) != BlowUp::none)
+      corrupt(fmt::format("grain {} is outside the {} (x = {:.6g} m, y = {:.6g} m)", g.id[k],
+                          limits.hopper ? "hopper" : "domain", g.x[k], g.y[k]));
 
   // Pair list: i < j < n, one spring and force per pair.
   const std::size_t np = p.i.size();
@@ -162,7 +162,8 @@ void check_dem_state(const Scene& scene, const GrainState& g, const PairList& p,
     require_csr(wl.start, wl.start.size() - 1, nw, "wall start");
   }
 
-  // Recycling queue: exactly the inactive grains, each once.
+  // Recycling queue: inactive grains, each once. An inactive grain not in it was removed
+  // for good (RemoveMode::leave) and stays inactive.
   std::fill(seen.begin(), seen.end(), 0);
   for (const std::uint32_t id : queue) {
     if (id >= n) corrupt(fmt::format("recycling queue names grain {} of {}", id, n));
@@ -170,9 +171,7 @@ void check_dem_state(const Scene& scene, const GrainState& g, const PairList& p,
     seen[id] = 1;
   }
   for (std::size_t k = 0; k < n; ++k)
-    if (g.active[k] == seen[g.id[k]])
-      corrupt(fmt::format("grain {} is {} but {} in the recycling queue", g.id[k], g.active[k] ? "active" : "inactive",
-                          seen[g.id[k]] ? "is" : "is not"));
+    if (g.active[k] && seen[g.id[k]]) corrupt(fmt::format("grain {} is active but in the recycling queue", g.id[k]));
 
   // Counters.
   if (c.step >= (std::uint64_t(1) << 53)) corrupt(fmt::format("step counter {}", c.step));

@@ -35,14 +35,6 @@ class ReplayedRun final : public Simulator {
   double time() const override { return snap_->time_s; }
   std::uint64_t step() const override { return snap_->step; }
   std::size_t grain_count() const override { return snap_->size(); }
-  double kinetic_energy() const override {  // disks: I = m r^2 / 2
-    double e = 0;
-    for (std::size_t k = 0; k < snap_->size(); ++k) {
-      const double m = snap_->mass[k], r = snap_->radius[k], w = snap_->omega[k];
-      e += 0.5 * m * (snap_->vx[k] * snap_->vx[k] + snap_->vy[k] * snap_->vy[k]) + 0.25 * m * r * r * w * w;
-    }
-    return e;
-  }
   double max_grain_top() const override {
     double t = -HUGE_VAL;
     for (std::size_t k = 0; k < snap_->size(); ++k) t = std::max(t, snap_->y[k] + snap_->radius[k]);

@@ -1,5 +1,5 @@
 // Kinetic energy (translational + rotational, J) of the active grains at each measured
-// sample, as the engine sums it.
+// sample, from the snapshot (core/snapshot.hpp: the one definition, both engines).
 #pragma once
 #include <vector>
 
@@ -12,7 +12,7 @@ class KineticEnergy final : public Observer {
  public:
   std::string name() const override { return "kinetic_energy"; }
   void observe(const Sample& s, Actions&) override {
-    if (is_measured(s.phase)) series_.push_back(s.sim.kinetic_energy());
+    if (is_measured(s.phase)) series_.push_back(kinetic_energy(s.snap));
   }
   void save(std::ostream& o) const override { bin::put_vec(o, series_); }
   void load(std::istream& in) override { bin::get_vec(in, series_); }

@@ -86,20 +86,20 @@ void settle(const Scene& s, Simulator& sim, Progress& pr, FillInfo& f) {
   const double unit = s.small_mass() * s.gravity.effective() * s.grains.small_diameter_m;  // m_S g* d_S
   const double t1 = sim.time();
   pr.phase("settle", t1, 0, sim.step());
+  Snapshot snap;
   while (true) {
     sim.advance(s.settle.check_interval_s);
     if (sim.stop_requested()) throw_interrupted("settle", sim.time());
     pr.update(sim.time(), sim.step());
-    f.ke_per_grain = sim.kinetic_energy() / double(sim.grain_count()) / unit;
+    sim.snapshot(snap);
+    f.ke_per_grain = kinetic_energy(snap) / double(sim.grain_count()) / unit;
     if (f.ke_per_grain < s.settle.ke_threshold) {
       f.settled = true;
       break;
     }
     if (sim.time() - t1 > s.settle.max_time_s) break;
   }
-  f.settle_time_s = sim.time() - t1;
-  Snapshot snap;
-  sim.snapshot(snap);
+  f.settle_time_s = sim.time() - t1;  // snap holds the last checked state
   f.pile_top_m = surface_height(snap, s.hopper.width_m, 2 * s.max_diameter());
   pr.done(fmt::format("{} after {:.3g} s: KE per grain {:.3g} m_S g* d_S, surface {:.1f} mm",
                       f.settled ? "settled" : "NOT settled (settle.max_time_s reached)", f.settle_time_s,

@@ -174,7 +174,6 @@ class StopAt final : public Simulator {
   double time() const override { return e_.time(); }
   std::uint64_t step() const override { return e_.step(); }
   std::size_t grain_count() const override { return e_.grain_count(); }
-  double kinetic_energy() const override { return e_.kinetic_energy(); }
   double max_grain_top() const override { return e_.max_grain_top(); }
   void save_state(std::ostream& o) const override { e_.save_state(o); }
   void load_state(std::istream& i) override { e_.load_state(i); }

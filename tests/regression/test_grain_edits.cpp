@@ -289,6 +289,56 @@ TEST_P(GrainEdits, OutletFlowDoesNotCountRemovedGrains) {
   EXPECT_NEAR(c.values.at("mass_out_kg"), removed, 1e-12 * removed);  // the check can fail
 }
 
+// Every grain edit kind, checkpointed right after it (save_state) and resumed in a fresh
+// engine (load_state). Both validators accept each state (a grain removed for good, inactive
+// and not queued, used to be refused as corrupt), the loaded state saves to the same bytes,
+// and the run goes on as the uninterrupted one: DEM bit for bit (state bytes); Box2D, whose
+// contact cache is not in its state (box2d_engine.hpp), close to it, with the same grains
+// active and the same generations.
+TEST_P(GrainEdits, ResumeAfterEachEditKindContinuesAsTheWholeRun) {
+  const std::string engine = GetParam();
+  const Scene s = test::small_hopper();
+  for (const char* kind : {"reenter", "leave", "kick", "reenter+leave+kick"}) {
+    SCOPED_TRACE(kind);
+    const std::string k = kind;
+    auto whole = engine_on_pile(s, engine);
+    whole->set_outlet_open(true);
+    whole->advance(0.02);  // flowing
+    const auto ids = low_mid_high(snapshot_of(*whole));
+    const std::vector<std::uint32_t> first = {ids[0]}, second = {ids[1]};
+    if (k == "reenter") whole->remove_grains(ids, RemoveMode::reenter);
+    if (k == "leave") whole->remove_grains(ids, RemoveMode::leave);
+    if (k == "kick") {
+      const std::vector<GrainKick> kicks = {{ids[0], 0.1, 0.2, 5}, {ids[2], -0.1, -0.3, -5}};
+      whole->kick_grains(kicks);
+    }
+    if (k == "reenter+leave+kick") {
+      whole->remove_grains(first, RemoveMode::reenter);
+      whole->remove_grains(second, RemoveMode::leave);
+      const std::vector<GrainKick> kick = {{ids[2], 0.1, 0.2, 5}};
+      whole->kick_grains(kick);
+    }
+    const std::string checkpoint = test::state_bytes(*whole);
+    auto resumed = make_engine(s, engine, 1);
+    std::istringstream in(checkpoint, std::ios::binary);
+    ASSERT_NO_THROW(resumed->load_state(in)) << "the state after the edit was refused";
+    EXPECT_EQ(test::state_bytes(*resumed), checkpoint);
+    whole->advance(0.01), resumed->advance(0.01);  // the removed grains re-enter
+    const Snapshot w = snapshot_of(*whole), r = snapshot_of(*resumed);
+    EXPECT_EQ(r.active, w.active);
+    EXPECT_EQ(r.generation, w.generation);
+    if (k == "leave")
+      for (auto id : ids) EXPECT_EQ(r.active[id], 0) << "grain " << id << " came back after the resume";
+    if (engine == "dem") {
+      EXPECT_EQ(test::state_bytes(*resumed), test::state_bytes(*whole));
+    } else {
+      double worst = 0;
+      for (std::size_t i = 0; i < w.size(); ++i) worst = std::max(worst, std::hypot(r.x[i] - w.x[i], r.y[i] - w.y[i]));
+      EXPECT_LT(worst, 0.2 * s.small_radius());  // as LoopActions.ResumedRightAfterAnEditEqualsTheWholeRun
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(BothEngines, GrainEdits, ::testing::Values("dem", "box2d"));
 
 // A test observer: at its `at`-th sample (counted over the run's sampled phases, from

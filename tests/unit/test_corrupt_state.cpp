@@ -279,7 +279,11 @@ TEST(CorruptState, DemGrainPropertiesOutsideTheSceneAreRefused) {
   refuse("inv_inertia", 8 * 4, 1.0, "inverse mass or inertia");
   refuse("species", 3, std::uint8_t(2), "species[3]");
   refuse("active", 3, std::uint8_t(7), "active[3]");
-  refuse("active", 3, std::uint8_t(0), "recycling queue");  // inactive but not queued
+  {  // inactive and not queued: a grain removed for good (RemoveMode::leave), a valid state
+    std::string b = good;
+    put_at(b, section(dem_sections(b), "active").data + 3, std::uint8_t(0));
+    EXPECT_EQ(try_load<DemEngine>(b), Load::ok);
+  }
   refuse("fresh", 3, std::uint8_t(255), "fresh[3]");
 }
 
@@ -375,7 +379,11 @@ TEST(CorruptState, Box2dTargetedCorruptionsAreRefused) {
   refuse(g5 + 8, std::uint8_t(2), "species");
   refuse(g5 + 26, std::numeric_limits<float>::quiet_NaN(), "non-finite position");
   refuse(g5 + 50, std::numeric_limits<double>::infinity(), "re-entry target");
-  refuse(g5 + 9, std::uint8_t(0), "recycling queue");  // inactive but not queued
+  {  // inactive and not queued: a grain removed for good (RemoveMode::leave), a valid state
+    std::string b = good;
+    put_at(b, g5 + 9, std::uint8_t(0));
+    EXPECT_EQ(try_load<Box2dEngine>(b), Load::ok);
+  }
   refuse(good.size() - 8, std::uint64_t(1) << 58, "bytes are left");
   // Grain 5 onto grain 6.
   std::string b = good;
