@@ -276,7 +276,7 @@ void Box2dEngine::recycle() {
 
 void Box2dEngine::remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) {
   const double H = scene_.hopper.height_m;
-  for (const std::uint32_t id : ids) {
+  for (const std::uint32_t id : reentry_order(ids)) {
     if (id >= grains_.size() || !grains_[id].active) continue;
     Grain& g = grains_[id];
     g.body->SetEnabled(false);  // its contacts go with it

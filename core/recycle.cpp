@@ -30,4 +30,10 @@ std::optional<double> free_spot_x(double x, double y, double r, std::span<const 
   return std::nullopt;
 }
 
+std::vector<std::uint32_t> reentry_order(std::span<const std::uint32_t> ids) {
+  std::vector<std::uint32_t> v(ids.begin(), ids.end());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
 }  // namespace hopper

@@ -30,14 +30,16 @@ void DemEngine::recycle() {
     need_build_ = true;
     return true;
   };
-  // The queue first (FIFO), then grains that have just left, in id order.
+  // The queue first (FIFO), then grains that have just left, in id order (not storage order:
+  // the list builds sort the grains in space).
   std::size_t kept = 0;
   for (std::size_t q = 0; q < queue_.size(); ++q) {
     const std::uint32_t k = index_of_id_[queue_[q]];
     if (!place(k)) queue_[kept++] = queue_[q];
   }
   queue_.resize(kept);
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t id = 0; id < n; ++id) {
+    const std::uint32_t k = index_of_id_[id];
     if (!g_.active[k] || g_.y[k] >= 0) continue;
     if (!place(k)) {  // wait, frozen below the hopper, velocity kept for re-entry
       g_.active[k] = 0;
@@ -50,7 +52,7 @@ void DemEngine::recycle() {
 }
 
 void DemEngine::remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) {
-  for (const std::uint32_t id : ids) {
+  for (const std::uint32_t id : reentry_order(ids)) {
     if (id >= g_.size()) continue;
     const std::uint32_t k = index_of_id_[id];
     if (!g_.active[k]) continue;
