@@ -244,20 +244,16 @@ void Box2dEngine::recycle() {
   }
   if (queue_.empty()) return;
 
-  // Grains that could overlap a re-entry spot: those near the re-entry heights.
+  // Each re-enters in queue order, beside the grains near the re-entry heights (core/recycle.hpp).
   double ylo = std::numeric_limits<double>::infinity(), yhi = -ylo;
   for (auto id : queue_) ylo = std::min(ylo, grains_[id].ty), yhi = std::max(yhi, grains_[id].ty);
-  const double reach = scene_.max_diameter();
-  std::vector<Disk> near;
-  for (const Grain& g : grains_) {
-    if (!g.active) continue;
-    const double y = g.body->GetPosition().y / s_;
-    if (y > ylo - reach && y < yhi + reach) near.push_back({g.body->GetPosition().x / s_, y, g.radius});
-  }
+  near_.begin(ylo, yhi, scene_.max_diameter());
+  for (const Grain& g : grains_)
+    if (g.active) near_.add_if_near(g.body->GetPosition().x / s_, g.body->GetPosition().y / s_, g.radius);
   std::deque<std::uint32_t> waiting;
   for (auto id : queue_) {
     Grain& g = grains_[id];
-    const auto x = free_spot_x(g.tx, g.ty, g.radius, near, 0.0, W);
+    const auto x = near_.place(g.tx, g.ty, g.radius, 0.0, W);
     if (!x) {
       waiting.push_back(id);  // retried at the next check, in the same order
       continue;
@@ -269,7 +265,6 @@ void Box2dEngine::recycle() {
     g.active = true;
     ++g.generation;  // a new grain from here on (as in the DEM engine: counted when it re-enters)
     ++recycled_total_;
-    near.push_back({*x, g.ty, g.radius});
   }
   queue_.swap(waiting);
 }

@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "core/blow_up_limits.hpp"
+#include "core/recycle.hpp"
 #include "core/scene.hpp"
 #include "core/simulator.hpp"
 
@@ -129,6 +130,7 @@ class Box2dEngine final : public Simulator {
   std::deque<std::uint32_t> queue_;  // ids waiting to re-enter at the top (FIFO)
   std::uint64_t step_ = 0, recycled_total_ = 0;
   std::int64_t recycle_every_, sanity_every_;
+  ReentryNeighbours near_;        // recycling: the grains near the re-entry heights
   BlowUpLimits limits_;           // SPEC 4, shared with the DEM engine (core/blow_up_limits.hpp)
 };
 

@@ -76,7 +76,7 @@ void DemEngine::add_grains(std::span<const GrainSpec> add) {
   }
   index_of_id_.resize(n);
   for (std::size_t a = n0; a < n; ++a) index_of_id_[a] = std::uint32_t(a);  // edits before the next build
-  queue_.reserve(n), top_scratch_.reserve(n);  // recycling never allocates later
+  queue_.reserve(n), near_.reserve(n);  // recycling never allocates later
   need_build_ = true;
 }
 

@@ -83,7 +83,7 @@ class DemEngine final : public Simulator {
   std::int64_t recycle_every_, sanity_every_;
   DemStats stats_;
   std::vector<std::uint32_t> index_of_id_;
-  mutable std::vector<Disk> top_scratch_;
+  ReentryNeighbours near_;  // recycling: the grains near the re-entry heights
 };
 
 }  // namespace hopper

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hopper {
 
@@ -15,39 +16,41 @@ void DemEngine::recycle() {
   bool any = !queue_.empty();
   for (std::size_t k = 0; k < n && !any; ++k) any = g_.active[k] && g_.y[k] < 0;
   if (!any) return;
-  const double H = scene_.hopper.height_m, W = scene_.hopper.width_m, reach = 2 * scene_.max_diameter();
-  top_scratch_.clear();
-  for (std::size_t k = 0; k < n; ++k)
-    if (g_.active[k] && g_.y[k] > H - 2 * reach) top_scratch_.push_back({g_.x[k], g_.y[k], g_.radius[k]});
-  auto place = [&](std::size_t k) {
-    const double ty = g_.y[k] + H;
-    auto fx = free_spot_x(g_.x[k], ty, g_.radius[k], top_scratch_, 0.0, W);
-    if (!fx) return false;
-    g_.x[k] = *fx, g_.y[k] = ty;
-    g_.generation[k]++, g_.fresh[k] = 1, g_.active[k] = 1;
-    top_scratch_.push_back({g_.x[k], g_.y[k], g_.radius[k]});
-    stats_.recycled++;
-    need_build_ = true;
-    return true;
-  };
-  // The queue first (FIFO), then grains that have just left, in id order (not storage order:
-  // the list builds sort the grains in space).
-  std::size_t kept = 0;
-  for (std::size_t q = 0; q < queue_.size(); ++q) {
-    const std::uint32_t k = index_of_id_[queue_[q]];
-    if (!place(k)) queue_[kept++] = queue_[q];
-  }
-  queue_.resize(kept);
+  const double H = scene_.hopper.height_m, W = scene_.hopper.width_m;
+  // Grains that have just left join the queue behind those waiting, in id order (not
+  // storage order: the list builds sort the grains in space), frozen below the hopper,
+  // velocity kept for re-entry (core/recycle.hpp).
   for (std::size_t id = 0; id < n; ++id) {
     const std::uint32_t k = index_of_id_[id];
     if (!g_.active[k] || g_.y[k] >= 0) continue;
-    if (!place(k)) {  // wait, frozen below the hopper, velocity kept for re-entry
-      g_.active[k] = 0;
-      g_.fresh[k] = 1;
-      queue_.push_back(g_.id[k]);
-      need_build_ = true;
-    }
+    g_.active[k] = 0, g_.fresh[k] = 1;
+    queue_.push_back(std::uint32_t(id));
+    need_build_ = true;
   }
+  // Each re-enters at y + H, in queue order, beside the grains near that height.
+  double ylo = std::numeric_limits<double>::infinity(), yhi = -ylo;
+  for (const std::uint32_t id : queue_) {
+    const double ty = g_.y[index_of_id_[id]] + H;
+    ylo = std::min(ylo, ty), yhi = std::max(yhi, ty);
+  }
+  near_.begin(ylo, yhi, scene_.max_diameter());
+  for (std::size_t k = 0; k < n; ++k)
+    if (g_.active[k]) near_.add_if_near(g_.x[k], g_.y[k], g_.radius[k]);
+  std::size_t kept = 0;
+  for (std::size_t q = 0; q < queue_.size(); ++q) {
+    const std::uint32_t k = index_of_id_[queue_[q]];
+    const double ty = g_.y[k] + H;
+    const auto fx = near_.place(g_.x[k], ty, g_.radius[k], 0.0, W);
+    if (!fx) {  // retried at the next check, in the same order
+      queue_[kept++] = queue_[q];
+      continue;
+    }
+    g_.x[k] = *fx, g_.y[k] = ty;
+    g_.generation[k]++, g_.fresh[k] = 1, g_.active[k] = 1;
+    stats_.recycled++;
+    need_build_ = true;
+  }
+  queue_.resize(kept);
   stats_.max_queue = std::max<std::uint64_t>(stats_.max_queue, queue_.size());
 }
 
