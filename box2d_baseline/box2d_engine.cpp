@@ -111,7 +111,7 @@ void Box2dEngine::build_walls() {
     if (std::hypot(w.x1_m - w.x0_m, w.y1_m - w.y0_m) * s_ < 1e-6) continue;  // Box2D refuses zero-length edges
     b2EdgeShape e;
     e.SetTwoSided(b2Vec2(float(w.x0_m * s_), float(w.y0_m * s_)), b2Vec2(float(w.x1_m * s_), float(w.y1_m * s_)));
-    // The SPEC's baffles have zero thickness. Box2D gives edges a 0.01-unit skin
+    // The baffles of physics.md §1 have zero thickness. Box2D gives edges a 0.01-unit skin
     // (b2_polygonRadius), needed only against polygons; against circles it would move
     // the walls inwards by 0.01/s m and narrow the outlet, differently at each scale.
     e.m_radius = 0.0f;

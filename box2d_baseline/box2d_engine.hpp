@@ -1,4 +1,4 @@
-// The Box2D rigid-body baseline (SPEC 7): the same hopper scene, walls and recycling
+// The Box2D rigid-body baseline (physics.md §7): the same hopper scene, walls and recycling
 // as the DEM engine, with Box2D 2.4 circles instead of Hertz contacts. A qualitative
 // cross-check of flow patterns and clogging, not of forces.
 //
@@ -131,7 +131,7 @@ class Box2dEngine final : public Simulator {
   std::uint64_t step_ = 0, recycled_total_ = 0;
   std::int64_t recycle_every_, sanity_every_;
   ReentryNeighbours near_;        // recycling: the grains near the re-entry heights
-  BlowUpLimits limits_;           // SPEC 4, shared with the DEM engine (core/blow_up_limits.hpp)
+  BlowUpLimits limits_;           // physics.md §4, shared with the DEM engine (core/blow_up_limits.hpp)
 };
 
 std::unique_ptr<Simulator> make_box2d_engine(const Scene& scene);

@@ -1,4 +1,4 @@
-// The blow-up limits (SPEC 4) both engines apply, at the same points: every
+// The blow-up limits (physics.md §4) both engines apply, at the same points: every
 // safety.check_interval_s and at the end of every advance(). One grain fails when a
 // position or velocity is not finite, when it is faster than the runaway speed, or
 // when its centre leaves the allowed box (hopper: sideways, one largest diameter

@@ -1,4 +1,4 @@
-// The contact law of SPEC section 3 (paper Eq. 3-4): Hertz normal force with the
+// The contact law of physics.md §3 (paper Eq. 3-4): Hertz normal force with the
 // sqrt(5/6)-beta viscous damping, and a Cundall-Strack tangential spring with history,
 // the same damping form and a Coulomb cap. A pure function of the contact's kinematics:
 // it knows nothing of neighbour lists, walls or where the history is kept.

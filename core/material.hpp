@@ -1,5 +1,5 @@
 // Quantities derived once from a Scene: pair materials, masses, and the stability limits
-// of SPEC section 4 (Rayleigh time, Hertz contact time).
+// of physics.md §4 (Rayleigh time, Hertz contact time).
 #pragma once
 #include <string>
 

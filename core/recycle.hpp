@@ -1,4 +1,4 @@
-// Where a grain that left through the bottom re-enters (SPEC 1, "recycling"): at
+// Where a grain that left through the bottom re-enters (physics.md §1, "recycling"): at
 // y + H with x and velocity kept; if that spot overlaps a grain it is moved sideways
 // in steps of a quarter radius, nearest first; if no spot on that line is free it
 // waits in the queue (the caller retries later). Shared by both engines.

@@ -1,4 +1,4 @@
-// The validated scene: every parameter of SPEC sections 1-5 in SI units.
+// The validated scene: every parameter of physics.md §1-5 in SI units.
 // A Scene is produced only by scene_reader (TOML -> validated Scene) or by
 // default_scene(); engines and measurements never see unvalidated input.
 #pragma once
@@ -11,7 +11,7 @@
 
 namespace hopper {
 
-enum class TangentialStiffness { mindlin, paper };  // SPEC 3: S_t = 8 G* sqrt(R* dn) | 8 E* sqrt(R* dn)
+enum class TangentialStiffness { mindlin, paper };  // physics.md §3: S_t = 8 G* sqrt(R* dn) | 8 E* sqrt(R* dn)
 enum class SceneKind { hopper, free };
 // The quantities an adaptive run can aim at (run.target_quantity, in the order of its
 // choices in core/scene_params.cpp): a series an observer keeps (Observer::series_data).
@@ -83,7 +83,7 @@ struct Scene {
   struct Recycle {
     double check_interval_s;
   } recycle;
-  // Clogging (SPEC 6, measure/clogging.hpp): detection, the unclogging action, avalanche counts.
+  // Clogging (physics.md §6.6, measure/clogging.hpp): detection, the unclogging action, avalanche counts.
   enum class Unclog : int { none, remove_arch, kick };
   struct Clog {
     bool detect;              // hopper scenes: detect clogs and record arches and avalanches
@@ -118,10 +118,10 @@ struct Scene {
       return dense && since_open_s < dense_snapshot_from_s ? std::min(next, dense_snapshot_from_s) : next;
     }
   } output;
-  struct Box2d {  // the rigid-body baseline (SPEC 7); lengths are multiplied by length_scale inside Box2D
+  struct Box2d {  // the rigid-body baseline (physics.md §7); lengths are multiplied by length_scale inside Box2D
     double length_scale, dt_s, substeps, velocity_iterations, position_iterations;
   } box2d;
-  struct Measure {  // which measurements a hopper run makes, and their geometry (SPEC 6)
+  struct Measure {  // which measurements a hopper run makes, and their geometry (physics.md §6)
     bool key_area;
     double key_area_width_ds;        // sigma in units of d_S
     std::int64_t key_area_sectors;   // N angular sectors over [0, pi]

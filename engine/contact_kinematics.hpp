@@ -8,7 +8,7 @@
 
 namespace hopper {
 
-// t = (n_y, -n_x); v_t = (v_a - v_b) . t + omega_a r_a + omega_b r_b (SPEC 3).
+// t = (n_y, -n_x); v_t = (v_a - v_b) . t + omega_a r_a + omega_b r_b (physics.md §3).
 template <bool Friction>
 inline ContactInput contact_input(double delta_n, double nx, double ny, double dvx, double dvy, double spin_a,
                                   double spin_b, double r_eff, double m_eff) {

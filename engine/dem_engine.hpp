@@ -1,6 +1,6 @@
 // The soft-sphere DEM engine: Hertz-Mindlin contacts with Cundall-Strack history
 // (contact_law.hpp), velocity Verlet for translation and rotation, Verlet neighbour
-// lists, recycling through the bottom, and blow-up detection (SPEC 3-4).
+// lists, recycling through the bottom, and blow-up detection (physics.md §3-4).
 // Files: dem_engine.cpp (set-up, the integrator and force passes, snapshots),
 // dem_recycle.cpp (recycling, grain edits), dem_sanity.cpp (blow-up diagnosis),
 // dem_state_io.cpp (the state file), contact_kinematics.hpp (one contact's kinematics).
@@ -84,7 +84,7 @@ class DemEngine final : public Simulator {
   std::uint64_t builds_since_sort_ = 0;
   bool need_build_ = true;
   double max_disp2_ = 0;
-  BlowUpLimits limits_;               // SPEC 4, shared with the Box2D engine
+  BlowUpLimits limits_;               // physics.md §4, shared with the Box2D engine
   std::int64_t recycle_every_, sanity_every_;
   DemStats stats_;
   std::vector<std::uint32_t> index_of_id_;

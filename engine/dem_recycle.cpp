@@ -1,4 +1,4 @@
-// Recycling through the bottom (SPEC 1) and the grain edits of unclogging actions:
+// Recycling through the bottom (physics.md §1) and the grain edits of unclogging actions:
 // a grain below y = 0 re-enters at y + H (x and velocity kept, moved sideways to a free
 // spot, or queued until one is free); a removed grain waits at rest in the same queue.
 #include "dem_engine.hpp"

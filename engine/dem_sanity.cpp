@@ -1,4 +1,4 @@
-// Blow-up detection (SPEC 4): non-finite values, runaway speeds, grains leaving the
+// Blow-up detection (physics.md §4): non-finite values, runaway speeds, grains leaving the
 // domain, deep overlaps. The check itself neither allocates nor formats; the diagnosis
 // (step, grains, likely cause) is formatted only when it fails.
 #include "dem_engine.hpp"

@@ -1,4 +1,4 @@
-// Cell list + Verlet neighbour list with a skin (SPEC 3-4, issue 4 techniques).
+// Cell list + Verlet neighbour list with a skin (physics.md §3-4, issue 4 techniques).
 // Pairs i < j within r_i + r_j + skin are listed once; each pair owns its tangential
 // spring `xi`, which a rebuild carries over by grain ids (so history survives rebuilds,
 // reordering and recycling: a recycled grain's pairs start at zero). A transposed index

@@ -1,4 +1,4 @@
-// Exact area of a disk inside the key area (SPEC 6, paper Eq. 5 and Fig. 1b-c) and inside
+// Exact area of a disk inside the key area (physics.md §6.2, paper Eq. 5 and Fig. 1b-c) and inside
 // its angular sectors (paper Fig. 7): the half annulus centred on the outlet centre, inner
 // radius D/2, outer radius D/2 + sigma, upper half plane only. Analytic, not sampled.
 //
@@ -28,7 +28,7 @@ double disk_annulus_sector_area(double x, double y, double r, const AnnulusSecto
 // Area of the disk (x, y, r) inside each of the n_sectors equal sectors of the half annulus
 // (c, r_in, r_out): sector k spans theta in [k pi / n, (k + 1) pi / n]. Fills out[0..n-1]
 // (one sweep over the sectors the disk reaches: cheaper than n calls) and returns their sum,
-// the disk's area in the whole half annulus (A_i of SPEC 6).
+// the disk's area in the whole half annulus (A_i of physics.md §6.2).
 double disk_annulus_sector_areas(double x, double y, double r, double cx, double cy, double r_in,
                                  double r_out, int n_sectors, double* out);
 

@@ -1,4 +1,4 @@
-// Clogging statistics (SPEC 6) from the avalanche sizes s_i and, optionally, the
+// Clogging statistics (physics.md §6.6) from the avalanche sizes s_i and, optionally, the
 // avalanches' durations (s). An avalanche is whole (measure/clogging.hpp, issue 23): every
 // grain that left between an unclogging and the next clog, the post-unclog transient
 // included, so the observer's sizes are >= 1 (an unclogging with no exit is a retry, not an

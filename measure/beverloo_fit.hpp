@@ -1,4 +1,4 @@
-// Beverloo's law in 2D (SPEC 6): Q = C sqrt(g*) (D - k d)^{3/2}, fitted over a sweep of
+// Beverloo's law in 2D (physics.md §6.7): Q = C sqrt(g*) (D - k d)^{3/2}, fitted over a sweep of
 // the outlet width D.
 //
 // Units: D and d in metres, g* in m/s^2. Q in whatever unit the caller uses (the project
@@ -60,7 +60,7 @@ struct BeverlooFit {
   std::optional<BeverlooFreeExponentFit> free_exponent;  // when >= 4 points and it converged
 };
 
-// d_m = X_B d_B + (1 - X_B) d_S (SPEC 6): the mass-mean diameter of a bidisperse mixture,
+// d_m = X_B d_B + (1 - X_B) d_S (physics.md §6.7): the mass-mean diameter of a bidisperse mixture,
 // X_B the mass fraction of big grains. Metres in, metres out.
 double mass_mean_diameter(double x_b, double d_small_m, double d_big_m);
 

@@ -1,4 +1,4 @@
-// Bulk packing fraction of the settled pile (SPEC 6): exact disk areas inside a
+// Bulk packing fraction of the settled pile (physics.md §6.3): exact disk areas inside a
 // rectangle `margin` away from the side walls, the floor at Hb and the free surface
 // (margin = min(5 d_max, W/4)). Taken once, from the settled pile: at the end of the
 // settle phase, or at the opening when the run starts from a saved pile.

@@ -1,4 +1,4 @@
-// Clogging (SPEC 6, issue 11), from snapshots only, so both engines share it.
+// Clogging (physics.md §6.6, issue 11), from snapshots only, so both engines share it.
 //
 // A clog: no grain has left through the outlet (crossed y = Hb downwards, counted by the
 // OutletFlowCounter of outlet_flow.hpp) for clog.interval_tau x tau of simulated time,

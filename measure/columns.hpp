@@ -1,4 +1,4 @@
-// Vertical-velocity columns (paper Fig. 8; SPEC 6): columns A(A'), B(B'), C(C'), D(D') and E,
+// Vertical-velocity columns (paper Fig. 8; physics.md §6.5): columns A(A'), B(B'), C(C'), D(D') and E,
 // each `column_width` wide, from the baffles (y = Hb) up `column_height`, cut into cells of
 // `column_cell`; centres at the given distances from the axis x = W/2, A..D mirrored left
 // and right, E single (a distance 0 puts it on the axis). Per measured sample and cell: the
@@ -8,7 +8,7 @@
 // with block-averaged standard errors. Columns not wholly inside [0, W], and cells above the
 // hopper's top, are skipped and listed.
 //
-// Critical transition height H_c (paper Sec. III; SPEC 6): with g_j = |v_E - v_B| - t |v_E|
+// Critical transition height H_c (paper Sec. III; physics.md §6.5): with g_j = |v_E - v_B| - t |v_E|
 // (t = critical_height_threshold) at the cell centres h_j, scanning from the top cell down
 // over cells where both profiles are finite, the first cell j with g_j > 0 marks the
 // transition; H_c is where g crosses 0, interpolated linearly between that cell's centre and

@@ -1,5 +1,5 @@
 // Exact areas of a disk inside axis-aligned regions (not sampled): the packing
-// fractions of SPEC 6 (bulk pile, grid cells, the key area's sectors) are built on these.
+// fractions of physics.md §6 (bulk pile, grid cells, the key area's sectors) are built on these.
 #pragma once
 
 namespace hopper {

@@ -1,4 +1,4 @@
-// Time-averaged fields on a grid over the hopper (paper Fig. 2 and 5; SPEC 6): square cells
+// Time-averaged fields on a grid over the hopper (paper Fig. 2 and 5; physics.md §6.4): square cells
 // of side c over [0, W] x [0, H] (nx = ceil(W / c), ny = ceil(H / c); the last column and row
 // are clipped to the hopper, and their packing uses the clipped area). Per measured sample,
 // with the exact area a_ic of grain i in cell c (measure/disk_area.hpp; only the few cells a

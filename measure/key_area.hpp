@@ -1,4 +1,4 @@
-// The key area (paper Fig. 1b-c, Eq. 5 and Fig. 7; SPEC 6): the half annulus above the
+// The key area (paper Fig. 1b-c, Eq. 5 and Fig. 7; physics.md §6.2): the half annulus above the
 // outlet, centre c = (W/2, Hb), inner radius D/2, width sigma. Per measured sample, from
 // the exact area A_i of every grain inside it (measure/annulus_area.hpp):
 //   packing fraction  phi = sum_i A_i / S_C,   S_C = pi (r_out^2 - r_in^2) / 2;

@@ -19,7 +19,7 @@
 
 namespace hopper {
 
-// The phases of a run (SPEC 5), in the order a hopper run uses them; `run` is a free
+// The phases of a run (physics.md §5), in the order a hopper run uses them; `run` is a free
 // scene's only phase. Stored in checkpoints by value: append new kinds at the end.
 enum class PhaseKind : std::uint8_t { pour, settle, open, transient, measure, run, unclog };
 const char* phase_name(PhaseKind k);

@@ -1,4 +1,4 @@
-// Outlet flow rate (SPEC 6): the mass of grains crossing y = Hb downwards, counted from
+// Outlet flow rate (physics.md §6.1): the mass of grains crossing y = Hb downwards, counted from
 // successive snapshots. A grain counts when it is seen above Hb and later below it, or
 // when it has been recycled since it was last seen above (it must have left through the
 // outlet). Snapshots must come more often than a grain falls from Hb to the bottom

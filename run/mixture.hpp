@@ -1,4 +1,4 @@
-// The grains a hopper scene pours (SPEC 2): a pour order of small and big grains whose
+// The grains a hopper scene pours (physics.md §2): a pour order of small and big grains whose
 // every prefix has the big grains' mass fraction X_B within one grain's mass, and random
 // non-overlapping batches above the pile. The pour stops at the fill height.
 #pragma once

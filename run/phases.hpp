@@ -1,4 +1,4 @@
-// A run as data: the sequence of phases the loop in run_loop.cpp drives (SPEC 5).
+// A run as data: the sequence of phases the loop in run_loop.cpp drives (physics.md §5).
 // Hopper scenes: pour, settle (unless a saved pile is given), open, transient, measure;
 // free scenes: run. Observers may insert phases while it runs (a transient after an
 // unclogging action), so the list is part of a checkpoint.

@@ -1,4 +1,4 @@
-// SPEC 5, steps 2-3: pour grains into the closed hopper until the fill height is
+// physics.md §5, steps 2-3: pour grains into the closed hopper until the fill height is
 // reached, then settle until the kinetic energy per grain is below the threshold.
 // Ctrl-C (the engine's stop flag) stops either within one check interval: a fill is not
 // checkpointed, it restarts from the beginning when run again (Interrupted says so).

@@ -1,4 +1,4 @@
-// The protocol of one run (SPEC 5), above any engine: pour into the closed hopper,
+// The protocol of one run (physics.md §5), above any engine: pour into the closed hopper,
 // settle, save the settled pile, open the outlet, discard a transient, measure; free
 // scenes (explicit walls and grains) just run. The run is a list of phases
 // (phases.hpp) driven by one loop (run_loop.cpp) that feeds every observer.

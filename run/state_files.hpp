@@ -1,6 +1,6 @@
 // The two state files of the protocol, written atomically, with one shared header
 // (magic, the hash they were written for, the engine) checked by one function:
-// - the pile (SPEC 5, step 3): the settled pile, reused for any outlet of the same fill;
+// - the pile (physics.md §5, step 3): the settled pile, reused for any outlet of the same fill;
 // - the checkpoint: everything a run needs to continue bit-identically (the cursor, the
 //   phases, the RNG, every observer's own part, the engine state).
 // Any read error is an InputError naming the file.

@@ -40,7 +40,7 @@ class Skip(Exception):
 @dataclass
 class Options:
     dpi: int = 150
-    force_levels: tuple[float, ...] = (10.0, 35.0, 50.0)  # m_S g* (SPEC 6: arch 35, 50; flat line 10)
+    force_levels: tuple[float, ...] = (10.0, 35.0, 50.0)  # m_S g* (physics.md §6.4: arch 35, 50; flat line 10)
     speed_levels: tuple[float, ...] = (0.015, 0.06)  # m/s (paper: stagnant zone, key area)
     map_top_mm: float | None = None  # top of the maps; None: Hb + 1.2 W
 
@@ -310,7 +310,7 @@ def draw_key_profiles(d: dict, opt: Options):
         ax.set_title(f"({tag})", loc="left", fontsize=style.FONT_SIZE)
     q = d["Q"]
     qsum = float(np.nansum(d["panels"][2][2][1]))
-    # The sectors' contributions sum to the key-area Q (SPEC 6): shown as a check.
+    # The sectors' contributions sum to the key-area Q (physics.md §6.2): shown as a check.
     axes[0, 2].text(0.5, 0.04, f"$\\Sigma q$ = {qsum:.0f}" + (f"\nQ = {q[0]:.0f} $\\pm$ {q[1]:.0f}" if q else ""),
                     transform=axes[0, 2].transAxes, ha="center", va="bottom", fontsize=style.FONT_SIZE - 1)
     if d["panels"][0][3] is not None:

@@ -56,7 +56,7 @@ def _file_in(path: str | Path, name: str) -> Path:
 # --- one run ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Hopper:
-    """The hopper and grains of a resolved scene, SI units (SPEC 1-2)."""
+    """The hopper and grains of a resolved scene, SI units (physics.md §1-2)."""
 
     kind: str
     width_m: float
@@ -97,7 +97,7 @@ class Hopper:
 
     @property
     def key_width_m(self) -> float:
-        """sigma = 2 d_S (SPEC 6)."""
+        """sigma = 2 d_S (physics.md §6)."""
         return 2.0 * self.small_diameter_m
 
 

@@ -145,7 +145,7 @@ def save_figure(fig, path: Path, dpi: int) -> tuple[int, int]:
 
 # --- drawing -------------------------------------------------------------------------
 def draw_hopper(ax, h: Hopper, key_area: bool = True, wall_lw: float = 2.0) -> None:
-    """Side walls, the two baffles at Hb with the outlet gap, and the key area (SPEC 6:
+    """Side walls, the two baffles at Hb with the outlet gap, and the key area (physics.md §6.2:
     half annulus on (W/2, Hb), inner radius D/2, width 2 d_S, upper half plane), in mm."""
     from matplotlib import patheffects
     from matplotlib.patches import Wedge

@@ -5,7 +5,7 @@ Each run is one point. Marks: colour = the group (X_B for Q vs D, D for the X_B 
 shape = gamma, filled = DEM, open = Box2D; a clogged run (outlet_flow.values.clogged =
 1) is a cross of its group's colour.
 
-Beverloo (SPEC 6): Q = C sqrt(g*) (D - k d_m)^{3/2}. The curves are the C++ fits of
+Beverloo (physics.md §6.7): Q = C sqrt(g*) (D - k d_m)^{3/2}. The curves are the C++ fits of
 `beverloo.json` (study/sweep_table.cpp with measure/beverloo_fit.cpp: one fit, one set of
 weights, which runs it left out and why), read from beside the results (a run's directory
 or the one above it, where `hopper sweep` writes its table). Python does not refit: without

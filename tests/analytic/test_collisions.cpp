@@ -1,5 +1,5 @@
 // Closed-form checks with 2D-disk constants: restitution, Hertz contact time, free fall,
-// energy conservation (SPEC 3-4).
+// energy conservation (physics.md §3-4).
 #include <gtest/gtest.h>
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-// The Box2D baseline (box2d_baseline/, SPEC 7): physics checks in physical units, on the
+// The Box2D baseline (box2d_baseline/, physics.md §7): physics checks in physical units, on the
 // tests' small hopper (tests/scenes/small_hopper.toml: W = 24 mm, H = 60 mm, Hb = 8 mm,
 // D = 12 mm, about 200 grains) with the differences each test names. Piles come from the
 // real pour (run_scene with fill_only, kept by test::pile_for), flow rates and pauses
@@ -387,7 +387,7 @@ TEST(Box2dScale, RefusesScalesOutsideTheTestedRange) {
   EXPECT_NO_THROW(Box2dEngine{s});
 }
 
-// Clogging (SPEC 6), from run_scene's outlet-flow series (one sample per 10 ms): a
+// Clogging (physics.md §6.6), from run_scene's outlet-flow series (one sample per 10 ms): a
 // small outlet, D/d = 3, jams: within 2 s of opening there is a long interval
 // (20 sqrt(d/g*) = 0.5 s) with no grain leaving; a large one, D/d = 10, flows without
 // a pause of even a tenth of that. Monodisperse, d = 2 mm, each from its own pour.

@@ -119,7 +119,7 @@ TEST(Stability, TimeStepAboveTheLimitIsRefusedWithTheLimit) {
   EXPECT_NE(bad.message.find(fmt::format("{:.4g} s", st.dt_limit_s)), std::string::npos) << bad.message;
   DemEngine e(s);
   EXPECT_THROW(run_scene(s, e, RunOptions{}), SceneError);
-  EXPECT_NEAR(st.rayleigh_time_s, 1.5286e-5, 1e-8);  // SPEC 4: about 15 us for the defaults
+  EXPECT_NEAR(st.rayleigh_time_s, 1.5286e-5, 1e-8);  // physics.md §4: about 15 us for the defaults
 }
 
 TEST(Stability, ElasticAndFullyDampedExtremesRun) {

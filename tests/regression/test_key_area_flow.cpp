@@ -1,4 +1,4 @@
-// Mass conservation through the key area (SPEC 6, paper Eq. 5): in steady flow the key
+// Mass conservation through the key area (physics.md §6.2, paper Eq. 5): in steady flow the key
 // area's Q (the annulus-averaged flux through arcs above the outlet) equals the outlet flow
 // rate counted at y = Hb. The default scene (data/scenes/default.toml), one thread, transient
 // 0.3 s and 1.5 s measured: about 60 s of CPU on a loaded 2-core machine (a 1.2 s window is

@@ -1,4 +1,4 @@
-// The contact law term by term against SPEC section 3.
+// The contact law term by term against physics.md §3.
 #include <gtest/gtest.h>
 
 #include <cmath>

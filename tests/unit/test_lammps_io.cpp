@@ -1,5 +1,5 @@
 // The LAMMPS bridge (docs/lammps.md): the deck carries our contact law, masses, geometry
-// and run plan as the numbers SPEC 3 gives (recomputed here from the material constants,
+// and run plan as the numbers physics.md §3 gives (recomputed here from the material constants,
 // not from the code under test); the dump reader refuses bad files naming the file and
 // line; the replay counts outlet crossings and recycled grains of hand-made dumps exactly.
 #include <gtest/gtest.h>

@@ -54,7 +54,7 @@ constexpr const char* kCsvScene = "[scene]\nkind = \"free\"\ngrains_csv = \"g.cs
 TEST(SceneReader, EmptyFileGivesTheDefaultsTable) {
   const Scene s = parse_scene("", "empty.toml");
   for (const auto& p : scene_params()) EXPECT_DOUBLE_EQ(param_value(p, s), p.def) << p.section << "." << p.key;
-  EXPECT_DOUBLE_EQ(s.hopper.width_m, 0.1);  // SPEC defaults, in SI
+  EXPECT_DOUBLE_EQ(s.hopper.width_m, 0.1);  // physics.md §1 defaults, in SI
   EXPECT_DOUBLE_EQ(s.time.dt_s, 1e-6);
   EXPECT_NEAR(s.gravity.effective(), 3.0315, 1e-4);
   for (const auto& p : scene_params()) EXPECT_TRUE(p.def >= p.lo && p.def <= p.hi) << p.key;
