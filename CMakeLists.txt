@@ -29,6 +29,12 @@ if(HOPPER_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra)
+# The project's code builds warning-free with Debian 12's GCC; scripts/build.sh (and so CI)
+# turns warnings into errors so that it stays so. Dependencies are system packages (-isystem).
+option(HOPPER_WERROR "treat warnings as errors" OFF)
+if(HOPPER_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)

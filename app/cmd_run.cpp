@@ -24,15 +24,11 @@ struct RunArgs : SceneArgs {
 
 // The line a finished run ends with.
 void print_summary(const Scene& s, const Results& r, const std::string& out, bool fill_only) {
-  const Estimate& f = r.outlet_flow();
   if (fill_only) {
     fmt::print("{}: {} grains, pile written to {}/pile.bin (bulk packing {:.4f})\n", s.source, r.grains, out,
                r.bulk_packing());
   } else if (s.kind == SceneKind::hopper) {
-    const std::string flow = r.value("outlet_flow", "clogged") > 0
-                                 ? std::string("CLOGGED (no grain left in the measured time)")
-                                 : fmt::format("outlet flow rate {:.2f} +- {:.2f} m_S/s ({})", f.mean, f.stderr_,
-                                               f.steady ? "steady" : "NOT steady");
+    const std::string flow = flow_verdict(s, r);
     fmt::print("{}: {} grains, {}, bulk packing {:.4f}, {:.3g} particle-steps/s; results in {}/results.json\n",
                s.source, r.grains, flow, r.bulk_packing(), r.timing.particle_steps_per_s, out);
   } else {

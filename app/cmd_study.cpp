@@ -60,7 +60,9 @@ void add_clog_study(CLI::App& app, Commands& out) {
                                    c->threads, !c->quiet, ""};
                    so.stop = stop_on_signals(false);
                    const OutputFolder folder(so.out_dir);  // held: a second study would truncate the runs' log.txt
-                   fmt::print("{}", run_clog_study(*study, so));
+                   fmt::print("{}", run_clog_study(*study, so));  // the table, then each mixture's fits
+                   // The last line, as sweep's: where the table and the fits were written.
+                   fmt::print("written: {0}/clogging_study.{{md,json}} (table and mean-size fits)\n", so.out_dir);
                    return 0;
                  }});
 }

@@ -55,9 +55,9 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
                                        "a grain; above: its per-step translation cap)",
                                        b.length_scale, kBox2dMinLengthScale, kBox2dMaxLengthScale));
   if (!(b.dt_s > 0)) refuse("dt_s", "must be positive");
-  for (auto [key, v] : {std::pair<std::string_view, double>{"substeps", b.substeps},
-                        {"velocity_iterations", b.velocity_iterations},
-                        {"position_iterations", b.position_iterations}})
+  for (auto [key, v] : {std::pair<std::string_view, double>{"substeps", double(b.substeps)},
+                        {"velocity_iterations", double(b.velocity_iterations)},
+                        {"position_iterations", double(b.position_iterations)}})
     if (!(v >= 1) || v != std::floor(v) || v > 1e6) refuse(key, fmt::format("{:g} must be a whole number >= 1", v));
 
   s_ = b.length_scale;

@@ -63,7 +63,7 @@ struct Scene {
   } time;
   struct Neighbor {
     double skin_fraction;  // Verlet skin in units of the small diameter
-    double sort_interval_builds;
+    std::int64_t sort_interval_builds;  // counts are integers (the reader refuses a fraction)
   } neighbor;
   struct Fill {
     double fill_height_m, fill_packing_estimate, pour_packing_fraction, pour_interval_s, max_time_s;
@@ -72,9 +72,11 @@ struct Scene {
   struct Settle {
     double ke_threshold;  // kinetic energy per grain, units of m_S g* d_S
     double max_time_s, check_interval_s;
+    bool allow_unsettled;  // a pile still moving after max_time_s: go on (warning) instead of an error
   } settle;
   struct Run {
-    double transient_s, duration_s, sample_interval_s, block_count;
+    double transient_s, duration_s, sample_interval_s;
+    std::int64_t block_count;
     double max_transient_s;    // > transient_s: extend the transient until the flow is steady
     double target_rel_error;   // > 0: stop measuring once the target quantity's error is this small
     TargetQuantity target_quantity;
@@ -119,7 +121,8 @@ struct Scene {
     }
   } output;
   struct Box2d {  // the rigid-body baseline (physics.md §7); lengths are multiplied by length_scale inside Box2D
-    double length_scale, dt_s, substeps, velocity_iterations, position_iterations;
+    double length_scale, dt_s;
+    std::int64_t substeps, velocity_iterations, position_iterations;
   } box2d;
   struct Measure {  // which measurements a hopper run makes, and their geometry (physics.md §6)
     bool key_area;

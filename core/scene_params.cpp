@@ -24,6 +24,11 @@ ParamSpec after_fill(ParamSpec p) {
   return p;
 }
 
+ParamSpec added_later(ParamSpec p) {
+  p.written_at_default = false;
+  return p;
+}
+
 std::int64_t* seed_ref(Scene& s) { return reinterpret_cast<std::int64_t*>(&s.seed); }
 
 const std::array kParams = {
@@ -80,7 +85,7 @@ const std::array kParams = {
 
     REAL("neighbor", "skin_fraction", neighbor.skin_fraction, 0.2, 0.01, 5, 1.0,
          "Verlet skin in units of d_S; the list is rebuilt when a grain moved half of it"),
-    REAL("neighbor", "sort_interval_builds", neighbor.sort_interval_builds, 20, 0, 1e9, 1.0,
+    INT("neighbor", "sort_interval_builds", neighbor.sort_interval_builds, 20, 0, 1e9,
          "reorder grains along the cell grid every this many list builds (0: never)"),
 
     REAL("fill", "fill_height_mm", fill.fill_height_m, 425, 1, 1e5, mm, "Hp: height of the pile's free surface (mean column top) where the pour stops"),
@@ -97,12 +102,15 @@ const std::array kParams = {
          "settled when kinetic energy per grain < this, in units of m_S g* d_S"),
     REAL("settle", "max_time_s", settle.max_time_s, 10, 1e-4, 1e4, 1.0, "give up settling after this simulated time"),
     REAL("settle", "check_interval_s", settle.check_interval_s, 0.005, 1e-6, 10, 1.0, "how often settling is checked"),
+    // Not in the fill hash: the same pile either way; only whether a run may use it unsettled.
+    added_later(after_fill(BOOL("settle", "allow_unsettled", settle.allow_unsettled, 0,
+         "go on with a pile still moving after max_time_s (a warning; false: the fill is an error, exit 3)"))),
 
     after_fill(REAL("run", "transient_s", run.transient_s, 1.0, 0, 1e5, 1.0, "discarded time after the outlet opens")),
     after_fill(REAL("run", "duration_s", run.duration_s, 5.0, 0, 1e6, 1.0, "measured time after the transient")),
     after_fill(REAL("run", "sample_interval_s", run.sample_interval_s, 0.01, 1e-6, 100, 1.0,
          "time between samples of the measurements (flow-rate time series bin)")),
-    after_fill(REAL("run", "block_count", run.block_count, 10, 2, 1000, 1.0, "blocks for block-averaged error bars")),
+    after_fill(INT("run", "block_count", run.block_count, 10, 2, 1000, "blocks for block-averaged error bars")),
     after_fill(REAL("run", "max_transient_s", run.max_transient_s, 0, 0, 1e5, 1.0,
          "steady-state detection: while the flow is not steady, extend the transient by transient_s, up to this "
          "(0: a fixed transient)")),
@@ -169,9 +177,9 @@ const std::array kParams = {
          "Box2D lengths = physical lengths x this (Box2D is tuned for 0.1-10 m bodies); g* kept"),
     REAL("box2d", "dt_s", box2d.dt_s, 2e-4, 1e-7, 1e-3, 1.0,
          "Box2D physical time step (before scaling); 5e-4 is 2x faster within ~2 sigma of the flow rate"),
-    REAL("box2d", "substeps", box2d.substeps, 1, 1, 100, 1.0, "Box2D world steps per time step"),
-    REAL("box2d", "velocity_iterations", box2d.velocity_iterations, 8, 1, 1000, 1.0, "Box2D velocity iterations"),
-    REAL("box2d", "position_iterations", box2d.position_iterations, 3, 1, 1000, 1.0, "Box2D position iterations"),
+    INT("box2d", "substeps", box2d.substeps, 1, 1, 100, "Box2D world steps per time step"),
+    INT("box2d", "velocity_iterations", box2d.velocity_iterations, 8, 1, 1000, "Box2D velocity iterations"),
+    INT("box2d", "position_iterations", box2d.position_iterations, 3, 1, 1000, "Box2D position iterations"),
 
     after_fill(BOOL("measure", "key_area", measure.key_area, 1,
          "measure the key area (paper Eq. 5, Fig. 7): packing, normal velocity, flow rate and their angular profiles")),

@@ -30,6 +30,9 @@ struct ParamSpec {
   // and the runs from its pile (the outlet, [run], [clog], [measure], [output]); those are
   // left out of the fill hash (run/state_files.hpp), so one pile serves them all.
   bool shapes_pile = true;
+  // False for a key added after results were committed: the canonical TOML (the scene's
+  // sha256, the goldens' scenes) leaves it out at its default, so older scenes stay identical.
+  bool written_at_default = true;
 };
 
 std::span<const ParamSpec> scene_params();

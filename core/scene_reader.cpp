@@ -55,7 +55,9 @@ void apply_value(Scene& s, const ParamSpec& p, const toml::node& n, const std::s
       break;
     }
     case ParamKind::integer:
-      if (!n.is_integer()) fail(file, key, "expected an integer");
+      if (!n.is_integer())  // counts: 2.5 blocks or grains mean nothing
+        fail(file, key, n.is_number() ? fmt::format("{:g} must be an integer", checked_number(n, file, key))
+                                      : std::string("must be an integer"));
       v = static_cast<double>(n.value<int64_t>().value());
       break;
     case ParamKind::real: v = checked_number(n, file, key); break;
@@ -343,6 +345,14 @@ void validate_scene(const Scene& s) {
   const auto& h = s.hopper;
   const double dmax = s.max_diameter();
   if (s.kind == SceneKind::hopper) {
+    // g* = g sin(tilt) drives the pour, the settle test (units of m_S g* d_S) and the flow:
+    // at g* = 0 nothing falls, the pile never settles and every measurement is void.
+    if (!(s.gravity.effective() > 0)) {
+      const bool tilt = !(s.gravity.tilt_deg > 0);
+      fail(f, tilt ? "gravity.tilt_deg" : "gravity.g_m_s2",
+           fmt::format("{:g} must be > 0 in a hopper scene: g* = g sin(tilt) = 0, nothing can be poured",
+                       tilt ? s.gravity.tilt_deg : s.gravity.g_m_s2));
+    }
     if (h.outlet_m >= h.width_m)
       fail(f, "hopper.outlet_mm", fmt::format("{:g} must be smaller than hopper.width_mm = {:g}", h.outlet_m * 1e3,
                                               h.width_m * 1e3));
@@ -431,6 +441,7 @@ std::string canonical_toml(const Scene& s) {
       out += fmt::format("{}[{}]\n", out.empty() ? "" : "\n", section);
     }
     const double v = param_value(p, s);
+    if (!p.written_at_default && v == p.def) continue;
     switch (p.kind) {
       case ParamKind::boolean: out += fmt::format("{} = {}\n", p.key, v != 0 ? "true" : "false"); break;
       case ParamKind::integer: out += fmt::format("{} = {}\n", p.key, static_cast<int64_t>(v)); break;

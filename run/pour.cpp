@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "measure/packing.hpp"
 #include "run/mixture.hpp"
@@ -82,6 +83,18 @@ void pour(const Scene& s, Simulator& sim, Rng& rng, Progress& pr, FillInfo& f) {
                       f.mass_fraction_big));
 }
 
+void require_settled(const Scene& s, const FillInfo& f) {
+  // A pile still moving is not the paper's settled pile: its packing and the flow from it
+  // mean nothing unless the scene says it knows (settle.allow_unsettled).
+  const std::string what =
+      fmt::format("{}: settle.max_time_s: the pile did not settle in {:g} s: kinetic energy per grain {:.3g} m_S g* d_S, "
+                  "above settle.ke_threshold = {:g}",
+                  s.source, s.settle.max_time_s, f.ke_per_grain, s.settle.ke_threshold);
+  if (!s.settle.allow_unsettled)
+    throw SimulationError(what + "; raise settle.max_time_s or set settle.allow_unsettled = true");
+  fmt::print(stderr, "warning: {}; going on (settle.allow_unsettled = true)\n", what);
+}
+
 void settle(const Scene& s, Simulator& sim, Progress& pr, FillInfo& f) {
   const double unit = s.small_mass() * s.gravity.effective() * s.grains.small_diameter_m;  // m_S g* d_S
   const double t1 = sim.time();
@@ -104,6 +117,7 @@ void settle(const Scene& s, Simulator& sim, Progress& pr, FillInfo& f) {
   pr.done(fmt::format("{} after {:.3g} s: KE per grain {:.3g} m_S g* d_S, surface {:.1f} mm",
                       f.settled ? "settled" : "NOT settled (settle.max_time_s reached)", f.settle_time_s,
                       f.ke_per_grain, f.pile_top_m * 1e3));
+  if (!f.settled) require_settled(s, f);
 }
 
 }  // namespace hopper

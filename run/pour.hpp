@@ -13,5 +13,8 @@ namespace hopper {
 
 void pour(const Scene& s, Simulator& sim, Rng& rng, Progress& pr, FillInfo& f);
 void settle(const Scene& s, Simulator& sim, Progress& pr, FillInfo& f);
+// An unsettled pile (f.settled false): SimulationError naming the kinetic energy reached and
+// the threshold, or a warning where settle.allow_unsettled says to go on.
+void require_settled(const Scene& s, const FillInfo& f);
 
 }  // namespace hopper

@@ -68,7 +68,15 @@ void run_phases(const Scene& s, Simulator& sim, RunState& st, Rng& rng, Progress
 // Who made the results, from what: engine, versions, seed, threads, the scene (its
 // canonical TOML, hashes with the fill hash of `engine`) and its derived quantities.
 Results results_header(const Scene& s, std::string_view engine, int threads);
-// What every observer measured, into r.measurements (those that measured nothing left out).
+// What every observer measured, into r.measurements (those that measured nothing left out),
+// with one clog verdict: outlet_flow.clogged is set when clogging.clogged_at_end is.
 void collect_measurements(const std::vector<std::unique_ptr<Observer>>& observers, Results& r);
+
+// A hopper run's flow verdict, the end of its last line: the avalanches, <s> and the clogging
+// probability per grain for an avalanche study (clog.unclog set); else CLOGGED, "too short to
+// detect a clog" (measured window < the clog interval) or the flow rate, steady or not.
+std::string flow_verdict(const Scene& s, const Results& r);
+double clog_interval_s(const Scene& s);  // clog.interval_tau x tau, tau = sqrt(d_S / g*)
+bool window_too_short_for_clog(const Scene& s, const Results& r);
 
 }  // namespace hopper

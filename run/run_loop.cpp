@@ -187,11 +187,12 @@ void finish_results(const Scene& s, Simulator& sim, const RunOptions& opt, const
   r.timing.particle_steps_per_s =
       cur.measured_wall_s > 0 ? double(cur.measured_steps) * double(sim.grain_count()) / cur.measured_wall_s : 0;
   if (hopper && !opt.fill_only) {
-    const Estimate& f = r.outlet_flow();
-    pr.done(r.value("outlet_flow", "clogged") > 0
-                ? std::string("CLOGGED: no grain left through the outlet in the measured time")
-                : fmt::format("flow rate {:.1f} +- {:.1f} m_S/s ({})", f.mean, f.stderr_,
-                              f.steady ? "steady" : "NOT steady"));
+    if (window_too_short_for_clog(s, r))
+      fmt::print(stderr, "warning: {}: the measured window ({:.3g} s) is shorter than the clog interval "
+                         "clog.interval_tau x tau = {:.3g} s: a clog cannot be detected; measure longer "
+                         "(run.duration_s) for a flow verdict\n",
+                 s.source, r.timing.measured_sim_s, clog_interval_s(s));
+    pr.done(flow_verdict(s, r));
   } else if (!hopper) {
     pr.done("done");
   }
@@ -215,6 +216,49 @@ void collect_measurements(const std::vector<std::unique_ptr<Observer>>& observer
     o->write(m);
     if (!is_empty(m)) r.measurements[o->name()] = std::move(m);
   }
+  // One clog verdict: outlet_flow alone sees only a window with no outflow at all; a run the
+  // clogging observer saw end blocked (an arch at rest for the clog interval) clogged too.
+  const auto c = r.measurements.find("clogging"), o = r.measurements.find("outlet_flow");
+  if (c != r.measurements.end() && o != r.measurements.end() && c->second.values.count("clogged_at_end") &&
+      c->second.values.at("clogged_at_end") > 0) {
+    o->second.values["clogged"] = 1;
+    if (auto e = o->second.estimates.find("flow_rate"); e != o->second.estimates.end()) e->second.steady = false;
+  }
+}
+
+double clog_interval_s(const Scene& s) {
+  return s.clog.interval_tau * std::sqrt(s.grains.small_diameter_m / s.gravity.effective());
+}
+
+bool window_too_short_for_clog(const Scene& s, const Results& r) {
+  return r.timing.measured_sim_s < clog_interval_s(s);
+}
+
+std::string flow_verdict(const Scene& s, const Results& r) {
+  const Estimate& f = r.outlet_flow();
+  const auto v = [&](const char* key) { return r.value("clogging", key); };
+  if (s.clog.unclog != Scene::Unclog::none && r.measurements.count("clogging")) {  // an avalanche study
+    const double n = v("avalanches");
+    if (!(n > 0) || !std::isfinite(v("mean_size")))
+      return fmt::format("{:.0f} avalanches completed: none to average (outlet flow rate {:.2f} +- {:.2f} m_S/s)",
+                         std::isfinite(n) ? n : 0.0, f.mean, f.stderr_);
+    return fmt::format("{:.0f} avalanches, <s> = {:.4g} grains (95 % CI [{:.4g}, {:.4g}]), clogging probability per "
+                       "grain {:.3g} (95 % CI [{:.3g}, {:.3g}])",
+                       n, v("mean_size"), v("mean_size_ci_lower"), v("mean_size_ci_upper"),
+                       v("clog_probability_per_grain"), v("clog_probability_per_grain_lower"),
+                       v("clog_probability_per_grain_upper"));
+  }
+  if (r.value("outlet_flow", "clogged") > 0)
+    return r.value("outlet_flow", "mass_out_kg") > 0
+               ? fmt::format("CLOGGED (an arch blocked the outlet at the end; flow rate before it {:.2f} +- {:.2f} "
+                             "m_S/s)",
+                             f.mean, f.stderr_)
+               : std::string("CLOGGED (no grain left in the measured time)");
+  const std::string rate = fmt::format("outlet flow rate {:.2f} +- {:.2f} m_S/s", f.mean, f.stderr_);
+  if (window_too_short_for_clog(s, r))
+    return fmt::format("{} (measured {:.3g} s < clog interval {:.3g} s: too short to detect a clog)", rate,
+                       r.timing.measured_sim_s, clog_interval_s(s));
+  return fmt::format("{} ({})", rate, f.steady ? "steady" : "NOT steady: the halves differ beyond their errors");
 }
 
 void require_stable(const Scene& s) {
@@ -251,7 +295,10 @@ RunOutcome run_scene(const Scene& s, Simulator& sim, const RunOptions& opt) {
     load_checkpoint(io.checkpoint, s, sim, st, rng);
   } else {
     if (s.kind == SceneKind::hopper && !opt.pile_in.empty())
+    {
       st.fill = load_pile(opt.pile_in, s, sim, rng, opt.pile_any_fill);
+      if (!st.fill.settled) require_settled(s, st.fill);  // a pile saved with settle.allow_unsettled
+    }
     st.phases = plan_phases(s, !opt.pile_in.empty(), opt.fill_only);
   }
   run_phases(s, sim, st, rng, pr, io);

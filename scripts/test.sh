@@ -3,5 +3,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh
+bash scripts/build.sh  # with -DHOPPER_WERROR=ON: a warning fails CI
 cd build && ctest --output-on-failure -j "$(nproc)"

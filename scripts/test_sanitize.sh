@@ -11,6 +11,9 @@ cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc)}
 start=$(date +%s)
 
+# No -DHOPPER_WERROR=ON here: GCC's warnings change with -fsanitize (its instrumentation feeds
+# -Wmaybe-uninitialized and -Wstringop-* false positives), and this build has not been checked
+# warning-free; scripts/build.sh (scripts/test.sh) is the warning gate.
 cmake -S . -B build-asan -G Ninja -DHOPPER_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=all" >/dev/null
 cmake --build build-asan -j "$jobs" --target test_unit test_analytic hopper

@@ -121,7 +121,9 @@ class RowList {
     for (const auto& e : engines_) {
       const std::string n = engines_.size() > 1 ? name + "_" + e : name;
       if (!names_.insert(n).second) fail(f_.path, "row", fmt::format("two runs are named '{}'", n));
-      f_.rows.push_back({n, e, sets});
+      SweepRow row;
+      row.name = n, row.engine = e, row.overrides = sets;
+      f_.rows.push_back(std::move(row));
     }
   }
 
@@ -135,7 +137,11 @@ void add_axis_rows(const std::vector<Combination>& combos, RowList& rows) {
   for (const auto& c : combos) {
     std::string name;
     std::vector<std::string> sets;
-    for (const auto& [k, v] : c) name += (name.empty() ? "" : "_") + name_part(k, v), sets.push_back(k + "=" + v);
+    for (const auto& [k, v] : c) {  // appended, not "_" + part: GCC 12 -Wrestrict false positive (bug 105651)
+      if (!name.empty()) name += '_';
+      name += name_part(k, v);
+      sets.push_back(k + "=" + v);
+    }
     rows.add(name, sets);
   }
 }

@@ -101,7 +101,9 @@ TEST(Extremes, FrictionZeroSlidesFrictionTenRolls) {
     const double a = (v2 - v1) / (e.time() - t1);
     const double expect = mu == 0 ? g * std::sin(th) : 2.0 / 3.0 * g * std::sin(th);
     EXPECT_NEAR(a, expect, 0.01 * expect) << "mu = " << mu;
-    if (mu == 0) EXPECT_EQ(e.grains().omega[0], 0.0);  // mu = 0: rotation is not even modelled
+    if (mu == 0) {
+      EXPECT_EQ(e.grains().omega[0], 0.0);  // mu = 0: rotation is not even modelled
+    }
   }
 }
 

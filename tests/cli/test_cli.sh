@@ -177,4 +177,37 @@ expect 0 "CLOGGED" -- "$hopper" run tests/scenes/small_hopper.toml --pile "$tmp/
   --set hopper.outlet_mm=1 --set run.transient_s=0.02 --set run.duration_s=0.05 --out "$tmp/clog1" --quiet
 grep -q '"clogged": 1' "$tmp/clog1/results.json" && grep -q '"steady": false' "$tmp/clog1/results.json" && ok ||
   bad "1 mm outlet not reported as clogged in results.json"
+# Issue 22: piles that never settled, windows too short for a clog, one clog verdict, counts.
+sh=tests/scenes/small_hopper.toml
+expect 2 "$sh: gravity.tilt_deg: 0 must be > 0 in a hopper scene" -- "$hopper" check "$sh" --set gravity.tilt_deg=0
+expect 2 "gravity.g_m_s2: 0 must be > 0 in a hopper scene" -- "$hopper" check "$sh" --set gravity.g_m_s2=0
+expect_nothing "$tmp/tilt0" "gravity.tilt_deg: 0 must be > 0" -- "$hopper" run "$sh" --set gravity.tilt_deg=0 --out "$tmp/tilt0"
+for kv in run.block_count=2.5 clog.avalanches=1.5 fill.grain_count=90.5 box2d.substeps=1.5 \
+          neighbor.sort_interval_builds=2.5 measure.key_area_sectors=3.5; do
+  expect_nothing "$tmp/frac" "--set: ${kv%%=*}: ${kv#*=} must be an integer" -- "$hopper" run "$sh" --set "$kv" --out "$tmp/frac"
+done
+printf '[run]\nblock_count = 2.5\n' > "$tmp/frac.toml"
+expect 2 "$tmp/frac.toml: run.block_count: 2.5 must be an integer" -- "$hopper" check "$tmp/frac.toml"
+# A pile still moving at settle.max_time_s is an error (exit 3, nothing written) unless allowed.
+unsettled=(--set settle.max_time_s=0.01 --set settle.ke_threshold=1e-12)
+expect 3 "settle.max_time_s: the pile did not settle in 0.01 s: kinetic energy per grain" -- \
+  "$hopper" fill "$sh" "${unsettled[@]}" --out "$tmp/unsettled" --quiet
+nothing_at "$tmp/unsettled" "an unsettled fill"
+expect 0 "going on (settle.allow_unsettled = true)" -- \
+  "$hopper" fill "$sh" "${unsettled[@]}" --set settle.allow_unsettled=true --out "$tmp/unsettled_ok" --quiet
+expect 3 "the pile did not settle" -- "$hopper" run "$sh" --pile "$tmp/unsettled_ok/pile.bin" --out "$tmp/unsettled_run" --quiet
+# 0.3 s measured < 20 tau = 0.51 s: no clog can be seen, so no "steady" verdict.
+out=$("$hopper" run "$sh" --pile "$tmp/int_pile/pile.bin" --out "$tmp/short" --quiet 2>&1)
+echo "$out" | tail -1 | grep -q "too short to detect a clog" && ! echo "$out" | tail -1 | grep -q "steady" &&
+  echo "$out" | grep -q "^warning: .*shorter than the clog interval" && ok || bad "short window: $(echo "$out" | tail -2)"
+# A 5 mm outlet of small grains clogs for good (clog.unclog = none): CLOGGED on the last line,
+# and outlet_flow agrees with the clogging observer.
+cl=(--set grains.big_mass_fraction=0 --set hopper.outlet_mm=5 --set clog.interval_tau=6 --set run.transient_s=0.05)
+"$hopper" fill "$sh" "${cl[@]}" --out "$tmp/clog_pile" --quiet > /dev/null 2>&1
+out=$("$hopper" run "$sh" "${cl[@]}" --pile "$tmp/clog_pile/pile.bin" --set run.duration_s=1 --out "$tmp/clog5" --quiet 2>&1)
+echo "$out" | tail -1 | grep -q "CLOGGED (an arch blocked the outlet" && grep -q '"clogged_at_end": 1' "$tmp/clog5/results.json" &&
+  grep -q '"clogged": 1' "$tmp/clog5/results.json" && ok || bad "5 mm outlet: $(echo "$out" | tail -1)"
+# `hopper clog` ends with the avalanches, <s> and its 95 % CI, the clogging probability per grain.
+EXPECT_REGEX=1 expect 0 '3 avalanches, <s> = [0-9.]* grains (95 % CI \[.*\]), clogging probability per grain [0-9.e-]* (95 % CI' -- \
+  "$hopper" clog "$sh" "${cl[@]}" --set clog.transient_s=0.03 --pile "$tmp/clog_pile/pile.bin" --avalanches 3 --out "$tmp/clog_av" --quiet
 finish

@@ -49,7 +49,9 @@ TEST(Adaptive, TransientGrowsInWholeStepsUpToTheMaximum) {
   EXPECT_LE(used, 0.1 + 1e-9);
   EXPECT_NEAR(std::fmod(used + 1e-9, 0.02), 0.0, 2e-9);
   // Not steady means it kept going to the maximum; steady means it stopped early.
-  if (a.values.at("transient_steady") == 0) EXPECT_NEAR(used, 0.1, 1e-9);
+  if (a.values.at("transient_steady") == 0) {
+    EXPECT_NEAR(used, 0.1, 1e-9);
+  }
   // The measured window is as planned whatever the transient did.
   EXPECT_EQ(r.results.t_s.size(), std::size_t(5));
   // A fixed transient (max_transient_s <= transient_s) makes no adaptive observer.

@@ -327,8 +327,9 @@ TEST_P(GrainEdits, ResumeAfterEachEditKindContinuesAsTheWholeRun) {
     const Snapshot w = snapshot_of(*whole), r = snapshot_of(*resumed);
     EXPECT_EQ(r.active, w.active);
     EXPECT_EQ(r.generation, w.generation);
-    if (k == "leave")
+    if (k == "leave") {
       for (auto id : ids) EXPECT_EQ(r.active[id], 0) << "grain " << id << " came back after the resume";
+    }
     if (engine == "dem") {
       EXPECT_EQ(test::state_bytes(*resumed), test::state_bytes(*whole));
     } else {

@@ -127,7 +127,7 @@ TEST(Stability, ElasticAndFullyDampedExtremesRun) {
     Scene s = test::small_hopper();
     s.material.restitution = e;
     s.run.transient_s = 0.02, s.run.duration_s = 0.05;
-    s.settle.max_time_s = 0.2;
+    s.settle.max_time_s = 0.2, s.settle.allow_unsettled = true;  // the extremes are tested here, not settling
     DemEngine eng(s);
     const auto r = run_scene(s, eng, RunOptions{});
     for (double q : test::flow_series(r)) EXPECT_TRUE(std::isfinite(q));

@@ -50,7 +50,7 @@ TEST(KeyAreaFlow, EqualsTheOutletFlowInSteadyFlow) {
   for (int k = 0; k < reps; ++k)
     for (auto& o : obs)
       if (o->name() == "key_area" || o->name() == "fields" || o->name() == "columns")
-        o->observe(Sample{snap, PhaseKind::measure, s.run.sample_interval_s, e}, act);
+        o->observe(Sample{snap, PhaseKind::measure, s.run.sample_interval_s, e, 0, 0}, act);
   const double per_sample = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
   const double sim_per_sample = r.results.timing.measured_wall_s / double(r.results.t_s.size());
   std::printf("observers: %.3g ms per sample, simulation %.3g ms per sample (%.2f %%)\n", per_sample * 1e3,

@@ -591,7 +591,9 @@ TEST(CompareVerdicts, SettingsAndDerivedNumbersAreNotJudged) {
     Comparison k = c;
     apply_tolerances(k.metrics, read_tolerances(tolerance_file(set)));
     for (const auto& m : k.metrics)
-      if (m.name.starts_with("clogging.")) EXPECT_EQ(m.verdict, Verdict::info) << set << " " << m.name << ": " << m.reason;
+      if (m.name.starts_with("clogging.")) {
+        EXPECT_EQ(m.verdict, Verdict::info) << set << " " << m.name << ": " << m.reason;
+      }
   }
   Comparison k = c;
   apply_tolerances(k.metrics, read_tolerances(tolerance_file("identical")));

@@ -69,7 +69,7 @@ const Simulator& dummy_sim() {
 
 void feed(Observer& o, const Snapshot& snap, PhaseKind k = PhaseKind::measure) {
   Actions act;
-  o.observe(Sample{snap, k, 0.01, dummy_sim()}, act);
+  o.observe(Sample{snap, k, 0.01, dummy_sim(), 0, 0}, act);
 }
 
 std::string written(const Observer& o) {

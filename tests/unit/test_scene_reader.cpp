@@ -244,17 +244,57 @@ TEST(SceneReader, TheFillHashKeepsOnlyWhatShapesThePile) {
   EXPECT_EQ(fill_hash(s, "box2d"), "7c7a727e60bb8fbb7bf9ba5ff33a51f0d2a38f29c94ebcfd52b6458697884655");
   for (const auto& p : scene_params()) {
     const bool after_fill = p.section == "run" || p.section == "clog" || p.section == "measure" ||
-                            p.section == "output" || (p.section == "hopper" && p.key == "outlet_mm");
+                            p.section == "output" || (p.section == "hopper" && p.key == "outlet_mm") ||
+                            (p.section == "settle" && p.key == "allow_unsettled");
     EXPECT_EQ(p.shapes_pile, !after_fill) << p.section << "." << p.key;
   }
   EXPECT_FALSE(section_shapes_pile("run"));
   EXPECT_TRUE(section_shapes_pile("hopper"));
   // A change of what may differ between fill and run keeps the hash; of the mixture, not.
   for (const char* same : {"hopper.outlet_mm=10", "run.duration_s=7", "clog.unclog=kick", "measure.fields=false",
+                           "settle.allow_unsettled=true",
                            "output.snapshot_interval_s=0.2", "run.target_quantity=key_area.flow_rate"})
     EXPECT_EQ(fill_hash(read_scene(dir, {same}), "dem"), fill_hash(s, "dem")) << same;
   for (const char* other : {"grains.big_mass_fraction=0.2", "scene.seed=2", "time.dt_s=5e-7", "fill.grain_count=100"})
     EXPECT_NE(fill_hash(read_scene(dir, {other}), "dem"), fill_hash(s, "dem")) << other;
+}
+
+// Issue 22: counts are integers; a hopper scene needs g* > 0; a key added later leaves the
+// canonical TOML (scene sha256, committed results) unchanged at its default.
+TEST(SceneReader, CountsRefuseFractions) {
+  for (const char* kv : {"run.block_count=2.5", "clog.avalanches=1.5", "fill.grain_count=90.5", "box2d.substeps=1.5",
+                         "box2d.velocity_iterations=8.5", "box2d.position_iterations=3.5",
+                         "neighbor.sort_interval_builds=2.5", "measure.key_area_sectors=3.5"}) {
+    const std::string key = std::string(kv).substr(0, std::string(kv).find('='));
+    EXPECT_NE(error_of("", {kv}).find("--set: " + key + ": "), std::string::npos) << kv;
+    EXPECT_NE(error_of("", {kv}).find("must be an integer"), std::string::npos) << kv;
+    const auto* p = find_param(key.substr(0, key.find('.')), key.substr(key.find('.') + 1));
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(p->kind, ParamKind::integer) << kv;
+  }
+  EXPECT_NE(error_of("[run]\nblock_count = 2.5\n").find("x.toml: run.block_count: 2.5 must be an integer"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[run]\nblock_count = 4\n"), "");
+}
+
+TEST(SceneReader, AHopperSceneNeedsGravityInItsPlane) {
+  EXPECT_NE(error_of("[gravity]\ntilt_deg = 0\n").find("x.toml: gravity.tilt_deg: 0 must be > 0 in a hopper scene"),
+            std::string::npos);
+  EXPECT_NE(error_of("", {"gravity.g_m_s2=0"}).find("gravity.g_m_s2: 0 must be > 0"), std::string::npos);
+  EXPECT_EQ(error_of("", {"gravity.tilt_deg=0.5"}), "");
+  EXPECT_EQ(error_of("[scene]\nkind = \"free\"\n[gravity]\ntilt_deg = 0\n[[grain]]\nx_mm = 0\ny_mm = 0\n"
+                     "vx_m_s = 0\nvy_m_s = 0\nomega_rad_s = 0\ndiameter_mm = 2\n"),
+            "");  // free scenes may float
+}
+
+TEST(SceneReader, AKeyAddedLaterIsNotWrittenAtItsDefault) {
+  const Scene s = parse_scene("", "x.toml");
+  EXPECT_EQ(canonical_toml(s).find("allow_unsettled"), std::string::npos);
+  const Scene t = parse_scene("", "x.toml", {"settle.allow_unsettled=true"});
+  EXPECT_NE(canonical_toml(t).find("[settle]\nke_threshold = 0.001\nmax_time_s = 10\ncheck_interval_s = "
+                                   "0.005\nallow_unsettled = true\n"),
+            std::string::npos) << canonical_toml(t);
+  EXPECT_TRUE(parse_scene(canonical_toml(t), "y.toml").settle.allow_unsettled);  // it round-trips
 }
 
 TEST(SceneReader, EngineNamesAreOneList) {
