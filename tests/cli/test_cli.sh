@@ -195,7 +195,9 @@ expect 3 "settle.max_time_s: the pile did not settle in 0.01 s: kinetic energy p
 nothing_at "$tmp/unsettled" "an unsettled fill"
 expect 0 "going on (settle.allow_unsettled = true)" -- \
   "$hopper" fill "$sh" "${unsettled[@]}" --set settle.allow_unsettled=true --out "$tmp/unsettled_ok" --quiet
-expect 3 "the pile did not settle" -- "$hopper" run "$sh" --pile "$tmp/unsettled_ok/pile.bin" --out "$tmp/unsettled_run" --quiet
+# Its pile (settle.allow_unsettled is not in the fill hash) is refused by a run that does not allow it.
+expect 3 "the pile did not settle" -- "$hopper" run "$sh" "${unsettled[@]}" --pile "$tmp/unsettled_ok/pile.bin" \
+  --out "$tmp/unsettled_run" --quiet
 # 0.3 s measured < 20 tau = 0.51 s: no clog can be seen, so no "steady" verdict.
 out=$("$hopper" run "$sh" --pile "$tmp/int_pile/pile.bin" --out "$tmp/short" --quiet 2>&1)
 echo "$out" | tail -1 | grep -q "too short to detect a clog" && ! echo "$out" | tail -1 | grep -q "steady" &&
