@@ -2,11 +2,9 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 
 namespace hopper {
 namespace {
-constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double mm = 1e-3;
 
 #define REAL(sec, k, field, def, lo, hi, si, doc) \
