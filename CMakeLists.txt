@@ -86,10 +86,11 @@ add_library(hopper_box2d STATIC ${BOX2D_SRC})
 target_link_libraries(hopper_box2d PUBLIC hopper_core box2d::box2d)
 
 # compare/: `hopper compare`: two results or sweeps read from their files, judged by
-# tolerance sets. It needs the files' readers (io/) and the statistics only, no engine.
+# tolerance sets. It needs the files' readers (io/) and the statistics (measure/stats: one
+# rule each for standard errors, chi^2 and Poisson intervals), no engine and no run.
 file(GLOB COMPARE_SRC CONFIGURE_DEPENDS compare/*.cpp)
 add_library(hopper_compare STATIC ${COMPARE_SRC})
-target_link_libraries(hopper_compare PUBLIC hopper_io Boost::boost)
+target_link_libraries(hopper_compare PUBLIC hopper_io hopper_measure Boost::boost)
 
 # run/: one run above any engine: the run loop, phases, pour, piles and checkpoints,
 # snapshot files, progress, derived quantities, the engine factory.

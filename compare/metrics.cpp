@@ -9,6 +9,7 @@
 
 #include "compare/provenance_diff.hpp"
 #include "compare/stats.hpp"
+#include "measure/stats.hpp"
 #include "compare/sweep_tables.hpp"
 #include "core/input_error.hpp"
 #include "io/results_json.hpp"
@@ -336,16 +337,9 @@ std::vector<Metric> compare_sizes(const std::string& name, const std::vector<dou
   ks_m.difference = ks.d;
   ks_m.test = fmt::format("Kolmogorov-Smirnov: D = {:.3g}, p = {:.3g} ({}; A, B = counts)", ks.d, ks.p_value,
                           ks.exact ? "exact" : "asymptotic");
-  auto mean_se = [](const std::vector<double>& v, double& mean, double& se) {
-    double s = 0, ss = 0;
-    for (double x : v) s += x;
-    mean = s / double(v.size());
-    for (double x : v) ss += (x - mean) * (x - mean);
-    se = std::sqrt(ss / double(v.size() - 1) / double(v.size()));
-  };
   Estimate ea, eb;
-  mean_se(a, ea.mean, ea.stderr_);
-  mean_se(b, eb.mean, eb.stderr_);
+  const MeanError ma = mean_and_stderr(a), mb = mean_and_stderr(b);  // measure/stats: the one rule
+  ea.mean = ma.mean, ea.stderr_ = ma.stderr_, eb.mean = mb.mean, eb.stderr_ = mb.stderr_;
   ea.blocks = int(a.size()), eb.blocks = int(b.size());  // n sizes: dof n - 1
   ea.unit = eb.unit = "grains";
   mean_m = compare_estimate(name + ".mean", ea, eb);

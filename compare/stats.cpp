@@ -1,4 +1,5 @@
 #include "compare/stats.hpp"
+#include "measure/stats.hpp"
 
 #include <algorithm>
 #include <boost/math/distributions/beta.hpp>
@@ -39,11 +40,8 @@ void mean_and_stderr(std::span<const double> x, double& mean, double& se) {
   if (x.size() < 2)
     throw std::invalid_argument(
         fmt::format("welch_test: each sample needs at least 2 values, got {}", x.size()));
-  const auto n = static_cast<double>(x.size());
-  mean = std::accumulate(x.begin(), x.end(), 0.0) / n;
-  double ss = 0;
-  for (double v : x) ss += (v - mean) * (v - mean);
-  se = std::sqrt(ss / (n - 1) / n);
+  const MeanError e = hopper::mean_and_stderr(x);  // measure/stats: the one rule
+  mean = e.mean, se = e.stderr_;
 }
 
 // P(D >= D_obs) under the null for samples of sizes m and n, no ties: the fraction of the
@@ -133,9 +131,7 @@ ProfileComparison compare_profiles(std::span<const double> a, std::span<const do
       pc.worst_pull = pull;
     }
   }
-  pc.p_value = pc.ndf > 0 ? boost::math::cdf(boost::math::complement(
-                                boost::math::chi_squared(pc.ndf), pc.chi2))
-                          : nan_v;
+  pc.p_value = chi2_survival(pc.chi2, pc.ndf);  // NaN for ndf 0
   pc.summary = fmt::format("profiles: chi2/ndf = {:.3g}/{}, p = {:.3g}, worst point {} "
                            "(pull {:.3g}){}: {}",
                            pc.chi2, pc.ndf, pc.p_value, pc.worst_index, pc.worst_pull,
@@ -204,13 +200,8 @@ Interval poisson_interval(std::int64_t count, double confidence) {
   check_confidence(confidence, "poisson_interval");
   if (count < 0)
     throw std::invalid_argument(fmt::format("poisson_interval: negative count {}", count));
-  const double alpha = 1 - confidence;
-  const auto k = static_cast<double>(count);
-  Interval ci{k, 0, 0, confidence};
-  ci.lower = count == 0 ? 0
-                        : boost::math::quantile(boost::math::chi_squared(2 * k), alpha / 2) / 2;
-  ci.upper = boost::math::quantile(boost::math::chi_squared(2 * k + 2), 1 - alpha / 2) / 2;
-  return ci;
+  const PoissonBounds g = garwood_bounds(count, confidence);  // measure/stats: the one rule
+  return {static_cast<double>(count), g.lower, g.upper, confidence};
 }
 
 Interval binomial_interval(std::int64_t successes, std::int64_t trials, double confidence) {

@@ -37,16 +37,10 @@ ConfidenceInterval student_t_mean(std::span<const double> x, double confidence, 
   return {mean, mean - half, mean + half, confidence};
 }
 
-// Garwood's exact interval for a Poisson count k: [chi^2_{a/2}(2k)/2, chi^2_{1-a/2}(2k+2)/2].
+// Garwood's exact interval for a Poisson count k (measure/stats: the one rule).
 ConfidenceInterval garwood(std::int64_t k, double confidence) {
-  const double alpha = 1 - confidence;
-  const double kd = static_cast<double>(k);
-  const double lower =
-      k == 0 ? 0.0
-             : boost::math::quantile(boost::math::chi_squared(2 * kd), alpha / 2) / 2;
-  const double upper =
-      boost::math::quantile(boost::math::chi_squared(2 * kd + 2), 1 - alpha / 2) / 2;
-  return {kd, lower, upper, confidence};
+  const PoissonBounds g = garwood_bounds(k, confidence);
+  return {static_cast<double>(k), g.lower, g.upper, confidence};
 }
 
 ConfidenceInterval scaled(ConfidenceInterval ci, double factor) {

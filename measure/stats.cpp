@@ -52,4 +52,10 @@ BlockEstimate block_average(std::span<const double> s, int blocks) {
   return e;
 }
 
+PoissonBounds garwood_bounds(long long k, double confidence) {
+  const double alpha = 1 - confidence, kd = static_cast<double>(k);
+  const double lower = k == 0 ? 0.0 : boost::math::quantile(boost::math::chi_squared(2 * kd), alpha / 2) / 2;
+  return {lower, boost::math::quantile(boost::math::chi_squared(2 * kd + 2), 1 - alpha / 2) / 2};
+}
+
 }  // namespace hopper

@@ -26,3 +26,6 @@ add_test(NAME compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare.
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:hopper>)
 add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/test_golden.sh $<TARGET_FILE:hopper>)
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${CMAKE_BINARY_DIR})
+# Every "physics.md §n" citation in the source names a section of docs/physics.md.
+add_test(NAME physics_citations COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/spec_citations.py --check
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
