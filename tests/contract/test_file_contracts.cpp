@@ -217,7 +217,8 @@ TEST_F(Contracts, CompareTwoSweepsWithFits) {
   }
   EXPECT_EQ(c, 1);
   EXPECT_EQ(k, 1);
-  EXPECT_EQ(v.pass + v.fail + v.info, int(v.metrics.size()));
+  EXPECT_EQ(v.pass + v.fail + v.info + v.settings, int(v.metrics.size()));  // settings apart, never judged
+  EXPECT_EQ(v.verdict, "PASS");
   EXPECT_NE(out.find(fmt::format("PASS: {} pass, {} fail, {} info", v.pass, v.fail, v.info)), std::string::npos);
   // The same comparison in-process: the reader's numbers are the comparison's.
   const Comparison cmp = compare_paths((kDir / "s1").string(), (kDir / "s2").string());

@@ -121,10 +121,14 @@ check(len(s.id) == len(active) and np.array_equal(s.x_m, active[:, 4] / 1e3) and
 vj = json.loads((tmp / "cmp" / "verdict.json").read_text())
 v = readers.read_verdict(tmp / "cmp")
 check(v == vj and readers.read_verdict(tmp / "cmp" / "verdict.json") == vj, "read_verdict: verdict.json as written")
-n = {k: sum(m["verdict"].lower() == k for m in vj["metrics"]) for k in ("pass", "fail", "info")}
-check(v["counts"] == n and v["overall_pass"] == (n["fail"] == 0), f"counts {n}, overall_pass {v['overall_pass']}")
+judged = [m for m in vj["metrics"] if not m["setting"]]  # settings are counted apart, never judged
+n = {k: sum(m["verdict"].lower() == k for m in judged) for k in ("pass", "fail", "info")}
+n["settings"] = len(vj["metrics"]) - len(judged)
+check(v["counts"] == n and v["overall_pass"] == (n["fail"] == 0 and n["pass"] > 0)
+      and v["verdict"] == ("FAIL" if n["fail"] else "PASS" if n["pass"] else "NOTHING JUDGED"),
+      f"counts {n}, verdict {v['verdict']}, overall_pass {v['overall_pass']}")
 bad_v = tmp / "bad_verdict.json"
-bad_v.write_text(json.dumps({**vj, "counts": {"pass": n["pass"] + 1, "fail": n["fail"], "info": n["info"]}}))
+bad_v.write_text(json.dumps({**vj, "counts": {**n, "pass": n["pass"] + 1}}))
 refuses(readers.read_verdict, bad_v, "do not match", "a verdict whose counts are off")
 plan = readers.read_compare_plan(tmp / "cmp" / "compare_plots.json")
 check(plan == json.loads((tmp / "cmp" / "compare_plots.json").read_text()), "read_compare_plan: the plan as written")

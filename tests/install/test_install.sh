@@ -54,8 +54,9 @@ expect 0 "PASS" -- "$hopper" compare run tree_run --tolerances identical
 # A free scene has snapshots, no flow: the species snapshot is its figure.
 expect 0 "wrote run/snapshot_species.png (1050 x 900 px)" -- "$hopper" plot run
 head -c 8 run/snapshot_species.png | od -An -c | grep -q "P   N   G" && ok || bad "run/snapshot_species.png is not a PNG"
-expect 0 "^tolerances: $share/tolerances/identical.toml$" -- "$hopper" compare run run --tolerances identical
-expect 0 "^tolerances: $share/tolerances/regression.toml (default" -- "$hopper" compare run run
+expect 0 "^tolerances: $share/tolerances/identical.toml (given by --tolerances)$" -- "$hopper" compare run run --tolerances identical
+# regression.toml has no rule for two_grains' only metric (a series): judged nothing, exit 3.
+expect 3 "^tolerances: $share/tolerances/regression.toml (default" -- "$hopper" compare run run
 expect 2 "$share/tolerances/no_such_set.toml: no such tolerance file" -- "$hopper" compare run run --tolerances no_such_set
 
 # --- the source and build folders are not touched (every file syscall, children too) -------

@@ -177,6 +177,13 @@ import json, sys
 rows = [{"name": "dem_xb0_r2.5", "engine": "dem", "big_mass_fraction": 0.0, "d_over_dm": 2.5, "avalanches": 2,
          "avalanche_sizes": [2, 2], "mean_size": 2.0, "mean_size_ci": [1.0, 3.0], "mean_size_stderr": 0.5}]
 json.dump({"rows": rows, "fits": []}, open(sys.argv[1] + "/clogging_study.json", "w"))
+# The run's own record to match: two avalanches of one size (the golden's sizes may change).
+rf = sys.argv[1] + "/dem_xb0_r2.5/results.json"
+r = json.load(open(rf))
+ex = r["measurements"]["clogging"]["extra"]
+ex["avalanche_sizes"] = [2, 2]
+ex.pop("survival", None)
+json.dump(r, open(rf, "w"))
 PY
 expect 0 "wrote $tmp/study_fig/mean_size.png" -- "$hopper" plot "$tmp/study" --out "$tmp/study_fig"
 # Two avalanches of the same size: no survival curve to draw, said so.
