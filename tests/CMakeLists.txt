@@ -29,3 +29,4 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_inst
 # Every "physics.md §n" citation in the source names a section of docs/physics.md.
 add_test(NAME physics_citations COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/spec_citations.py --check
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME contract_fresh_subset COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract/test_fresh_subset.sh $<TARGET_FILE:hopper>)
