@@ -106,8 +106,8 @@ FillInfo load_pile(const std::string& path, const Scene& s, Simulator& sim, Rng&
   FillInfo f;
   read_state_file(path, "pile file", [&](std::istream& in) {
     check_header(in, path, kPileMagic, "pile", any_fill ? "" : fill_hash(s, sim.engine_name()), sim.engine_name(),
-                 "the pile was made from a different scene (fill hash differs: only hopper.outlet_mm, [run] and "
-                 "[output] may change between fill and run)");
+                 "the pile was made from a different scene (fill hash differs: only what the fill does not shape may "
+                 "change between fill and run: hopper.outlet_mm, [run], [clog], [measure], [output])");
     get_fill(in, f);
     std::array<std::uint64_t, 4> st;
     bin::get(in, st);
