@@ -51,9 +51,10 @@ ask=$((cpus + 1))
 "$hopper" run "$scene" "${tiny[@]}" --threads 1 --out "$tmp/t1" >/dev/null 2>"$tmp/t1.err" && ok || bad "threads 1 run failed"
 "$hopper" run "$scene" "${tiny[@]}" --threads "$ask" --out "$tmp/tn" >/dev/null 2>"$tmp/tn.err" && ok ||
   bad "threads $ask run failed: $(cat "$tmp/tn.err")"
-grep -q "^hopper: --threads $ask lowered to [0-9]*: " "$tmp/tn.err" && [ "$(wc -l <"$tmp/tn.err")" = 1 ] && ok ||
+# Other warnings (a window too short to see a clog) may follow: only the lowering notes count.
+grep -q "^hopper: --threads $ask lowered to [0-9]*: " "$tmp/tn.err" && [ "$(grep -c "lowered" "$tmp/tn.err")" = 1 ] && ok ||
   bad "no single lowering note for --threads $ask on $cpus CPU(s): $(cat "$tmp/tn.err")"
-[ ! -s "$tmp/t1.err" ] && ok || bad "a note for --threads 1: $(cat "$tmp/t1.err")"
+! grep -q "threads" "$tmp/t1.err" && ok || bad "a note for --threads 1: $(cat "$tmp/t1.err")"
 python3 - "$tmp/t1/results.json" "$tmp/tn/results.json" <<'EOF' && ok || bad "--threads $ask changed the results"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
