@@ -343,7 +343,9 @@ TEST(Box2dScale, FlowRateIndependentOfLengthScale) {
       }
     EXPECT_LT(worst, 0.1) << "scale " << scale;
     const std::string path = fmt::format("{}/pile_{}.bin", dir, scale);
-    save_pile(path, s, e, FillInfo{}, Rng(s.seed));
+    FillInfo settled;  // a pile made here, at rest: a run refuses an unsettled one (issue 22)
+    settled.settled = true;
+    save_pile(path, s, e, settled, Rng(s.seed));
     RunOptions opt;
     opt.pile_in = path;
     Box2dEngine run(s);
