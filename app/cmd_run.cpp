@@ -38,6 +38,9 @@ void print_summary(const Scene& s, const Results& r, const std::string& out, boo
 }
 
 int cmd_run(const RunArgs& c, bool fill_only) {
+  // Ctrl-C is caught from the start: a shell starts background jobs with SIGINT ignored, so a
+  // signal before this line would be lost, and one during the set-up stops at the first step.
+  const auto* stop = stop_on_signals();
   const Scene s = load_scene(c);
   require_stable(s);
   if (fill_only && s.kind != SceneKind::hopper) throw SceneError(s.source + ": scene.kind: fill needs a hopper scene");
@@ -57,7 +60,7 @@ int cmd_run(const RunArgs& c, bool fill_only) {
   opt.resume = c.resume;
   opt.pile_any_fill = c.pile_any_fill;
   opt.write_snapshots = !c.no_snapshots;
-  opt.stop = stop_on_signals();
+  opt.stop = stop;
   const Results r = run_scene(s, *sim, opt).results;
   write_results(out + (fill_only ? "/fill.json" : "/results.json"), r);
   std::filesystem::remove(out + "/checkpoint.bin");  // the run is complete
