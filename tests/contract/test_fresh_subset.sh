@@ -5,10 +5,7 @@
 # Usage: test_fresh_subset.sh HOPPER
 set -uo pipefail
 hopper=$(realpath "$1"); cd "$(dirname "$0")/../.."
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source tests/harness.sh
 # One point of data/clogging/dem_xb0 (D/d 3), 3 avalanches instead of 150: about 20 s.
 "$hopper" clog-study data/clogging/scene.toml --engines dem --mixtures 0 --ratios 3 --avalanches 3 --cap-s 10 \
   --jobs 1 --quiet --out "$tmp/fresh" > "$tmp/study.log" 2>&1 || bad "clog-study: $(tail -3 "$tmp/study.log")"
@@ -23,5 +20,4 @@ cp -r data/clogging/dem_xb0 "$tmp/committed_copy"
 [ "$rc2" = "$rc" ] && ok || bad "the copied study compares otherwise (exit $rc2 vs $rc)"
 diff <(grep -v "^note\|^differs\|^tolerances" "$tmp/cmp.log") <(grep -v "^note\|^differs\|^tolerances" "$tmp/cmp2.log") \
   > /dev/null && ok || bad "the copied study's table differs from the committed one's"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish
