@@ -39,6 +39,10 @@ int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
   o.out_dir = a.out.empty() ? "out/" + std::filesystem::path(a.file).stem().string() : a.out;
   o.jobs = a.jobs > 0 ? a.jobs : f.jobs > 0 ? f.jobs : cpu_budget().usable();
   o.threads = a.threads > 0 ? a.threads : f.threads;
+  if (std::string note; a.emit == Emit::none && !a.merge) {  // emitted sweeps run on other machines
+    o.threads = threads_per_job(o.jobs, o.threads, cpu_budget(), &note);
+    if (!note.empty()) fmt::print(stderr, "{}\n", note);
+  }
   o.progress = !a.quiet;
   o.stop = stop;
   const OutputFolder folder(o.out_dir);  // last: every refusal above leaves no folder behind

@@ -50,7 +50,7 @@ void add_provenance(const Results& a, const Results& b, const std::string& row, 
   line("scene sha256", a.scene.sha256, b.scene.sha256);
   line("fill hash", a.scene.fill_hash, b.scene.fill_hash);
   line("seed", std::to_string(a.seed), std::to_string(b.seed));
-  line("threads", std::to_string(a.threads), std::to_string(b.threads));
+  line("threads", threads_text(a), threads_text(b));
   line("grains", std::to_string(a.grains), std::to_string(b.grains));
   line("schema version", std::to_string(a.schema_version), std::to_string(b.schema_version));
   line("measured simulated time (s)", fmt::format("{:.6g}", a.timing.measured_sim_s),

@@ -40,6 +40,10 @@ std::vector<std::pair<std::string, std::string>> flatten_scene(const std::string
   return out;
 }
 
+std::string threads_text(const Results& r) {
+  return r.threads_used == r.threads ? std::to_string(r.threads) : fmt::format("{} ({} used)", r.threads, r.threads_used);
+}
+
 std::vector<std::string> provenance_differences(const Results& a, const Results& b) {
   std::vector<std::string> lines;
   std::map<std::string, std::pair<std::string, std::string>> keys;  // sorted, every key of either side
@@ -53,8 +57,8 @@ std::vector<std::string> provenance_differences(const Results& a, const Results&
     if (va != vb) lines.push_back(fmt::format("{}: {} vs {}", what, va, vb));
   };
   line("engine", a.engine, b.engine);
-  line("seed", std::to_string(a.seed), std::to_string(b.seed));
-  line("threads", std::to_string(a.threads), std::to_string(b.threads));
+  if (!keys.count("seed")) line("seed", std::to_string(a.seed), std::to_string(b.seed));  // else listed above
+  line("threads", threads_text(a), threads_text(b));
   line("build", a.build, b.build);
   return lines;
 }

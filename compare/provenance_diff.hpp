@@ -17,4 +17,7 @@ std::vector<std::pair<std::string, std::string>> flatten_scene(const std::string
 
 std::vector<std::string> provenance_differences(const Results& a, const Results& b);
 
+// "2", or "2 (1 used)" when the engine stepped on fewer threads than asked (small scenes).
+std::string threads_text(const Results& r);
+
 }  // namespace hopper

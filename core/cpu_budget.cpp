@@ -135,6 +135,22 @@ int usable_threads(int requested, const CpuBudget& budget, std::string* note) {
   return n;
 }
 
+int threads_per_job(int jobs, int threads, const CpuBudget& budget, std::string* note) {
+  const int n = budget.usable();
+  jobs = std::max(jobs, 1);
+  const int fit = std::max(1, std::min(threads, n / jobs));
+  if (note) {
+    note->clear();
+    if (fit < threads)
+      *note = fmt::format("hopper: --threads {} per run lowered to {}: {} runs at once on {} usable CPU(s)", threads,
+                          fit, jobs, n);
+    else if (jobs > n)
+      *note = fmt::format("hopper: {} runs at once on {} usable CPU(s): they share the cores (no faster than {})",
+                          jobs, n, n);
+  }
+  return fit;
+}
+
 void exec_with_passive_omp_wait(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;  // the user's choice stands
   if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;

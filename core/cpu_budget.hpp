@@ -35,6 +35,12 @@ CpuBudget cpu_budget(const std::string& root = "");
 // gets one line saying so and why.
 int usable_threads(int requested, const CpuBudget& budget, std::string* note = nullptr);
 
+// Threads per run when `jobs` runs go at once: lowered so that jobs x threads fits the
+// usable CPUs (at least 1 each); `note` gets one line when lowered, or when the jobs alone
+// exceed the CPUs (single-threaded processes share cores without barrier waits, so their
+// count stands, but more of them than CPUs buys nothing).
+int threads_per_job(int jobs, int threads, const CpuBudget& budget, std::string* note = nullptr);
+
 // OpenMP threads that wait at a barrier should sleep, not spin, on a machine shared with
 // other work. libgomp reads OMP_WAIT_POLICY / GOMP_SPINCOUNT once, in a constructor that
 // runs before main(), so setenv() in main is too late: when the user has set neither,

@@ -62,6 +62,9 @@ class Simulator {
     return hopper::kinetic_energy(s);
   }
   virtual double max_grain_top() const = 0;   // highest y + r of active grains, m (-inf if none)
+  // Threads the engine's passes use now: the DEM engine steps a scene below
+  // DemEngine::kParallelMinGrains on one, whatever was asked; Box2D is serial.
+  virtual int threads_used() const { return 1; }
   // Full state (grains, contact history, recycling queue, step counter).
   virtual void save_state(std::ostream& out) const = 0;
   virtual void load_state(std::istream& in) = 0;

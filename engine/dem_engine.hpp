@@ -40,6 +40,7 @@ class DemEngine final : public Simulator {
   double time_step() const override { return dt_; }
   std::size_t grain_count() const override { return g_.size(); }
   double max_grain_top() const override;
+  int threads_used() const override { return team(); }
   void save_state(std::ostream& out) const override;
   void load_state(std::istream& in) override;
 

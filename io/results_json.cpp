@@ -147,6 +147,7 @@ json to_json(const Results& r) {
   if (!r.build.empty()) j["build"] = r.build;
   j["seed"] = r.seed;
   j["threads"] = r.threads;
+  j["threads_used"] = r.threads_used;
   j["scene"] = {{"source", r.scene.source},
                 {"kind", r.scene.kind},
                 {"sha256", r.scene.sha256},
@@ -186,6 +187,7 @@ Results results_from_json(const json& j, const std::string& where) {
     r.engine = j.at("engine"), r.version = j.at("version"), r.git = j.value("git", "");
     r.build = j.value("build", "");
     r.seed = j.at("seed"), r.threads = j.at("threads");
+    r.threads_used = j.value("threads_used", r.threads);  // files before issue 22 did not record it
     const auto& sc = j.at("scene");
     r.scene = {sc.at("source"), sc.at("kind"), sc.at("sha256"), sc.value("fill_hash", ""), sc.at("resolved_toml")};
     for (const auto& [k, v] : j.at("derived").items()) r.derived.push_back({k, get_num(v.at("value")), v.at("unit")});

@@ -75,7 +75,8 @@ struct Results {
   int schema_version = kResultsSchemaVersion;
   std::string engine, version, git, build;  // build: compiler, target, flags (version.hpp kBuild)
   std::int64_t seed = 0;
-  int threads = 1;
+  int threads = 1;       // asked for (after lowering to the usable CPUs)
+  int threads_used = 1;  // what the engine's passes used at the end (Simulator::threads_used)
   SceneInfo scene;
   std::vector<DerivedValue> derived;
   bool hopper = true;  // a hopper scene (fill, outlet) or a free one

@@ -173,6 +173,7 @@ void finish_results(const Scene& s, Simulator& sim, const RunOptions& opt, const
   Results& r = out.results;
   r = results_header(s, sim.engine_name(), opt.threads);
   r.grains = sim.grain_count();
+  r.threads_used = sim.threads_used();
   r.fill = st.fill;
   r.t_s = st.t_s;
   collect_measurements(*st.observers, r);

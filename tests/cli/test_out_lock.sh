@@ -59,8 +59,15 @@ python3 - "$tmp/t1/results.json" "$tmp/tn/results.json" <<'EOF' && ok || bad "--
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
 for r in (a, b):
-    for k in ("timing", "threads", "wall_s", "created"):
+    for k in ("timing", "threads", "threads_used", "wall_s", "created"):
         r.pop(k, None)
 sys.exit(a != b)
+EOF
+# The tiny scene (under DemEngine::kParallelMinGrains) steps on one thread whatever was asked,
+# and its results say so: threads = the (lowered) request, threads_used = 1.
+python3 - "$tmp/tn/results.json" "$cpus" <<'EOF' && ok || bad "threads / threads_used of the tiny run: $(grep -o '"threads[a-z_]*": [0-9]*' "$tmp/tn/results.json")"
+import json, sys
+r = json.load(open(sys.argv[1]))
+sys.exit(not (r["threads"] == int(sys.argv[2]) and r["threads_used"] == 1))
 EOF
 finish

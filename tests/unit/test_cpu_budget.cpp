@@ -112,3 +112,15 @@ TEST(CpuBudget, ThreadRequestIsLoweredToTheBudgetWithANote) {
   EXPECT_TRUE(note.empty()) << note;
   EXPECT_EQ((CpuBudget{4, 8}.usable()), 4);  // a quota above the mask does not add CPUs
 }
+
+TEST(CpuBudget, SweepThreadsTimesJobsFitTheBudget) {
+  std::string note;
+  EXPECT_EQ(threads_per_job(2, 2, CpuBudget{2, 0}, &note), 1);  // 2 runs x 2 threads on 2 CPUs
+  EXPECT_NE(note.find("--threads 2 per run lowered to 1: 2 runs at once on 2"), std::string::npos) << note;
+  EXPECT_EQ(threads_per_job(2, 4, CpuBudget{16, 8}, &note), 4);  // 8 of the quota's 8: untouched, silent
+  EXPECT_TRUE(note.empty()) << note;
+  EXPECT_EQ(threads_per_job(3, 4, CpuBudget{16, 8}, &note), 2);  // floor(8 / 3)
+  EXPECT_EQ(threads_per_job(4, 1, CpuBudget{2, 0}, &note), 1);   // single-threaded runs: count stands
+  EXPECT_NE(note.find("4 runs at once on 2 usable CPU(s)"), std::string::npos) << note;
+  EXPECT_EQ(threads_per_job(0, 3, CpuBudget{2, 0}, &note), 2);  // jobs 0 counts as 1
+}
