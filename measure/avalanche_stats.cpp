@@ -149,16 +149,20 @@ ExponentialTail fit_exponential_tail(std::span<const std::int64_t> sizes,
 }
 
 AvalancheSummary summarize_avalanches(std::span<const std::int64_t> sizes,
-                                      std::span<const double> durations_s, double confidence) {
+                                      std::span<const double> durations_s, double confidence,
+                                      std::int64_t min_size) {
   check_confidence(confidence);
+  if (min_size < 0)
+    throw std::invalid_argument(
+        fmt::format("summarize_avalanches: min_size must be >= 0, got {}", min_size));
   if (sizes.size() < 2)
     throw std::invalid_argument(fmt::format(
         "summarize_avalanches: needs at least 2 avalanches, got {}", sizes.size()));
   std::int64_t total = 0;
   for (std::int64_t s : sizes) {
-    if (s < 0)
-      throw std::invalid_argument(
-          fmt::format("summarize_avalanches: avalanche sizes must be >= 0, got {}", s));
+    if (s < min_size)
+      throw std::invalid_argument(fmt::format(
+          "summarize_avalanches: avalanche sizes must be >= {}, got {}", min_size, s));
     total += s;
   }
   if (total == 0)
@@ -173,6 +177,13 @@ AvalancheSummary summarize_avalanches(std::span<const std::int64_t> sizes,
   std::vector<double> x(sizes.begin(), sizes.end());
   out.mean_ci = student_t_mean(x, confidence, out.size_sd);
   out.mean_size = out.mean_ci.estimate;
+  out.mean_ci_half_width = out.mean_ci.upper - out.mean_size;
+  // The true mean is >= min_size (every size is): cutting the interval there keeps every
+  // true mean it held, so the coverage is the t interval's (physics.md §6.6).
+  if (out.mean_ci.lower < static_cast<double>(min_size)) {
+    out.mean_ci.lower = static_cast<double>(min_size);
+    out.mean_ci_clamped = true;
+  }
 
   const double n = out.count;
   const double alpha = 1 - confidence;

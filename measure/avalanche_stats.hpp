@@ -2,13 +2,18 @@
 // avalanches' durations (s). An avalanche is whole (measure/clogging.hpp, issue 23): every
 // grain that left between an unclogging and the next clog, the post-unclog transient
 // included, so the observer's sizes are >= 1 (an unclogging with no exit is a retry, not an
-// avalanche of size 0); sizes of 0 are accepted here for other data.
+// avalanche of size 0); other data may set the smallest possible size (min_size) to 0.
 //
 // Mean size and its 95 % confidence interval. Two are computed:
 //  - Student-t on the mean: <s> +- t_{0.975, n-1} sd / sqrt(n). This is the reported one:
 //    it assumes only a finite variance (the central limit theorem), so it stays right if
 //    the size distribution is not exponential (near a clogging transition it is not); its
-//    coverage is tested on geometric (discrete exponential) data.
+//    coverage is tested on geometric (discrete exponential) data. With few, widely spread
+//    sizes its lower end can fall below the smallest possible size (clog_short: 2, 6, 2
+//    gives [-2.4, 9.1]); every size is >= min_size, so the true mean is too, and the
+//    interval is cut there (mean_ci_clamped): the cut interval holds the true mean exactly
+//    when the t interval does, so its coverage is unchanged (physics.md §6.6). The stop
+//    rule and the relative error use the t half-width (mean_ci_half_width), not the cut.
 //  - the chi^2 interval of an exponential's mean: [2 n <s> / chi^2_{0.975}(2n),
 //    2 n <s> / chi^2_{0.025}(2n)], exact for exponential sizes and asymmetric, so better
 //    for small n when the sizes are exponential. A large disagreement between the two
@@ -52,7 +57,9 @@ struct AvalancheSummary {
   int count = 0;                      // n avalanches (= clogs)
   double mean_size = 0;               // <s> (grains)
   double size_sd = 0;                 // sample standard deviation (n - 1)
-  ConfidenceInterval mean_ci;         // reported: Student-t, 95 %
+  ConfidenceInterval mean_ci;         // reported: Student-t, 95 %, lower end >= min_size
+  double mean_ci_half_width = 0;      // t_{0.975, n-1} sd / sqrt(n), before any cut
+  bool mean_ci_clamped = false;       // the t interval's lower end was below min_size
   ConfidenceInterval mean_ci_exponential;  // chi^2 interval of an exponential mean, 95 %
   std::vector<SurvivalPoint> survival;
   ConfidenceInterval clog_probability_per_grain;  // N / sum(s), Garwood / sum(s)
@@ -62,11 +69,11 @@ struct AvalancheSummary {
   ConfidenceInterval clog_rate_per_s;
 };
 
-// Throws std::invalid_argument for fewer than 2 sizes, a negative size, all sizes zero,
-// or durations of the wrong length or not positive. durations_s may be empty.
+// Throws std::invalid_argument for fewer than 2 sizes, a size below min_size (>= 0), all
+// sizes zero, or durations of the wrong length or not positive. durations_s may be empty.
 AvalancheSummary summarize_avalanches(std::span<const std::int64_t> sizes,
                                       std::span<const double> durations_s = {},
-                                      double confidence = 0.95);
+                                      double confidence = 0.95, std::int64_t min_size = 1);
 
 // P(S >= s) at each distinct size, ascending.
 std::vector<SurvivalPoint> compute_survival(std::span<const std::int64_t> sizes);

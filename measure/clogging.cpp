@@ -128,7 +128,7 @@ bool Clogging::stop_reached() const {
     if (a.complete) sizes.push_back(a.size);
   try {
     const auto sum = summarize_avalanches(sizes);
-    return 0.5 * (sum.mean_ci.upper - sum.mean_ci.lower) <= p_.target_rel_error * sum.mean_size;
+    return sum.mean_ci_half_width <= p_.target_rel_error * sum.mean_size;
   } catch (const std::invalid_argument&) {
     return false;
   }
@@ -336,7 +336,8 @@ void Clogging::write(Measurement& m) const {
     const AvalancheSummary s = summarize_avalanches(sizes, timed ? std::span<const double>(durations) : std::span<const double>{});
     m.values["mean_size"] = s.mean_size;
     m.values["mean_size_ci_lower"] = s.mean_ci.lower, m.values["mean_size_ci_upper"] = s.mean_ci.upper;
-    m.values["mean_size_rel_error"] = 0.5 * (s.mean_ci.upper - s.mean_ci.lower) / s.mean_size;
+    m.values["mean_size_ci_clamped"] = s.mean_ci_clamped ? 1 : 0;  // lower end cut at 1 grain
+    m.values["mean_size_rel_error"] = s.mean_ci_half_width / s.mean_size;
     m.values["mean_size_ci_exp_lower"] = s.mean_ci_exponential.lower;
     m.values["mean_size_ci_exp_upper"] = s.mean_ci_exponential.upper;
     m.values["size_sd"] = s.size_sd;

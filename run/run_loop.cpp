@@ -242,9 +242,11 @@ std::string flow_verdict(const Scene& s, const Results& r) {
     if (!(n > 0) || !std::isfinite(v("mean_size")))
       return fmt::format("{:.0f} avalanches completed: none to average (outlet flow rate {:.2f} +- {:.2f} m_S/s)",
                          std::isfinite(n) ? n : 0.0, f.mean, f.stderr_);
-    return fmt::format("{:.0f} avalanches, <s> = {:.4g} grains (95 % CI [{:.4g}, {:.4g}]), clogging probability per "
+    // A t interval reaching below one grain is cut there (measure/avalanche_stats.hpp): said so.
+    return fmt::format("{:.0f} avalanches, <s> = {:.4g} grains (95 % CI [{:.4g}, {:.4g}]{}), clogging probability per "
                        "grain {:.3g} (95 % CI [{:.3g}, {:.3g}])",
                        n, v("mean_size"), v("mean_size_ci_lower"), v("mean_size_ci_upper"),
+                       v("mean_size_ci_clamped") > 0 ? ", lower end cut at 1 grain: the t interval reached below" : "",
                        v("clog_probability_per_grain"), v("clog_probability_per_grain_lower"),
                        v("clog_probability_per_grain_upper"));
   }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -50,11 +51,14 @@ double val(const Measurement& m, const char* k) {
 // The statistics again from the sizes (the runs' own values may predate a fix).
 Measurement with_stats(Measurement m) {
   std::vector<std::int64_t> sizes = m.extra.value("avalanche_sizes", std::vector<std::int64_t>{});
+  // Runs from before whole counting (issue 23) may hold avalanches of size 0.
+  const bool zeros = std::find(sizes.begin(), sizes.end(), 0) != sizes.end();
   try {
-    const AvalancheSummary s = summarize_avalanches(sizes);
+    const AvalancheSummary s = summarize_avalanches(sizes, {}, 0.95, zeros ? 0 : 1);
     m.values["mean_size"] = s.mean_size, m.values["size_sd"] = s.size_sd;
     m.values["mean_size_ci_lower"] = s.mean_ci.lower, m.values["mean_size_ci_upper"] = s.mean_ci.upper;
-    m.values["mean_size_rel_error"] = 0.5 * (s.mean_ci.upper - s.mean_ci.lower) / s.mean_size;
+    m.values["mean_size_ci_clamped"] = s.mean_ci_clamped ? 1 : 0;
+    m.values["mean_size_rel_error"] = s.mean_ci_half_width / s.mean_size;
     m.values["clog_probability_per_grain"] = s.clog_probability_per_grain.estimate;
     m.values["clog_probability_per_grain_lower"] = s.clog_probability_per_grain.lower;
     m.values["clog_probability_per_grain_upper"] = s.clog_probability_per_grain.upper;
@@ -117,7 +121,9 @@ std::string summarize_clog_study(const std::vector<SweepRun>& runs, const std::s
     w.avalanche_sizes = m.extra.value("avalanche_sizes", std::vector<std::int64_t>{});
     md += fmt::format("| {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} | {:.0f} | {:.1f} | {} |\n", w.name,
                       w.d_over_dm, n, w.clogs, std::isfinite(mean) ? fmt::format("{:.1f}", mean) : "-",
-                      std::isfinite(mean) ? fmt::format("[{:.1f}, {:.1f}]", w.mean_size_ci_lower, w.mean_size_ci_upper)
+                      std::isfinite(mean) ? fmt::format("[{:.1f}{}, {:.1f}]", w.mean_size_ci_lower,
+                                                        val(m, "mean_size_ci_clamped") > 0 ? " (cut at 1 grain)" : "",
+                                                        w.mean_size_ci_upper)
                                           : "-",
                       std::isfinite(mean) ? fmt::format("{:.0f} %", 100 * w.rel_error) : "-",
                       std::isfinite(w.tail_scale) ? fmt::format("{:.1f} +- {:.1f}", w.tail_scale, w.tail_scale_err)

@@ -211,7 +211,7 @@ TEST(AvalancheStats, MeanIntervalsCoverTheTrueMean) {
   constexpr int replicas = 400;
   for (int rep = 0; rep < replicas; ++rep) {
     const auto sizes = geometric_sizes(rng, mean, 100);
-    const AvalancheSummary s = summarize_avalanches(sizes);
+    const AvalancheSummary s = summarize_avalanches(sizes, {}, 0.95, 0);  // geometric: from 0
     if (s.mean_ci.lower <= mean && mean <= s.mean_ci.upper) ++covered_t;
     if (s.mean_ci_exponential.lower <= mean && mean <= s.mean_ci_exponential.upper)
       ++covered_exp;
@@ -244,6 +244,51 @@ TEST(AvalancheStats, SummaryHoldsTheRatesAndTheirIntervals) {
   EXPECT_THROW(summarize_avalanches(std::vector<std::int64_t>{3}), std::invalid_argument);
   EXPECT_THROW(summarize_avalanches(std::vector<std::int64_t>{3, -1}), std::invalid_argument);
   EXPECT_THROW(summarize_avalanches(sizes, std::vector<double>{1.0}), std::invalid_argument);
+}
+
+// Few, widely spread sizes (clog_short's 2, 6, 2): the t interval 3.33 +- 5.74 reaches
+// below zero; every size is >= 1 grain, so the reported interval starts at 1, says so, and
+// keeps the t half-width for the stop rule and the relative error.
+TEST(AvalancheStats, MeanIntervalIsCutAtOneGrainAndSaysSo) {
+  const std::vector<std::int64_t> sizes{2, 6, 2};
+  const AvalancheSummary s = summarize_avalanches(sizes);
+  const double half = 4.302653 * std::sqrt(16.0 / 3) / std::sqrt(3.0);  // t_{0.975, 2} sd / sqrt(n)
+  EXPECT_NEAR(s.mean_ci_half_width, half, 1e-5);
+  EXPECT_LT(s.mean_size - s.mean_ci_half_width, 0);  // the t interval goes negative
+  EXPECT_TRUE(s.mean_ci_clamped);
+  EXPECT_DOUBLE_EQ(s.mean_ci.lower, 1.0);
+  EXPECT_NEAR(s.mean_ci.upper, 10.0 / 3 + half, 1e-5);
+  // A sample whose t interval stays above 1 is not touched.
+  const AvalancheSummary t = summarize_avalanches(std::vector<std::int64_t>{10, 20, 30, 40});
+  EXPECT_FALSE(t.mean_ci_clamped);
+  EXPECT_NEAR(t.mean_ci.lower, 25 - t.mean_ci_half_width, 1e-12);
+  // Sizes below the floor are refused; a floor of 0 (other data) cuts at 0.
+  EXPECT_THROW(summarize_avalanches(std::vector<std::int64_t>{0, 3}), std::invalid_argument);
+  const AvalancheSummary z = summarize_avalanches(std::vector<std::int64_t>{0, 6, 0}, {}, 0.95, 0);
+  EXPECT_TRUE(z.mean_ci_clamped);
+  EXPECT_DOUBLE_EQ(z.mean_ci.lower, 0.0);
+}
+
+// The cut never lowers coverage: sizes 1 + geometric with a small mean, n = 3, where the t
+// interval often reaches below 1; the cut interval covers the true mean as often.
+TEST(AvalancheStats, CutIntervalKeepsTheCoverage) {
+  std::mt19937_64 rng(5);
+  constexpr double mean = 2.5;  // 1 + geometric(1.5)
+  int covered = 0, covered_t = 0, cut = 0;
+  constexpr int replicas = 2000;
+  for (int rep = 0; rep < replicas; ++rep) {
+    auto sizes = geometric_sizes(rng, mean - 1, 3);
+    for (auto& v : sizes) v += 1;
+    if (std::all_of(sizes.begin(), sizes.end(), [&](auto v) { return v == sizes[0]; })) continue;
+    const AvalancheSummary s = summarize_avalanches(sizes);
+    const double lo_t = s.mean_size - s.mean_ci_half_width;
+    covered_t += lo_t <= mean && mean <= s.mean_ci.upper;
+    covered += s.mean_ci.lower <= mean && mean <= s.mean_ci.upper;
+    cut += s.mean_ci_clamped;
+    EXPECT_GE(s.mean_ci.lower, 1.0);
+  }
+  EXPECT_EQ(covered, covered_t);
+  EXPECT_GT(cut, replicas / 10);  // the case is common at n = 3
 }
 
 TEST(AvalancheStats, ExponentialTailRecoversTheScale) {
