@@ -2,9 +2,12 @@
 # Regression goldens (issue 10): every case of data/golden/cases.tsv is rerun and compared
 # with its golden results through `hopper compare`. The same build (compiler, target,
 # flags: the results' "build") must reproduce every number and every sample bit for bit
-# (data/tolerances/identical.toml); another build is held to data/tolerances/regression.toml
-# (the case's own tolerances.toml where it has one). Then the check that cannot pass by
-# accident: the same cases with a force term perturbed by 1 % must fail, under both sets.
+# (data/tolerances/identical.toml); another build is held to the case's own tolerances.toml
+# (data/tolerances/regression.toml for a case without one), which a plain rerun must pass.
+# Then the check that cannot pass by accident: the same cases with a force term perturbed
+# by 1 % must fail under identical.toml; under the golden's own set they are judged (never
+# NOTHING JUDGED), fail where the set can see 1 % (two grains) and move smoothly where it
+# judges a chaotic discharge statistically (dem_short's flow rate within its errors).
 #   HOPPER_REGEN_GOLDEN=1 bash tests/golden/test_golden.sh build/hopper   # rewrite the goldens
 set -u
 hopper="$1"
@@ -49,6 +52,13 @@ for name in two_grains dem_short box2d_short clog_short; do
   [ "$rc" = 0 ] && ok || { bad "$name differs from its golden under $set (exit $rc)"; grep FAIL "$tmp/$name.cmp" | head -5; }
   [ "$set" = data/tolerances/identical.toml ] && echo "$name: bit-identical to data/golden/$name (same build)" \
     || echo "$name: golden made by another build ($(build_of "data/golden/$name")): compared under $set"
+  # A plain `hopper compare GOLDEN RUN` of the rerun: the golden's own set, and it passes.
+  if [ -e "data/golden/$name/tolerances.toml" ]; then
+    "$hopper" compare "data/golden/$name" "$tmp/$name" > "$tmp/$name.own" 2>&1
+    rc=$?
+    [ "$rc" = 0 ] && head -1 "$tmp/$name.own" | grep -qF "tolerances: data/golden/$name/tolerances.toml (A is a golden" && ok ||
+      { bad "$name: a rerun does not pass its golden's own set by default (exit $rc)"; head -1 "$tmp/$name.own"; grep FAIL "$tmp/$name.own" | head -3; }
+  fi
 done
 [ -n "${HOPPER_REGEN_GOLDEN:-}" ] && { finish; exit; }
 
@@ -69,29 +79,47 @@ assert zeros == 0 and e["mean"] > 5 * e["stderr"], (zeros, e)
 EOF
 }
 flowing "$tmp/dem_short" "dem_short"
-perturbed() {  # perturbed NAME LABEL --set ...: must fail against the golden, under both sets
+perturbed() {  # perturbed NAME LABEL --set ...: fails under identical.toml; judged by the golden's own set
   local name=$1 label=$2; shift 2
   run_case "$name" "$tmp/${name}_$label" "$@" || { bad "$name $label: run failed"; return; }
   # A 1 % change moves dem_short smoothly, not across a clog (the golden and the change both flow).
   [ "$name" = dem_short ] && flowing "$tmp/${name}_$label" "$name with $label"
   # A golden with its own tolerances.toml is judged by it by default: no --tolerances needed
   # (before issue 23 a --set's new scene hash chose timestep.toml, which judged nothing).
+  # Its verdict: FAIL where the set sees a 1 % change (sees_1pct), else judged (exit 0 or 1,
+  # never 3, NOTHING JUDGED): a chaotic discharge's set is for another build's trajectory,
+  # which a 1 % change moves less than; identical.toml below is the check that sees it.
   if [ -e "data/golden/$name/tolerances.toml" ]; then
     "$hopper" compare "data/golden/$name" "$tmp/${name}_$label" > "$tmp/p.cmp" 2>&1
     rc=$?
-    [ "$rc" = 1 ] && ok || { bad "$name with $label: plain 'hopper compare' exit $rc (wanted 1: FAIL under the golden's own set)"; head -4 "$tmp/p.cmp"; }
     head -1 "$tmp/p.cmp" | grep -qF "tolerances: data/golden/$name/tolerances.toml (A is a golden" && ok ||
       { bad "$name with $label: the golden's own set not chosen by default"; head -1 "$tmp/p.cmp"; }
+    if [[ " ${sees_1pct[*]} " == *" $name "* ]]; then
+      [ "$rc" = 1 ] && ok || { bad "$name with $label: plain 'hopper compare' exit $rc (wanted 1: FAIL under the golden's own set)"; head -4 "$tmp/p.cmp"; }
+    else
+      [ "$rc" = 0 ] || [ "$rc" = 1 ] && [ "$(grep -cE ' (PASS|FAIL) \(' "$tmp/p.cmp")" -ge 3 ] && ok ||
+        { bad "$name with $label: its own set judged nothing (exit $rc)"; tail -2 "$tmp/p.cmp"; }
+      echo "$name with $label under its own set: $(tail -1 "$tmp/p.cmp")"
+      # It moves smoothly: the flow rate changes within its errors (Welch), not across a clog.
+      [ "$name" = dem_short ] && { grep -E "^outlet_flow.flow_rate \[" "$tmp/p.cmp" | grep -q PASS && ok ||
+        { bad "$name with $label: the flow rate moved beyond its errors"; grep -E "^outlet_flow.flow_rate" "$tmp/p.cmp"; }; }
+    fi
   fi
   for set in data/tolerances/identical.toml "$( [ -e data/golden/$name/tolerances.toml ] && echo data/golden/$name/tolerances.toml || echo data/tolerances/regression.toml)"; do
+    [ "$set" = "data/golden/$name/tolerances.toml" ] && [[ " ${sees_1pct[*]} " != *" $name "* ]] && continue  # judged above
     "$hopper" compare "data/golden/$name" "$tmp/${name}_$label" --tolerances "$set" > "$tmp/p.cmp" 2>&1
     rc=$?
     [ "$rc" = 1 ] && ok || { bad "$name with $label passed $set (exit $rc): the golden test cannot see a 1 % force change"; continue; }
     echo "$name with $label fails under $set: $(grep -c FAIL "$tmp/p.cmp") metrics, e.g. $(grep -m1 FAIL "$tmp/p.cmp" | tr -s ' ' | cut -c1-110)"
   done
 }
+# The goldens whose own set sees a 1 % force change across builds: a single collision is not
+# chaotic (two_grains: every sample to 1e-9). The discharges are: their sets judge another
+# build's trajectory statistically (data/golden/*/tolerances.toml say why).
+sees_1pct=(two_grains)
 perturbed two_grains E+1% --set "material.youngs_modulus_pa=$E1"
 perturbed dem_short E+1% --set "material.youngs_modulus_pa=$E1"
 perturbed dem_short mu+1% --set "material.friction=$mu1"
+perturbed box2d_short mu+1% --set "material.friction=$mu1"
 perturbed clog_short E+1% --set "material.youngs_modulus_pa=$E1"
 finish
