@@ -7,6 +7,7 @@
 # data/crosscheck/lammps/CASE/ and writes comparison.md there (flow rates, ratio, z).
 #
 #   scripts/crosscheck_lammps.sh CASE...      (CASE: default, paper_mono_D20, paper_xb05_D30, ...; all: every case)
+#   scripts/crosscheck_lammps.sh recompare    (no simulation: compare.txt and comparison.md of every committed case)
 #   WORK=dir (default out/crosscheck_lammps): piles, decks, dumps (deleted after import), run folders
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,6 +15,17 @@ hopper=${HOPPER:-build/hopper}
 work=${WORK:-out/crosscheck_lammps}
 dest=data/crosscheck/lammps
 
+# `recompare`: no simulation; `hopper compare` and the table again for every committed case
+# (its ours/lammps.results.json), e.g. after compare's output changed.
+if [ "${1:-}" = recompare ]; then
+  for d in "$dest"/*/; do
+    [ -f "$d/ours.results.json" ] && [ -f "$d/lammps.results.json" ] || continue
+    "$hopper" compare "$d/ours.results.json" "$d/lammps.results.json" >"$d/compare.txt" 2>&1 || [ $? -le 1 ] || exit 2
+    /usr/bin/python3 scripts/crosscheck_table.py "${d%/}" >"$d/comparison.md"
+    echo "$(basename "$d"): $(tail -1 "$d/compare.txt")"
+  done
+  exit 0
+fi
 lmp_bin=$(command -v lmp || command -v lmp_serial || true)
 if [ -z "$lmp_bin" ]; then  # Debian 12's package: LAMMPS 29 Sep 2021 update 2 (GRANULAR included)
   echo "crosscheck_lammps: installing Debian's lammps package" >&2
