@@ -8,6 +8,9 @@
   fits (power-law divergence A (R_c - R)^-gamma and B exp(a R^2)) from clogging_study.json;
 - arch_<run>.png: the first clog's snapshot (disks to scale) with the arch grains outlined.
 
+One clog run's own figures (avalanche_sizes, avalanche_survival) are run figures
+(figures.py, `hopper plot RUN`); they draw the tail with `tail_curve` here, one rule for both.
+
 Reads each STUDY_DIR/clogging_study.json (several are merged) and the run directories beside it (results.json,
 clogs/clog_0001.csv), all through readers.py. Every figure uses style.py.
 """
@@ -28,6 +31,26 @@ import numpy as np  # noqa: E402
 from . import readers, style  # noqa: E402
 
 MIX_COLORS = {0.0: style.SPECIES_COLORS[0], 0.5: style.SPECIES_COLORS[1]}
+
+
+def tail_curve(survival_size: np.ndarray, survival_p: np.ndarray, s0: float, scale: float, s_max: float,
+               points: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """The fitted geometric tail as a survival curve P(S >= s) = P(S >= s0) exp(-(s - s0)/s_tail)
+    from s0 to s_max: measure/avalanche_stats' s_tail (not refitted here), anchored at the
+    survival function's value at s0 (s0 is one of the sizes: the median)."""
+    i = int(np.searchsorted(survival_size, s0))
+    p0 = float(survival_p[i]) if i < len(survival_p) else 1.0
+    xs = np.linspace(s0, max(s0, s_max), points)
+    return xs, p0 * np.exp(-(xs - s0) / scale)
+
+
+def wilson_band(p: np.ndarray, n: int, z: float = 1.96) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson's 95 % interval of a binomial proportion p of n (P(S >= s) of n avalanches):
+    inside [0, 1] and not empty at p = 1, unlike p +- z sqrt(p (1 - p) / n)."""
+    c = 1 + z * z / n
+    mid = (p + z * z / (2 * n)) / c
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / c
+    return np.clip(mid - half, 0, 1), np.clip(mid + half, 0, 1)
 
 
 def _clogging(run_dir: Path) -> tuple[dict, dict]:
@@ -54,13 +77,11 @@ def survival_figure(study: dict, engine: str, xb: float):
             continue
         c = cmap(k / max(1, len(rows) - 1))
         s, p = np.array(sv["size"], float), np.array(sv["probability"], float)
-        ax.step(s, p, where="post", color=c, label=f"D/d = {row['d_over_dm']:g} (n = {int(row['avalanches'])})")
+        # P(S >= s) at the distinct sizes s_k holds on (s_{k-1}, s_k]: a step drawn before each point.
+        ax.step(s, p, where="pre", color=c, label=f"D/d = {row['d_over_dm']:g} (n = {int(row['avalanches'])})")
         v = m.get("values", {})
         if v.get("tail_scale") and v.get("tail_start") is not None:
-            s0, lam = v["tail_start"], v["tail_scale"]
-            p0 = p[np.searchsorted(s, s0)] if np.any(s >= s0) else 1.0
-            xs = np.linspace(s0, s.max(), 50)
-            ax.plot(xs, p0 * np.exp(-(xs - s0) / lam), color=c, ls="--", lw=1)
+            ax.plot(*tail_curve(s, p, v["tail_start"], v["tail_scale"], s.max(), 50), color=c, ls="--", lw=1)
         drawn += 1
     if not drawn:
         return None
@@ -89,7 +110,7 @@ def mean_size_figure(study: dict):
         lo = np.array([r["mean_size_ci"][0] for r in rows])
         hi = np.array([r["mean_size_ci"][1] for r in rows])
         c = MIX_COLORS.get(xb, style.MUTED_COLOR)
-        ax.errorbar(R, s, yerr=[s - np.maximum(lo, 1e-3), hi - s], fmt=style.ENGINE_MARKERS.get(engine, "o"), color=c,
+        ax.errorbar(R, s, yerr=[s - lo, hi - s], fmt=style.ENGINE_MARKERS.get(engine, "o"), color=c,
                     mfc="white" if engine == "box2d" else c, capsize=3,
                     label=f"{style.engine_name(engine)}, X_B = {xb:g}")
         f = fits.get((engine, xb), {})
@@ -102,7 +123,7 @@ def mean_size_figure(study: dict):
             xp = xs[xs < p["r_c"]]
             ax.plot(xp, p["a"] * (p["r_c"] - xp) ** (-p["gamma"]), color=c, ls="-", lw=0.8, alpha=0.7)
     ax.set_yscale("log")
-    ax.set_ylim(bottom=1.0)  # an interval reaching below one grain runs off the bottom
+    ax.set_ylim(bottom=1.0)  # no avalanche is smaller than one grain (intervals are cut there)
     ax.set_xlabel("outlet size D/d (d: mass-mean diameter)")
     ax.set_ylabel("mean avalanche size <s> (grains)")
     ax.set_title("dashed/dotted: B exp(a R^2); thin: A (R_c - R)^-gamma", fontsize=9)

@@ -1,4 +1,5 @@
-"""The figures of one run (paper Figs. 2, 5, 7, 8, a snapshot, the flow series).
+"""The figures of one run (paper Figs. 2, 5, 7, 8, a snapshot, the flow series; a clog
+run's avalanche size distribution P(s) and survival function P(S >= s)).
 
 Each figure is a `prepare_*` function, which reads what the figure needs from a results
 file and raises `Skip` (with the reason, one line) when the results cannot support it or
@@ -408,6 +409,106 @@ def draw_flow_series(d: dict, opt: Options):
     return fig
 
 
+# --- a clog run's avalanches (physics.md §6.6) -------------------------------------------
+AVALANCHE_SIZE_IN = (5.4, 3.8)
+
+
+def prepare_avalanches(rf, opt: Options, cache: dict) -> dict:
+    if "avalanches" not in cache:
+        cache["avalanches"] = readers.read_avalanches(rf.results, str(rf.path))
+    a = cache["avalanches"]
+    if a is None:
+        unclog = rf.scene.get("clog", {}).get("unclog", "none")
+        why = "not a clog run (clog.unclog = none)" if unclog == "none" else "fewer than 2 complete avalanches"
+        raise Skip(f"{rf.path}: no avalanche statistics: {why}")
+    return {"rf": rf, "a": a}
+
+
+def _mean_label(a: readers.Avalanches) -> str:
+    cut = " (cut at 1 grain)" if a.ci_clamped else ""
+    return f"<s> = {a.mean:.3g}, 95 % CI [{a.ci[0]:.3g}{cut}, {a.ci[1]:.3g}]"
+
+
+def size_bins(sizes: np.ndarray, max_bins: int = 25) -> np.ndarray:
+    """Bin edges at half-integers, one grain wide up to max_bins bins, wider beyond."""
+    lo, hi = int(sizes.min()), int(sizes.max())
+    w = max(1, int(np.ceil((hi - lo + 1) / max_bins)))
+    return lo - 0.5 + w * np.arange(int(np.ceil((hi - lo + 1) / w)) + 1)
+
+
+def draw_avalanche_sizes(d: dict, opt: Options):
+    """P(s), the fraction of avalanches per grain of size, on a log axis (an exponential tail
+    is a line), with Poisson error bars, <s> and its interval, and the fitted tail's P(s)."""
+    a: readers.Avalanches = d["a"]
+    n = len(a.sizes)
+    edges = size_bins(a.sizes)
+    counts, _ = np.histogram(a.sizes, edges)
+    w = edges[1] - edges[0]
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    on = counts > 0
+    fig, axes = style.new_figure(width_in=AVALANCHE_SIZE_IN[0], height_in=AVALANCHE_SIZE_IN[1])
+    ax = axes[0, 0]
+    p, err = counts / (n * w), np.sqrt(counts) / (n * w)
+    ax.errorbar(mid[on], p[on], yerr=err[on], xerr=w / 2, fmt="o", ms=4, color=style.SPECIES_COLORS[0], capsize=2,
+                label=f"{n} avalanches (error: sqrt of the count)")
+    ax.axvspan(a.ci[0], a.ci[1], color=style.MUTED_COLOR, alpha=0.18, lw=0, gid="mean_ci")
+    ax.axvline(a.mean, color="black", ls="--", lw=1.2, label=_mean_label(a), gid="mean")
+    low = float(np.min(p[on]))
+    if a.tail_scale:
+        # The geometric law's P(S = s) = P(S >= s0) (1 - q) q^(s - s0), q = exp(-1/s_tail).
+        from .clog_figures import tail_curve
+
+        xs, ps = tail_curve(a.survival_size, a.survival_p, a.tail_start, a.tail_scale, a.sizes.max() + 1, 120)
+        ps = ps * (1 - np.exp(-1 / a.tail_scale))
+        ax.plot(xs, ps, color=style.SPECIES_COLORS[1], lw=1.2,
+                label=f"geometric tail from s0 = {a.tail_start:g}: s_tail = {a.tail_scale:.3g}", gid="tail")
+        low = min(low, float(ps.min()))
+    ax.set_yscale("log")
+    top = float(np.max((p + err)[on]))
+    ax.set_ylim(low / 3, top * 15)  # room above the data for the legend
+    ax.set_xlim(left=0)  # no avalanche is smaller than one grain
+    ax.set_xlabel("avalanche size s (grains)")
+    ax.set_ylabel("P(s) (fraction per grain of size)")
+    ax.legend(loc="upper right", fontsize=style.FONT_SIZE - 2)
+    ax.set_title(_run_title(d["rf"]), fontsize=style.FONT_SIZE)
+    return fig
+
+
+def draw_avalanche_survival(d: dict, opt: Options):
+    """P(S >= s) at each distinct size (Wilson 95 % bars) on a log axis, with the geometric
+    tail fitted by measure/avalanche_stats (s_tail +- its error as a band)."""
+    from .clog_figures import tail_curve, wilson_band
+
+    a: readers.Avalanches = d["a"]
+    n = len(a.sizes)
+    s, p = a.survival_size, a.survival_p
+    lo, hi = wilson_band(p, n)
+    fig, axes = style.new_figure(width_in=AVALANCHE_SIZE_IN[0], height_in=AVALANCHE_SIZE_IN[1])
+    ax = axes[0, 0]
+    # P(S >= s) at the distinct sizes s_k holds on (s_{k-1}, s_k]: a step drawn before each point.
+    ax.step(s, p, where="pre", color=style.SPECIES_COLORS[0], lw=1.0)
+    eb = ax.errorbar(s, p, yerr=[p - lo, hi - p], fmt="o", ms=4, color=style.SPECIES_COLORS[0], capsize=2,
+                     label=f"P(S >= s), {n} avalanches (95 % Wilson)")
+    eb.lines[0].set_gid("survival")  # the points (tests/plot reads them back)
+    if a.tail_scale:
+        c = style.SPECIES_COLORS[1]
+        xs, ps = tail_curve(s, p, a.tail_start, a.tail_scale, s.max())
+        ax.plot(xs, ps, color=c, ls="--", lw=1.4, gid="tail",
+                label=f"geometric tail: s_tail = {a.tail_scale:.3g} +- {a.tail_scale_err:.3g} grains\n"
+                      f"(from s0 = {a.tail_start:g}, {a.tail_count} sizes)")
+        band = [tail_curve(s, p, a.tail_start, max(a.tail_scale + k * a.tail_scale_err, 1e-9), s.max())[1]
+                for k in (-1, 1)]
+        ax.fill_between(xs, band[0], band[1], color=c, alpha=0.2, lw=0)
+    ax.axvline(a.mean, color="black", ls=":", lw=1.0, label=_mean_label(a))
+    ax.set_yscale("log")
+    ax.set_ylim(top=1.3)
+    ax.set_xlabel("avalanche size s (grains)")
+    ax.set_ylabel("P(S >= s)")
+    ax.legend(loc="lower left", fontsize=style.FONT_SIZE - 2)
+    ax.set_title(_run_title(d["rf"]), fontsize=style.FONT_SIZE)
+    return fig
+
+
 # name (the PNG's stem) -> (prepare, draw), in drawing order
 RUN_FIGURES = {
     "fig2_force_map": (prepare_force_map, draw_force_map),
@@ -417,4 +518,6 @@ RUN_FIGURES = {
     "fig7_key_area_profiles": (prepare_key_profiles, draw_key_profiles),
     "fig8_columns": (prepare_columns, draw_columns),
     "flow_series": (prepare_flow_series, draw_flow_series),
+    "avalanche_sizes": (prepare_avalanches, draw_avalanche_sizes),
+    "avalanche_survival": (prepare_avalanches, draw_avalanche_survival),
 }

@@ -7,7 +7,8 @@ Usage (also `hopper plot ...`):
 RESULTS: results.json files, run directories, or sweep folders (a table.json of `hopper
 sweep`: its finished runs, paths resolved by readers.read_sweep_table). One run: its figures (figures.py:
 fig2_force_map, snapshot_species, fig5_packing_map, fig5_velocity_map,
-fig7_key_area_profiles, fig8_columns, flow_series) into the run directory (default).
+fig7_key_area_profiles, fig8_columns, flow_series; a clog run's avalanche_sizes and
+avalanche_survival) into the run directory (default).
 Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
 sweep_key_area_vs_XB, sweep_Hc_vs_XB) into ./plots (default). Clogging study folders
 (`hopper clog-study` output, clogging_study.json): clog_figures.py (mean_size,

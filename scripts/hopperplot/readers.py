@@ -2,7 +2,8 @@
 raises PlotInputError naming the file and what is wrong (the tools exit 2 on it).
 
 - `read_results(path)`: a results.json (or the run directory holding one), checked by
-  `read_results_json`; `read_fields(results)`: its fields.bin grids (None with the reason
+  `read_results_json`; `read_avalanches(results)`: a clog run's avalanche sizes, survival
+  function, <s> with its interval and the tail fit; `read_fields(results)`: its fields.bin grids (None with the reason
   when the results have none or the file is missing); `read_run(dir)`: a run directory
   with its snapshot list (for movies); `read_snapshot(csv)`: one snapshot as SI arrays.
 - `read_sweep_table(path)`: a sweep's table.json, run paths resolved against the table's
@@ -201,6 +202,67 @@ def read_arches(results: dict, where: str) -> list[Arch]:
     except (KeyError, TypeError, ValueError) as e:
         raise PlotInputError(f"{where}: clogging.arches: each arch needs t_s and grain_ids ({e!r})") from None
     return arches
+
+
+@dataclass
+class Avalanches:
+    """A clog run's avalanche statistics, as measure/clogging.cpp wrote them (schema 2
+    measurements.clogging): the complete avalanches' sizes, the survival function, <s> with
+    its reported 95 % interval (Student t, cut at 1 grain when `ci_clamped`: physics.md §6.6)
+    and the geometric tail fitted from `tail_start` on (None when the run has no tail fit)."""
+
+    sizes: np.ndarray  # grains, record order
+    survival_size: np.ndarray  # distinct sizes, ascending
+    survival_p: np.ndarray  # P(S >= size)
+    mean: float
+    ci: tuple[float, float]
+    ci_clamped: bool
+    tail_start: float | None
+    tail_scale: float | None
+    tail_scale_err: float | None
+    tail_count: int | None
+
+
+def read_avalanches(results: dict, where: str) -> Avalanches | None:
+    """The avalanche statistics of a clog run (results.json's clogging measurement); None
+    when it has fewer than 2 complete avalanches (a flow run, or a run too short), and
+    PlotInputError naming `where` when the numbers are malformed."""
+    m = results.get("measurements", {}).get("clogging")
+    if not isinstance(m, dict):
+        return None
+    v, ex = m.get("values", {}), m.get("extra", {})
+    sizes = ex.get("avalanche_sizes")
+    if sizes is None or v.get("mean_size") is None:
+        return None
+    if not isinstance(sizes, list) or any(not isinstance(x, int) or x < 0 for x in sizes):
+        raise PlotInputError(f"{where}: clogging.extra.avalanche_sizes must be a list of sizes >= 0 (grains)")
+    if len(sizes) < 2:
+        return None
+    sv = ex.get("survival") or {}
+    ss, sp = sv.get("size"), sv.get("probability")
+    if not isinstance(ss, list) or not isinstance(sp, list) or len(ss) != len(sp) or not ss:
+        raise PlotInputError(f"{where}: clogging.extra.survival needs equal, non-empty size and probability lists")
+
+    def num(key):
+        x = v.get(key)
+        if x is None:
+            return None
+        if not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise PlotInputError(f"{where}: clogging.values.{key} is not a finite number ({x!r})")
+        return float(x)
+
+    mean, lo, hi = num("mean_size"), num("mean_size_ci_lower"), num("mean_size_ci_upper")
+    if lo is None or hi is None or not lo <= mean <= hi:
+        raise PlotInputError(f"{where}: clogging.values needs mean_size_ci_lower <= mean_size <= mean_size_ci_upper "
+                             f"(got {lo}, {mean}, {hi})")
+    scale = num("tail_scale")
+    count = num("tail_count")
+    return Avalanches(sizes=np.asarray(sizes, int), survival_size=np.asarray(ss, float),
+                      survival_p=np.asarray(sp, float), mean=mean, ci=(lo, hi),
+                      ci_clamped=(num("mean_size_ci_clamped") or 0) > 0,
+                      tail_start=num("tail_start") if scale else None, tail_scale=scale,
+                      tail_scale_err=num("tail_scale_err") if scale else None,
+                      tail_count=int(count) if scale and count is not None else None)
 
 
 def flow_series(results: dict) -> tuple[np.ndarray, np.ndarray]:

@@ -22,7 +22,8 @@ has_size() {  # has_size FILE "W H"
   [ "$s" = "$2" ] && ok || bad "$1 is $s px (wanted $2)"
 }
 fake() { $py tests/plot/make_fake_results.py "$@"; }
-single=(fig2_force_map snapshot_species fig5_packing_map fig5_velocity_map fig7_key_area_profiles fig8_columns flow_series)
+single=(fig2_force_map snapshot_species fig5_packing_map fig5_velocity_map fig7_key_area_profiles fig8_columns flow_series
+        avalanche_sizes avalanche_survival)
 
 # --- one hand-made run: every figure but the snapshot (it has none), at fixed sizes ------
 fake "$tmp/fake"
@@ -63,6 +64,77 @@ has_size "$tmp/real/flow_series.png" "1050 480"
 for n in "${single[@]}"; do  # every figure is either drawn or skipped with its reason
   [ -f "$tmp/real/$n.png" ] || echo "$out" | grep -q "^skipped $n.png: " && ok || bad "$n neither drawn nor reported"
 done
+
+# A flow run (no unclogging): no avalanche figures, each skipped saying why; --only refuses them.
+for n in avalanche_sizes avalanche_survival; do
+  [ ! -e "$tmp/real/$n.png" ] && echo "$out" | grep -q "^skipped $n.png: .*no avalanche statistics: not a clog run" && ok ||
+    bad "$n for a flow run: drawn or not reported"
+done
+expect 2 "only avalanche_sizes: cannot draw it: .*not a clog run" -- "$hopper" plot "$tmp/real" --only avalanche_sizes \
+  --out "$tmp/real_av"
+[ ! -e "$tmp/real_av" ] && ok || bad "a refused --only avalanche_sizes wrote $tmp/real_av"
+
+# --- a clog run (the clog_short golden): P(s) and P(S >= s), the numbers of its results ------
+mkdir -p "$tmp/clogrun" && cp data/golden/clog_short/results.json data/golden/clog_short/fields.bin "$tmp/clogrun/"
+expect 0 "wrote $tmp/clogrun/avalanche_survival.png (810 x 570 px)" -- "$hopper" plot "$tmp/clogrun"
+has_size "$tmp/clogrun/avalanche_sizes.png" "810 570"  # 5.4 x 3.8 in
+# What is drawn is what measure/avalanche_stats wrote (no refit): <s> and its interval, the
+# survival points, the tail from P(S >= s0) with slope -1/s_tail; a cut interval says so.
+drawn_check() {  # drawn_check RESULTS_DIR: prints "ok" or what differs
+  PYTHONPATH=scripts $py - "$1" <<'EOF'
+import json, sys
+import numpy as np
+import matplotlib
+matplotlib.use("Agg")
+from hopperplot import figures, readers
+rf = readers.read_results(sys.argv[1])
+c = json.load(open(rf.path))["measurements"]["clogging"]
+v, sv = c["values"], c["extra"]["survival"]
+bad = []
+d = figures.prepare_avalanches(rf, figures.Options(), {})
+for name, draw in (("sizes", figures.draw_avalanche_sizes), ("survival", figures.draw_avalanche_survival)):
+    ax = draw(d, figures.Options()).axes[0]
+    art = {a.get_gid(): a for a in ax.get_children() if a.get_gid()}
+    label = " ".join(t.get_text() for t in ax.get_legend().get_texts())
+    if v.get("mean_size_ci_clamped") and "(cut at 1 grain)" not in label:
+        bad.append(f"{name}: a cut interval not said so: {label}")
+    if f"{v['mean_size']:.3g}" not in label or f"{v['mean_size_ci_upper']:.3g}" not in label:
+        bad.append(f"{name}: <s> or its CI not in the legend: {label}")
+    tail = art["tail"]
+    x, y = np.asarray(tail.get_xdata(), float), np.asarray(tail.get_ydata(), float)
+    slope = np.log(y[-1] / y[0]) / (x[-1] - x[0])
+    if abs(x[0] - v["tail_start"]) > 1e-12 or abs(slope + 1 / v["tail_scale"]) > 1e-9:
+        bad.append(f"{name}: tail from {x[0]} with slope {slope}, results: s0 {v['tail_start']}, "
+                   f"-1/s_tail {-1 / v['tail_scale']}")
+    if name == "sizes":
+        if abs(art["mean"].get_xdata()[0] - v["mean_size"]) > 1e-12:
+            bad.append("sizes: the <s> line is not at mean_size")
+        xs = np.asarray(art["mean_ci"].get_xy())[:, 0]
+        if abs(xs.min() - v["mean_size_ci_lower"]) > 1e-12 or abs(xs.max() - v["mean_size_ci_upper"]) > 1e-12:
+            bad.append(f"sizes: CI band [{xs.min()}, {xs.max()}] is not the results'")
+    else:
+        pts = art["survival"]  # the errorbar's data line
+        px, py_ = np.asarray(pts.get_xdata(), float), np.asarray(pts.get_ydata(), float)
+        if list(px) != sv["size"] or np.abs(py_ - np.asarray(sv["probability"])).max() > 1e-15:
+            bad.append("survival: the points are not clogging.extra.survival")
+        i = sv["size"].index(int(v["tail_start"]))
+        if abs(y[0] - sv["probability"][i]) > 1e-15:
+            bad.append("survival: the tail does not start at P(S >= s0)")
+print("ok" if not bad else "; ".join(bad))
+EOF
+}
+got=$(drawn_check "$tmp/clogrun")
+[ "$got" = ok ] && ok || bad "clog run figures: $got"
+# An interval cut at 1 grain (measure/avalanche_stats) is drawn as the results give it, and said so.
+$py - "$tmp/clogrun/results.json" <<'EOF'
+import json, sys
+r = json.load(open(sys.argv[1]))
+v = r["measurements"]["clogging"]["values"]
+v["mean_size_ci_lower"], v["mean_size_ci_clamped"] = 1.0, 1
+json.dump(r, open(sys.argv[1], "w"))
+EOF
+got=$(drawn_check "$tmp/clogrun")
+[ "$got" = ok ] && ok || bad "clog run figures, cut interval: $got"
 
 # --- schema 1 (data/runs/paper_D30/results_v1_dt1us_5s.json): the flow series only ----------
 mkdir -p "$tmp/v1run" && cp data/runs/paper_D30/results_v1_dt1us_5s.json "$tmp/v1run/results.json"
