@@ -17,7 +17,12 @@ differs by more than 1e-8 relative (the Python is the C++'s arithmetic; boost's 
 Student-t quantiles agree to about 2e-9; the power law, whose minimum over R_c is flat, to
 1e-5, its A to 1e-4).
 
-  /usr/bin/python3 data/clogging/recount_avalanches.py [--check] [--write OUT] [STUDY ...]
+  /usr/bin/python3 data/clogging/recount_avalanches.py [--check] [--write OUT] [--in-place] [STUDY ...]
+
+--in-place (recount_in_place.sh) rewrites the committed runs themselves, once: whole sizes,
+their statistics and a "recounted" provenance key; afterwards the "old" column is computed
+from the records (size - transient_grains) and --check compares the whole sizes with the
+clogging_study.json that hopper clog-study regenerated from them.
 
 prints the old/new table (Markdown). --write OUT writes OUT/<study>/clogging_study.json (the
 study's schema, sizes recounted, "stopped_at" the runs' own) and OUT/<study>/<run>/results.json
@@ -38,17 +43,32 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 STUDIES = ["box2d_xb0", "dem_xb0", "box2d_xb0_long", "box2d_xb0.5", "dem_xb0.5", "protocol_kick", "fill_100mm"]
 
 
-def whole_sizes(clogging):
-    """The complete avalanches' sizes, whole (transient included), in record order."""
+PROVENANCE = {"by": "data/clogging/recount_avalanches.py", "from_build": "788e810",
+              "why": "issue 23: whole avalanches (size = grains after the transient + transient_grains)",
+              "kept": "each avalanche's start_s, duration_s, mass_kg and flow_rate_mS_per_s and the duration "
+                      "statistics (mean_duration_s, clog_rate_per_s) are the old count's: build 788e810 did not "
+                      "record the transient's exit times or mass"}
+
+
+def whole_sizes(clogging, recounted=False):
+    """The complete avalanches' sizes, whole (transient included), in record order. A file
+    recounted in place (its "recounted" key) already holds whole sizes."""
     out = []
     for a in clogging["extra"]["avalanches"]:
         if not a["complete"]:
             continue
-        s = a["size"] + a["transient_grains"]
+        s = a["size"] if recounted else a["size"] + a["transient_grains"]
         if s <= 0:
             sys.exit("a complete avalanche with no grain at all: the run's retry logic was not the assumed one")
         out.append(s)
     return out
+
+
+def old_sizes(clogging, recounted=False):
+    """The old count (grains after the transient; size 0 when all fell in it), record order."""
+    if not recounted:
+        return clogging["extra"]["avalanche_sizes"]
+    return [a["size"] - a["transient_grains"] for a in clogging["extra"]["avalanches"] if a["complete"]]
 
 
 def garwood(k, conf=0.95):
@@ -66,6 +86,9 @@ def summarize(sizes, conf=0.95):
     mean = x.sum() / n
     sd = math.sqrt(((x - mean) ** 2).sum() / (n - 1))
     half = stats.t.isf((1 - conf) / 2, n - 1) * sd / math.sqrt(n)
+    # measure/avalanche_stats: the interval is cut at the smallest possible size (1 grain
+    # whole, 0 in the old count), the relative error keeps the t half-width.
+    floor = 0 if min(sizes) == 0 else 1
     lo, hi = garwood(n, conf)
     total = float(sum(sizes))
     srt = sorted(sizes)
@@ -73,7 +96,8 @@ def summarize(sizes, conf=0.95):
     for i, v in enumerate(srt):
         if i == 0 or v != srt[i - 1]:
             surv.append((v, (n - i) / n))
-    out = {"mean_size": mean, "size_sd": sd, "mean_size_ci_lower": mean - half, "mean_size_ci_upper": mean + half,
+    out = {"mean_size": mean, "size_sd": sd, "mean_size_ci_lower": max(mean - half, floor),
+           "mean_size_ci_upper": mean + half, "mean_size_ci_clamped": 1 if mean - half < floor else 0,
            "mean_size_rel_error": half / mean, "clog_probability_per_grain": n / total,
            "clog_probability_per_grain_lower": lo / total, "clog_probability_per_grain_upper": hi / total,
            "survival": {"size": [s for s, _ in surv], "probability": [p for _, p in surv]}}
@@ -176,7 +200,7 @@ def study_rows(study, sizes_of):
     rows, groups = [], {}
     for o in old["rows"]:
         res = json.load(open(os.path.join(HERE, study, o["name"], "results.json")))
-        sizes = sizes_of(res["measurements"]["clogging"])
+        sizes = sizes_of(res["measurements"]["clogging"], "recounted" in res)
         st = summarize(sizes) or {}
         n = len(sizes)
         row = dict(o)
@@ -213,10 +237,18 @@ def close(a, b, rel=1e-8, absolute=0.0):
     return abs(a - b) <= max(rel * max(abs(a), abs(b)), absolute)
 
 
+def recounted(study):
+    """Every run of the study recounted in place."""
+    j = json.load(open(os.path.join(HERE, study, "clogging_study.json")))
+    return all("recounted" in json.load(open(os.path.join(HERE, study, r["name"], "results.json"))) for r in j["rows"])
+
+
 def check(study):
-    """The old sizes must give the committed clogging_study.json: the Python is the C++."""
+    """The sizes the runs hold must give the committed clogging_study.json, written by the
+    C++ (hopper clog-study): the Python is the C++. Before the recount these are the old
+    sizes; after --in-place and run_study.sh's regeneration, the whole ones."""
     old = json.load(open(os.path.join(HERE, study, "clogging_study.json")))
-    rows, fits = study_rows(study, lambda m: m["extra"]["avalanche_sizes"])
+    rows, fits = study_rows(study, lambda m, rec: m["extra"]["avalanche_sizes"])
     bad = []
     keys = ["mean_size", "mean_size_ci", "mean_size_stderr", "rel_error", "tail_scale", "tail_scale_err",
             "clog_probability_per_grain", "clog_probability_ci"]
@@ -234,6 +266,46 @@ def check(study):
     return bad
 
 
+def dump(obj, path):
+    """As the C++ writes our JSON: sorted keys, one-space indent (nlohmann's dump(1))."""
+    with open(path + ".tmp", "w") as f:
+        f.write(json.dumps(obj, indent=1, sort_keys=True) + "\n")
+    os.replace(path + ".tmp", path)
+
+
+def recount_clogging(r, row, st):
+    """results r with clogging's sizes and statistics whole (once: a recounted file is kept)."""
+    m = r["measurements"]["clogging"]
+    m["extra"]["avalanche_sizes"] = row["avalanche_sizes"]
+    for av in m["extra"]["avalanches"]:
+        av["size"] += av["transient_grains"]
+    if st:
+        m["extra"]["survival"] = st["survival"]
+        m["values"].update({k: v for k, v in st.items() if k != "survival"})
+
+
+def recount_in_place(study, rows):
+    """Rewrites the committed runs of data/clogging/<study>/ with whole sizes and the
+    "recounted" provenance; the fields measurement stays (its fields.bin is not committed:
+    compare_engines.sh drops it). A run already recounted is left as it is. The study's
+    clogging_study.json/.md are the C++'s: run_study.sh with O= a copy regenerates them
+    (recount_in_place.sh), and a second --in-place adds the provenance to the json."""
+    for row, st, res in rows:
+        f = os.path.join(HERE, study, row["name"], "results.json")
+        if "recounted" not in res:
+            r = copy.deepcopy(res)
+            recount_clogging(r, row, st)
+            r["recounted"] = dict(PROVENANCE)
+            dump(r, f)
+    f = os.path.join(HERE, study, "clogging_study.json")
+    j = json.load(open(f))
+    if "recounted" not in j and all("recounted" in res for _, _, res in rows):
+        j.pop("recount", None)
+        if all(r["avalanche_sizes"] == row["avalanche_sizes"] for r, (row, _, _) in zip(j["rows"], rows)):
+            j["recounted"] = dict(PROVENANCE, how="regenerated by hopper clog-study from the recounted runs")
+            dump(j, f)
+
+
 def fmt_ci(st):
     return f"{st['mean_size']:.1f} [{st['mean_size_ci_lower']:.1f}, {st['mean_size_ci_upper']:.1f}]"
 
@@ -243,20 +315,23 @@ def main():
     ap.add_argument("studies", nargs="*", default=STUDIES)
     ap.add_argument("--check", action="store_true", help="first reproduce the committed numbers from the old sizes")
     ap.add_argument("--write", metavar="OUT", help="write the recounted study files and results under OUT")
+    ap.add_argument("--in-place", action="store_true",
+                    help="rewrite the committed runs with whole sizes and a \"recounted\" provenance (once)")
     a = ap.parse_args()
     if a.check:
         bad = [b for s in a.studies for b in check(s)]
         if bad:
             print("\n".join(bad[:20]), file=sys.stderr)
             sys.exit(f"--check: {len(bad)} numbers differ from the committed clogging_study.json")
-        print(f"--check: the old sizes reproduce every <s>, CI, tail, p_clog and fit of {len(a.studies)} "
+        which = "whole (recounted)" if all(recounted(s) for s in a.studies) else "old"
+        print(f"--check: the runs' {which} sizes reproduce every <s>, CI, tail, p_clog and fit of {len(a.studies)} "
               "committed clogging_study.json (1e-8 relative; the power law 1e-5, its A 1e-4)\n")
     print("| study | run | D/d | n | <s> old [95 % CI] | <s> whole [95 % CI] | change | size-0 (old) | "
           "rel. half-width old / whole | stopped at / whole stop at n | tail s_tail old / whole | p_clog old / whole |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     all_fits = {}
     for study in a.studies:
-        old_rows, old_fits = study_rows(study, lambda m: m["extra"]["avalanche_sizes"])
+        old_rows, old_fits = study_rows(study, old_sizes)
         rows, fits = study_rows(study, whole_sizes)
         all_fits[study] = (old_fits, fits)
         for (row, st, res), (_, so, _) in zip(rows, old_rows):
@@ -265,26 +340,23 @@ def main():
                 print(f"| {study} | {row['name']} | {row['d_over_dm']:g} | {n} | - | - | - | - | - | "
                       f"{row['stopped_at']} / - | - | - |")
                 continue
-            zeros = sum(1 for s in res["measurements"]["clogging"]["extra"]["avalanche_sizes"] if s == 0)
+            zeros = sum(1 for s in old_sizes(res["measurements"]["clogging"], "recounted" in res) if s == 0)
             tail = lambda d: f"{d['tail_scale']:.1f}" if "tail_scale" in d else "-"
             print(f"| {study} | {row['name']} | {row['d_over_dm']:g} | {n} | {fmt_ci(so)} | {fmt_ci(st)} | "
                   f"{100 * (st['mean_size'] / so['mean_size'] - 1):+.0f} % | {zeros} | "
                   f"{100 * so['mean_size_rel_error']:.0f} / {100 * st['mean_size_rel_error']:.0f} % | "
                   f"{row['stopped_at']} / {stop_at(row['avalanche_sizes'], res) or '-'} | {tail(so)} / {tail(st)} | {so['clog_probability_per_grain']:.3g} / "
                   f"{st['clog_probability_per_grain']:.3g} |")
+        if a.in_place:
+            recount_in_place(study, rows)
         if a.write:
             d = os.path.join(a.write, study)
             os.makedirs(d, exist_ok=True)
             for row, st, res in rows:
                 r = copy.deepcopy(res)
                 r["measurements"].pop("fields", None)  # its fields.bin is not committed; not a clogging number
-                m = r["measurements"]["clogging"]
-                m["extra"]["avalanche_sizes"] = row["avalanche_sizes"]
-                for av in m["extra"]["avalanches"]:
-                    av["size"] += av["transient_grains"]
-                if st:
-                    m["extra"]["survival"] = st["survival"]
-                    m["values"].update({k: v for k, v in st.items() if k != "survival"})
+                if "recounted" not in r:
+                    recount_clogging(r, row, st)
                 os.makedirs(os.path.join(d, row["name"]), exist_ok=True)
                 json.dump(r, open(os.path.join(d, row["name"], "results.json"), "w"), indent=1)
             out = {"rows": [r for r, _, _ in rows], "fits": fits,

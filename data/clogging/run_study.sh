@@ -9,7 +9,7 @@ cd "$(dirname "$0")/../.."
 H=${HOPPER:-build/hopper}
 J=${JOBS:-2}
 S=data/clogging/scene.toml
-O=out/clogging
+O=${O:-out/clogging}  # (recount_in_place.sh points it at a copy of the committed runs)
 # Stop a point at a 95 % CI half-width of 20 % of the mean, 150 avalanches, or 30 simulated s.
 STUDY="--avalanches 150 --cap-s 30 --set clog.target_rel_error=0.2 --jobs $J --quiet"
 # D/d 2.5-5.5 in Box2D; the DEM (3-4x the cost per simulated second) to 5, where Box2D and
