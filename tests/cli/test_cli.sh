@@ -210,6 +210,7 @@ out=$("$hopper" run "$sh" "${cl[@]}" --pile "$tmp/clog_pile/pile.bin" --set run.
 echo "$out" | tail -1 | grep -q "CLOGGED (an arch blocked the outlet" && grep -q '"clogged_at_end": 1' "$tmp/clog5/results.json" &&
   grep -q '"clogged": 1' "$tmp/clog5/results.json" && ok || bad "5 mm outlet: $(echo "$out" | tail -1)"
 # `hopper clog` ends with the avalanches, <s> and its 95 % CI, the clogging probability per grain.
-EXPECT_REGEX=1 expect 0 '3 avalanches, <s> = [0-9.]* grains (95 % CI \[.*\]), clogging probability per grain [0-9.e-]* (95 % CI' -- \
+# (an interval reaching below 1 grain is cut there and says so: measure/avalanche_stats.hpp)
+EXPECT_REGEX=1 expect 0 '3 avalanches, <s> = [0-9.]* grains (95 % CI \[[0-9.]*, [0-9.]*\]\(, lower end cut at 1 grain: the t interval reached below\)\?), clogging probability per grain [0-9.e-]* (95 % CI' -- \
   "$hopper" clog "$sh" "${cl[@]}" --set clog.transient_s=0.03 --pile "$tmp/clog_pile/pile.bin" --avalanches 3 --out "$tmp/clog_av" --quiet
 finish
