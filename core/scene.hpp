@@ -134,6 +134,7 @@ struct Scene {
     double column_width_m, column_height_m, column_cell_m;
     double column_centre_m[5];       // A..E, distance of each column's centre from the hopper axis
     double critical_height_threshold;  // relative |v_E - v_B| / |v_E| defining H_c
+    bool structure;                  // psi_6 and coordination (measure/pile_structure.hpp)
   } measure;
   struct Domain {  // free scenes: the box grains must stay in (0 extent: derived)
     double xmin_m, xmax_m, ymin_m, ymax_m;

@@ -204,6 +204,9 @@ const std::array kParams = {
     after_fill(REAL("measure", "critical_height_threshold", measure.critical_height_threshold, 0.1, 1e-6, 100, 1.0,
          "H_c: below it, v_y in columns E and B differ by more than this fraction of v_y in E")),
 
+    added_later(after_fill(BOOL("measure", "structure", measure.structure, 0,
+         "bond-orientational order psi_6 and coordination number Z of the pile and, per sample, of the bulk and the key area"))),
+
     REAL("domain", "xmin_mm", domain.xmin_m, 0, -1e6, 1e6, mm, "free scenes: domain box (all four 0: derived)"),
     REAL("domain", "xmax_mm", domain.xmax_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),
     REAL("domain", "ymin_mm", domain.ymin_m, 0, -1e6, 1e6, mm, "free scenes: domain box"),

@@ -8,6 +8,7 @@
 #include "key_area.hpp"
 #include "kinetic_energy.hpp"
 #include "outlet_flow.hpp"
+#include "pile_structure.hpp"
 
 namespace hopper {
 
@@ -19,6 +20,7 @@ std::vector<std::unique_ptr<Observer>> make_observers(const Scene& s, const std:
   if (hopper && s.measure.key_area) o.push_back(std::make_unique<KeyArea>(s));
   if (hopper && s.measure.fields) o.push_back(std::make_unique<Fields>(s, out_dir));
   if (hopper && s.measure.columns) o.push_back(std::make_unique<Columns>(s));
+  if (hopper && s.measure.structure) o.push_back(std::make_unique<PileStructure>(s));
   o.push_back(std::make_unique<KineticEnergy>());
   if (hopper && s.clog.detect) o.push_back(std::make_unique<Clogging>(s, out_dir));
   const bool adaptive = s.run.target_rel_error > 0 || s.run.max_transient_s > s.run.transient_s;
