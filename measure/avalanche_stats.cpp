@@ -16,7 +16,6 @@ namespace hopper {
 
 namespace {
 
-constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
 
 void check_confidence(double confidence) {
   if (!(confidence > 0 && confidence < 1))
