@@ -16,7 +16,6 @@ namespace hopper {
 
 namespace {
 
-
 void check_confidence(double confidence) {
   if (!(confidence > 0 && confidence < 1))
     throw std::invalid_argument(
