@@ -73,6 +73,21 @@ std::string fit(const std::string& s, std::size_t width) {
   return width <= 3 ? s.substr(0, width) : s.substr(0, width - 3) + "...";
 }
 
+// `s` wrapped at spaces to lines of at most `width` (a longer word, e.g. a path, keeps its
+// own line whole), continuation lines indented by two: notes name files, never cut them.
+std::string wrap(const std::string& s, std::size_t width) {
+  std::string out, line;
+  std::size_t pos = 0;
+  while (pos < s.size()) {
+    const std::size_t end = std::min(s.find(' ', pos), s.size());
+    const std::string word = s.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.size() + 1 + word.size() > width && line != "  ") out += line + "\n", line = "  ";
+    line += (line.empty() || line == "  " ? "" : " ") + word;
+  }
+  return out + line;
+}
+
 std::string test_text(const Metric& m) { return m.not_compared.empty() ? m.test : m.not_compared; }
 
 std::string verdict_text(const Metric& m) {
@@ -188,7 +203,7 @@ std::string terminal_table(const Comparison& c) {
     }
     out += fit(line, kTerminalWidth) + "\n";
   }
-  for (const auto& n : c.notes) out += fit("note: " + n, kTerminalWidth) + "\n";
+  for (const auto& n : c.notes) out += wrap("note: " + n, kTerminalWidth) + "\n";
   out += summary(c) + "\n";
   return out;
 }
