@@ -29,11 +29,34 @@ struct SweepArgs {
   std::vector<std::string> sets;
   int jobs = 0, threads = 0;  // 0: the sweep file's (or its default)
   bool merge = false, quiet = false;
+  // --slurm-*: over the sweep file's [slurm]; "" and -1: not given.
+  std::string slurm_time, slurm_pile_time, slurm_mem, slurm_partition, slurm_account;
+  std::vector<std::string> slurm_directives;  // after the file's (Slurm takes the last of a repeated option)
+  int slurm_signal_lead = -1, slurm_max_requeues = -1;
 };
+
+// The command line's --slurm-* over the file's [slurm], each checked as the file's are.
+SlurmSettings slurm_settings(const SweepArgs& a, SlurmSettings s, const std::string& file) {
+  const bool given = !a.slurm_time.empty() || !a.slurm_pile_time.empty() || !a.slurm_mem.empty() ||
+                     !a.slurm_partition.empty() || !a.slurm_account.empty() || !a.slurm_directives.empty() ||
+                     a.slurm_signal_lead >= 0 || a.slurm_max_requeues >= 0;
+  if (given && a.emit != Emit::slurm) throw InputError("--slurm-*: these set the scheduler's requests: give --emit slurm");
+  if (!a.slurm_time.empty()) slurm_time_s(a.slurm_time, "--slurm-time"), s.time = a.slurm_time;
+  if (!a.slurm_pile_time.empty()) slurm_time_s(a.slurm_pile_time, "--slurm-pile-time"), s.pile_time = a.slurm_pile_time;
+  if (!a.slurm_mem.empty()) check_slurm_mem(a.slurm_mem, "--slurm-mem"), s.mem = a.slurm_mem;
+  if (!a.slurm_partition.empty()) check_slurm_name(a.slurm_partition, "--slurm-partition"), s.partition = a.slurm_partition;
+  if (!a.slurm_account.empty()) check_slurm_name(a.slurm_account, "--slurm-account"), s.account = a.slurm_account;
+  for (const auto& d : a.slurm_directives) check_slurm_directive(d, "--slurm-directive"), s.directives.push_back(d);
+  if (a.slurm_signal_lead >= 0) s.signal_lead_s = a.slurm_signal_lead;
+  if (a.slurm_max_requeues >= 0) s.max_requeues = a.slurm_max_requeues;
+  check_slurm_settings(s, file);
+  return s;
+}
 
 // Exit code: 0 every run done, 1 some failed or are not done (listed), 2 bad input.
 int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
-  const SweepFile f = read_sweep_file(a.file, a.sets);
+  SweepFile f = read_sweep_file(a.file, a.sets);
+  f.slurm = slurm_settings(a, f.slurm, a.file);
   SweepOptions o;
   o.scene_path = f.scene_path, o.base = f.base;
   o.out_dir = a.out.empty() ? "out/" + std::filesystem::path(a.file).stem().string() : a.out;
@@ -42,9 +65,9 @@ int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
   o.progress = !a.quiet;
   o.stop = stop;
   const OutputFolder folder(o.out_dir);  // last: every refusal above leaves no folder behind
+  if (a.emit == Emit::parallel) return fmt::print("{}", emit_parallel(f, o)), 0;
+  if (a.emit == Emit::slurm) return fmt::print("{}", emit_slurm(f, o)), 0;
   SweepPlan plan = plan_sweep(o, f.rows);
-  if (a.emit == Emit::parallel) return fmt::print("{}", emit_parallel(f, o, plan)), 0;
-  if (a.emit == Emit::slurm) return fmt::print("{}", emit_slurm(f, o, plan)), 0;
   std::vector<SweepRun> runs;
   if (a.merge) {
     runs = plan.runs;
@@ -96,6 +119,20 @@ void add_sweep(CLI::App& app, Commands& out) {
            },
            "write the sweep out instead of running it: slurm or parallel")
       ->check(cli::one_of(emits));
+  sweep->add_option("--slurm-time", sw->slurm_time,
+                    "--emit slurm: each run's time limit (MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS; over [slurm] time)");
+  sweep->add_option("--slurm-pile-time", sw->slurm_pile_time, "--emit slurm: each pile's time limit (default: the runs')");
+  sweep->add_option("--slurm-mem", sw->slurm_mem, "--emit slurm: memory per job, e.g. 4G or 800M");
+  sweep->add_option("--slurm-partition", sw->slurm_partition, "--emit slurm: the partition");
+  sweep->add_option("--slurm-account", sw->slurm_account, "--emit slurm: the account to charge");
+  sweep->add_option("--slurm-directive", sw->slurm_directives,
+                    "--emit slurm: an #SBATCH line's content for every job, e.g. --slurm-directive=--qos=long (repeatable)");
+  sweep->add_option("--slurm-signal-lead", sw->slurm_signal_lead,
+                    "--emit slurm: seconds before the time limit that a job is sent TERM to checkpoint (default 120)")
+      ->check(cli::integer_in(1, 65535));
+  sweep->add_option("--slurm-max-requeues", sw->slurm_max_requeues,
+                    "--emit slurm: how often a task stopped at its limit is requeued (default 10)")
+      ->check(cli::integer_in(0, 1000));
   sweep->add_flag("--merge", sw->merge, "only merge the finished runs into the table (after --emit)");
   sweep->add_flag("--quiet", sw->quiet, "no progress output");
   out.push_back({sweep, [sw] { return cmd_sweep(*sw, stop_on_signals()); }});

@@ -65,10 +65,13 @@ std::vector<std::string> read_engines(const toml::table& t, const std::string& p
   return engines;
 }
 
-int int_in(const toml::table& t, const std::string& path, const char* key, int lo, int hi, int def) {
+// `where`: the key's table as the message names it ("slurm.").
+int int_in(const toml::table& t, const std::string& path, const char* key, int lo, int hi, int def,
+           const std::string& where = "") {
   if (!t.contains(key)) return def;
   const auto v = t[key].value<std::int64_t>();
-  if (!v || *v < lo || *v > hi || !t[key].is_integer()) fail(path, key, fmt::format("must be an integer in [{}, {}]", lo, hi));
+  if (!v || *v < lo || *v > hi || !t[key].is_integer())
+    fail(path, where + key, fmt::format("must be an integer in [{}, {}]", lo, hi));
   return int(*v);
 }
 
@@ -164,6 +167,48 @@ void add_listed_rows(const toml::table& t, const std::string& path, RowList& row
   }
 }
 
+// [slurm]: strings checked by study/slurm_settings, integers by their range.
+SlurmSettings read_slurm(const toml::node* n, const std::string& path) {
+  SlurmSettings s;
+  if (!n) return s;
+  const auto* t = n->as_table();
+  if (!t) fail(path, "slurm", "must be a table ([slurm])");
+  auto text = [&](const std::string& key) -> std::string {
+    const auto* v = t->get(key);
+    if (!v) return "";
+    if (!v->is_string()) fail(path, "slurm." + key, "must be a string");
+    return v->value<std::string>().value();
+  };
+  auto where = [&](const std::string& key) { return fmt::format("{}: slurm.{}", path, key); };
+  for (const auto& [k, v] : *t) {
+    static const std::set<std::string> known = {"time",    "pile_time",  "mem",           "partition",
+                                                "account", "directives", "signal_lead_s", "max_requeues"};
+    if (!known.count(std::string(k.str())))
+      fail(path, "slurm." + std::string(k.str()),
+           "unknown key (time, pile_time, mem, partition, account, directives, signal_lead_s, max_requeues)");
+  }
+  s.time = text("time"), s.pile_time = text("pile_time"), s.mem = text("mem");
+  s.partition = text("partition"), s.account = text("account");
+  for (const auto& [v, key] : {std::pair{&s.time, "time"}, std::pair{&s.pile_time, "pile_time"}})
+    if (!v->empty()) slurm_time_s(*v, where(key));
+  if (!s.mem.empty()) check_slurm_mem(s.mem, where("mem"));
+  if (!s.partition.empty()) check_slurm_name(s.partition, where("partition"));
+  if (!s.account.empty()) check_slurm_name(s.account, where("account"));
+  if (const auto* d = t->get("directives")) {
+    const auto* arr = d->as_array();
+    if (!arr) fail(path, "slurm.directives", "must be an array of strings, e.g. [\"--qos=long\"]");
+    for (std::size_t k = 0; k < arr->size(); ++k) {
+      const auto v = (*arr)[k].value<std::string>();
+      if (!v || !(*arr)[k].is_string()) fail(path, fmt::format("slurm.directives[{}]", k), "must be a string");
+      check_slurm_directive(*v, where(fmt::format("directives[{}]", k)));
+      s.directives.push_back(*v);
+    }
+  }
+  s.signal_lead_s = int_in(*t, path, "signal_lead_s", 1, 65535, s.signal_lead_s, "slurm.");
+  s.max_requeues = int_in(*t, path, "max_requeues", 0, 1000, s.max_requeues, "slurm.");
+  return s;
+}
+
 // Every run's scene is valid before anything runs (the message names the key).
 void check_rows(const SweepFile& f) {
   for (const auto& r : f.rows) {
@@ -184,10 +229,10 @@ SweepFile read_sweep_file(const std::string& path, const std::vector<std::string
   const toml::table t = parse_toml(path);
   SweepFile f;
   f.path = path;
-  static const std::set<std::string> known = {"scene", "engines", "jobs", "threads", "set", "axes", "row"};
+  static const std::set<std::string> known = {"scene", "engines", "jobs", "threads", "set", "axes", "row", "slurm"};
   for (const auto& [k, v] : t)
     if (!known.count(std::string(k.str())))
-      fail(path, std::string(k.str()), "unknown key (one of scene, engines, jobs, threads, set, axes, row)");
+      fail(path, std::string(k.str()), "unknown key (one of scene, engines, jobs, threads, set, axes, row, slurm)");
   const auto scene = t["scene"].value<std::string>();
   if (!scene) fail(path, "scene", "missing: the base scene file (a string, relative to the sweep file)");
   f.scene_path = (fs::path(path).parent_path() / *scene).lexically_normal().string();
@@ -195,6 +240,7 @@ SweepFile read_sweep_file(const std::string& path, const std::vector<std::string
   RowList rows(f, read_engines(t, path));
   f.jobs = int_in(t, path, "jobs", 1, 1024, 0);
   f.threads = int_in(t, path, "threads", 1, 256, 1);
+  f.slurm = read_slurm(t.get("slurm"), path);
   f.base = read_sets(t.get("set"), path, "set");
   f.base.insert(f.base.end(), extra_base.begin(), extra_base.end());
   f.cli_sets = extra_base;

@@ -14,10 +14,13 @@
 //   [[row]]                               # explicit runs, in addition to the product
 //   name = "wide"
 //   set = { "hopper.outlet_mm" = 24 }
+//   [slurm]                               # for --emit slurm only: study/slurm_settings.hpp
+//   time = "12:00:00"
 #pragma once
 #include <string>
 #include <vector>
 
+#include "study/slurm_settings.hpp"
 #include "study/sweep.hpp"
 
 namespace hopper {
@@ -28,6 +31,7 @@ struct SweepFile {
   std::vector<std::string> cli_sets;  // the command line's --set alone (for the merge step)
   std::vector<SweepRow> rows;
   int jobs = 0, threads = 1;       // jobs 0: the number of cores
+  SlurmSettings slurm;             // [slurm], checked; the command line's flags go over it
 };
 
 // Throws InputError. `extra_base` (the command line's --set) applies after [set].

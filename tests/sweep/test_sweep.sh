@@ -57,38 +57,68 @@ b = {r['name']: r['flow_mS_per_s'] for r in json.load(open(sys.argv[2]))}
 assert a == b, (a, b)
 " "$tmp/s2/table.json" "$tmp/s3/table.json" && ok || bad "resumed sweep differs from the uninterrupted one"
 
-# 3. GNU parallel: the emitted job lists, run for real, then the merge.
+# 3. GNU parallel: the emitted job lists, moved elsewhere, run for real, then the merge.
 if command -v parallel > /dev/null; then
-  "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/p" --emit parallel > "$tmp/p.log" 2>&1 && ok || bad "--emit parallel"
+  "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/p0" --emit parallel > "$tmp/p.log" 2>&1 && ok || bad "--emit parallel"
+  mv "$tmp/p0" "$tmp/p"
   [ "$(wc -l < "$tmp/p/runs.jobs")" = 3 ] && [ "$(wc -l < "$tmp/p/piles.jobs")" = 1 ] && ok || bad "job lists"
-  JOBS=2 bash "$tmp/p/run_parallel.sh" > "$tmp/p_run.log" 2>&1 && ok || { bad "run_parallel.sh"; tail -5 "$tmp/p_run.log"; }
+  (cd / && JOBS=2 bash "$tmp/p/run_parallel.sh") > "$tmp/p_run.log" 2>&1 && ok || { bad "run_parallel.sh"; tail -5 "$tmp/p_run.log"; }
   rows_ok "$tmp/p/table.json" 3 && ok || bad "table after GNU parallel"
 else
   echo "note: GNU parallel not installed (scripts/setup.sh installs it): --emit parallel not run"
 fi
 
-# 4. Slurm: a stand-in sbatch that runs every array task of a script in turn.
-mkdir -p "$tmp/bin"
-cat > "$tmp/bin/sbatch" <<'SB'
-#!/usr/bin/env bash
-# Stand-in for Slurm's sbatch: honours --parsable and --dependency (by running in order),
-# runs the script once per index of its "#SBATCH --array=1-N" line, and prints a job id.
-parsable=0; script=""
-for a in "$@"; do case "$a" in --parsable) parsable=1 ;; --dependency=*|--kill-on-invalid-dep=*) ;; *) script="$a" ;; esac; done
-n=$(sed -n 's/^#SBATCH --array=1-\([0-9]*\).*/\1/p' "$script")
-id=$((RANDOM + 1000))
-if [ -n "$n" ]; then
-  for i in $(seq 1 "$n"); do SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_JOB_ID=$id bash "$script" || echo "task $i failed" >&2; done
-else
-  bash "$script"
-fi
-[ "$parsable" = 1 ] && echo "$id" || echo "Submitted batch job $id"
-SB
-chmod +x "$tmp/bin/sbatch"
-"$hopper" sweep "$tmp/tiny.toml" --out "$tmp/sl" --emit slurm > "$tmp/sl.log" 2>&1 && ok || bad "--emit slurm"
-grep -q "^#SBATCH --array=1-3" "$tmp/sl/runs.sbatch" && grep -q -- "--kill-on-invalid-dep=yes --dependency=afterok" "$tmp/sl/submit.sh" && ok || bad "sbatch files"
-PATH="$tmp/bin:$PATH" bash "$tmp/sl/submit.sh" > "$tmp/sl_run.log" 2>&1 && ok || { bad "submit.sh"; tail -5 "$tmp/sl_run.log"; }
+# 4. Slurm, through the stand-in sbatch and scontrol of tests/sweep/standin (each array task in
+# turn; TERM at an emulated time limit; requeue). scripts/slurm_local.sh runs the real ones.
+standin() {  # standin FOLDER [VAR=VALUE...]: submit.sh from elsewhere, with a fresh stand-in state
+  local dir=$1; shift
+  rm -rf "$tmp/standin"; mkdir -p "$tmp/standin"
+  (cd / && env STANDIN_DIR="$tmp/standin" PATH="$root/tests/sweep/standin:$PATH" "$@" bash "$dir/submit.sh")
+}
+# 4a. The scheduler's requests from [slurm], the command line over it.
+{ cat "$tmp/tiny.toml"; printf '[slurm]\ntime = "2:00:00"\nmem = "4G"\npartition = "short"\ndirectives = ["--qos=low"]\n'; } > "$tmp/slurm.toml"
+"$hopper" sweep "$tmp/slurm.toml" --out "$tmp/sl0" --emit slurm --slurm-time=30:00 --slurm-pile-time=5 --slurm-account=proj7 \
+  --slurm-directive=--constraint=avx2 --slurm-signal-lead=45 > "$tmp/sl.log" 2>&1 && ok || bad "--emit slurm: $(cat "$tmp/sl.log")"
+for l in "--array=1-3" "--time=30:00" "--mem=4G" "--partition=short" "--account=proj7" "--qos=low" "--constraint=avx2" \
+  "--signal=B:TERM@45" "--requeue" "--open-mode=append"; do
+  grep -qx -- "#SBATCH $l" "$tmp/sl0/runs.sbatch" || bad "runs.sbatch lacks #SBATCH $l"
+done
+ok
+grep -qx -- "#SBATCH --time=5" "$tmp/sl0/piles.sbatch" && grep -qx -- "#SBATCH --time=10" "$tmp/sl0/merge.sbatch" && ok || bad "pile or merge time"
+[ "$(grep -c -- "--qos=low\|--constraint=avx2" "$tmp/sl0/runs.sbatch")" = 2 ] && ok || bad "a directive twice"
+grep -q -- "--kill-on-invalid-dep=yes --dependency=afterok" "$tmp/sl0/submit.sh" && ok || bad "submit.sh dependencies"
+# 4b. Moved after it was written: nothing names where it was made (the lock note aside), and it
+# runs from elsewhere with the same results as the local sweep.
+mv "$tmp/sl0" "$tmp/sl"
+grep -rlF --exclude=.hopper.lock -- "$tmp/sl0" "$tmp/sl" && bad "emitted files name the folder they were written in" || ok
+standin "$tmp/sl" > "$tmp/sl_run.log" 2>&1 && ok || { bad "submit.sh"; tail -5 "$tmp/sl_run.log"; }
 rows_ok "$tmp/sl/table.json" 3 && ok || bad "table after the Slurm stand-in"
+for d in outlet_mm-12 outlet_mm-14 outlet_mm-16; do
+  $py tests/sweep/same_results.py "$tmp/s1/$d/results.json" "$tmp/sl/$d/results.json" || bad "moved Slurm sweep: $d"
+done
+ok
+HOPPER=/nonexistent/hopper bash "$tmp/sl/submit.sh" > "$tmp/nohopper.log" 2>&1
+[ $? = 2 ] && grep -q "no hopper binary at /nonexistent/hopper: set HOPPER" "$tmp/nohopper.log" && ok || bad "HOPPER not checked"
+# 4c. The time limit: TERM every 2 s (the stand-in's limit), checkpoint, requeue, resume. At most
+# one requeue first: the task stops at its second limit, its checkpoint kept, the merge says so.
+sed 's/= \[12, 14, 16\]/= [12]/' "$tmp/long.toml" > "$tmp/one.toml"
+limit=(STANDIN_TERM_JOB=hopper-runs STANDIN_TERM_AFTER_S=2)
+"$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=1 > /dev/null 2>&1 && ok || bad "emit one.toml"
+standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run.log" 2>&1
+[ "$(grep -c "^hopper-runs .* start" "$tmp/standin/starts")" = 2 ] && ok || bad "not 2 starts: $(cat "$tmp/standin/starts")"
+grep -q "requeued (1 of at most 1), it resumes" "$tmp"/tl/slurm-runs-*.out && grep -q "after 1 requeues: not requeued" "$tmp"/tl/slurm-runs-*.out &&
+  ok || bad "requeue messages: $(cat "$tmp"/tl/slurm-runs-*.out)"
+[ -e "$tmp/tl/outlet_mm-12/checkpoint.bin" ] && [ ! -e "$tmp/tl/outlet_mm-12/results.json" ] && ok || bad "capped run not left with its checkpoint"
+$py -c "import json, sys; assert json.load(open(sys.argv[1]))[0]['error'] == 'interrupted (checkpoint)'" "$tmp/tl/table.json" &&
+  ok || bad "merge does not list the capped run"
+# Submitted again with room to requeue: it resumes until done, the same bits as the uninterrupted run.
+"$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=50 > /dev/null 2>&1 && ok || bad "re-emit"
+standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run2.log" 2>&1 && ok || bad "second submission"
+[ "$(grep -c "interrupted at t = .*checkpoint written" "$tmp/tl/outlet_mm-12/log.txt")" -ge 3 ] && ok ||
+  bad "fewer than 3 checkpoints at the limit: $(cat "$tmp/tl/outlet_mm-12/log.txt")"
+rows_ok "$tmp/tl/table.json" 1 && ok || bad "table after requeues"
+$py tests/sweep/same_results.py "$tmp/s3/outlet_mm-12/results.json" "$tmp/tl/outlet_mm-12/results.json" && ok ||
+  bad "a run requeued at its time limit differs from the uninterrupted one"
 
 # 5. Bad sweep files: exit 2, the file and the key named, nothing written.
 expect2() {  # expect2 PATTERN FILE_CONTENT
@@ -114,4 +144,41 @@ expect2 "the sweep has no runs" "scene = \"$root/tests/scenes/small_hopper.toml\
 expect2 "outlet_mm" "scene = \"$root/tests/scenes/small_hopper.toml\"
 [axes]
 \"hopper.outlet_mm\" = [12, 500]"
+# [slurm] values, from the file and from the command line.
+sc="scene = \"$root/tests/scenes/small_hopper.toml\"
+[axes]
+\"hopper.outlet_mm\" = [12]
+[slurm]"
+expect2 "slurm.time: '1:2:3:4' is not a Slurm time limit (MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS" "$sc
+time = \"1:2:3:4\""
+expect2 "slurm.time: '1:75' is not a Slurm time limit" "$sc
+time = \"1:75\""
+expect2 "slurm.pile_time: '2-25' is not a Slurm time limit" "$sc
+pile_time = \"2-25\""
+expect2 "slurm.mem: '4GB' is not a Slurm memory size (a positive integer with K, M, G or T" "$sc
+mem = \"4GB\""
+expect2 "slurm.partition: 'a b' must be a Slurm name" "$sc
+partition = \"a b\""
+expect2 "slurm.directives[0]: '#SBATCH --qos=x': give the line's content without '#SBATCH'" "$sc
+directives = [\"#SBATCH --qos=x\"]"
+expect2 "slurm.directives[0]: '--array=1-9': --array is set by the emitted scripts" "$sc
+directives = [\"--array=1-9\"]"
+expect2 "slurm.signal_lead_s: must be an integer in [1, 65535]" "$sc
+signal_lead_s = 0"
+expect2 "slurm.tim: unknown key" "$sc
+tim = \"10\""
+expect2cli() {  # expect2cli PATTERN ARGS...: the command line's --slurm-* refused, nothing written
+  local pat=$1; shift
+  out=$("$hopper" sweep "$tmp/tiny.toml" --out "$tmp/badout" "$@" 2>&1); rc=$?
+  [ "$rc" = 2 ] && echo "$out" | grep -qF -- "$pat" && [ ! -e "$tmp/badout" ] && ok || bad "bad flag ($pat): rc $rc: $out"
+}
+expect2cli "--slurm-time: '90m' is not a Slurm time limit" --emit slurm --slurm-time=90m
+expect2cli "--slurm-mem: '0' is not a Slurm memory size" --emit slurm --slurm-mem=0
+expect2cli "--slurm-account: 'a;b' must be a Slurm name" --emit slurm --slurm-account='a;b'
+expect2cli "--slurm-directive: 'qos=long' must be one sbatch option" --emit slurm --slurm-directive=qos=long
+expect2cli "--slurm-*: these set the scheduler's requests: give --emit slurm" --slurm-time=10
+expect2cli "--slurm-*: these set the scheduler's requests: give --emit slurm" --emit parallel --slurm-mem=4G
+expect2cli "slurm.signal_lead_s (or --slurm-signal-lead): 120 s must be shorter than the time limit slurm.time = 2 (120 s)" \
+  --emit slurm --slurm-time=2
+expect2cli "--slurm-max-requeues" --emit slurm --slurm-max-requeues=-1
 finish
