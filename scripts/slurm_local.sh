@@ -18,6 +18,7 @@ root=$(pwd)
 keep=0; [ "${1:-}" = --keep ] && keep=1
 d=${SLURM_LOCAL_DIR:-/tmp/hopper-slurm}
 hopper=$(realpath -m "${HOPPER:-build/hopper}")
+export HOPPER=$hopper  # absolute: submit.sh is run from another folder
 [ -x "$hopper" ] || { echo "slurm_local: FAIL: no hopper binary at $hopper (HOPPER=path)"; exit 1; }
 [ "$(id -u)" = 0 ] || { echo "slurm_local: FAIL: needs root (it starts munged, slurmctld, slurmd)"; exit 1; }
 

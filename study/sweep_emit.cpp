@@ -100,6 +100,7 @@ std::string work_prologue(const std::string& exe) {
       "# HOPPER: the hopper binary (default: the one that wrote these files; its checkpoints resume in it).\n"
       "export HOPPER_WORK=${{HOPPER_WORK:-$(cd \"$(dirname \"$0\")\" && pwd)}}\n"
       "export HOPPER=${{HOPPER:-{0}}}\n"
+      "case $HOPPER in /*) ;; */*) HOPPER=$PWD/$HOPPER ;; esac  # a relative path: from where this was typed\n"
       "command -v \"$HOPPER\" > /dev/null || {{ echo \"$0: no hopper binary at $HOPPER: set HOPPER=path/to/hopper\" >&2; "
       "exit 2; }}\n"
       "cd \"$HOPPER_WORK\"\n",
