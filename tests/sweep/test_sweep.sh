@@ -97,6 +97,11 @@ for d in outlet_mm-12 outlet_mm-14 outlet_mm-16; do
   $py tests/sweep/same_results.py "$tmp/s1/$d/results.json" "$tmp/sl/$d/results.json" || bad "moved Slurm sweep: $d"
 done
 ok
+# Submitted again, with HOPPER relative to where submit.sh is typed: every run is skipped.
+before=$(stat -c %Y "$tmp/sl/outlet_mm-12/results.json")
+(cd "$(dirname "$hopper")" && env STANDIN_DIR="$tmp/standin" PATH="$root/tests/sweep/standin:$PATH" \
+  HOPPER="./$(basename "$hopper")" bash "$tmp/sl/submit.sh") > "$tmp/sl_again.log" 2>&1 && ok || { bad "relative HOPPER"; tail -3 "$tmp/sl_again.log"; }
+[ "$(stat -c %Y "$tmp/sl/outlet_mm-12/results.json")" = "$before" ] && ok || bad "a finished run was rerun by Slurm"
 HOPPER=/nonexistent/hopper bash "$tmp/sl/submit.sh" > "$tmp/nohopper.log" 2>&1
 [ $? = 2 ] && grep -q "no hopper binary at /nonexistent/hopper: set HOPPER" "$tmp/nohopper.log" && ok || bad "HOPPER not checked"
 # 4c. The time limit: TERM every 2 s (the stand-in's limit), checkpoint, requeue, resume. At most
