@@ -1,6 +1,6 @@
 // What differs between two runs' provenance, one line per difference, shown before the
 // verdict so a reader sees at once why two results may differ: every key of the resolved
-// scenes (results.json scene.resolved_toml, flattened to "table.key") whose value differs
+// scenes (results.json scene.resolved_toml, flattened to "table.key" by core/scene_diff) whose value differs
 // ("material.friction: 0.5 vs 0.495"; "(absent)" where one side has no such key), then the
 // engine, seed, thread count and build when they differ. Equal provenance gives no lines.
 #pragma once
@@ -10,10 +10,6 @@
 #include "io/results_record.hpp"
 
 namespace hopper {
-
-// The flattened keys of a resolved scene (TOML text): "table.key" -> the value as TOML
-// writes it. Unparsable text yields one key, "(scene)", holding the problem.
-std::vector<std::pair<std::string, std::string>> flatten_scene(const std::string& resolved_toml);
 
 std::vector<std::string> provenance_differences(const Results& a, const Results& b);
 

@@ -139,6 +139,22 @@ struct Scene {
     double xmin_m, xmax_m, ymin_m, ymax_m;
   } domain;
 
+  // A documented reduction of another scene file (its [reduction] table, docs/scene.md):
+  // what it changes against that file and the bias measured for it, so that every run of
+  // it says so (run/reduction_note.hpp). Not part of the canonical TOML: the physics is the
+  // keys, and the scene hash of a reduced file equals that of the full file with the same
+  // keys set by --set.
+  struct Reduction {
+    std::string of;                      // the full scene file, as resolved from the reducing file
+    std::vector<std::string> changed_keys;  // "fill.fill_height_mm", ...: this file against `of`
+    std::vector<std::string> changes;    // "fill.fill_height_mm: 425 -> 175", one per changed key
+    TargetQuantity quantity;             // what the bias was measured on
+    double bias_lo_pct, bias_hi_pct;     // measured against `of`: 100 (reduced - full) / full
+    std::string measured, source;        // how it was measured; where it is documented
+    std::vector<std::string> overridden; // changed keys that --set changed again (the bias may not apply)
+  };
+  std::optional<Reduction> reduction;
+
   std::vector<Segment> walls;      // explicit walls, in addition to the hopper's
   std::vector<GrainInit> grains_init;  // explicit grains (inline or CSV)
   std::string grains_csv;          // path as given, for results

@@ -2,8 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <cstdlib>
+#include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "scene_diff.hpp"
 #include "scene_params.hpp"
 
 namespace hopper {
@@ -210,6 +212,49 @@ std::string file_key(const std::filesystem::path& p) {
   return ec ? std::filesystem::absolute(p).lexically_normal().string() : k.string();
 }
 
+// [reduction]: the scene reduces another file (`of`) by a measured bias; `of` is read and
+// compared once the whole file is applied (scene_from_table).
+void read_reduction(Scene& s, const toml::node& node, const std::string& file, const std::filesystem::path& dir) {
+  const toml::table* t = node.as_table();
+  if (!t) fail(file, "reduction", "expected a table: [reduction]");
+  check_keys(*t, {"of", "quantity", "bias_pct", "measured", "source"}, file, "reduction");
+  const auto text = [&](const char* k, bool required) {
+    const toml::node* n = t->get(k);
+    if (!n) {
+      if (required) fail(file, fmt::format("reduction.{}", k), "missing");
+      return std::string();
+    }
+    if (!n->is_string() || n->value<std::string>()->empty())
+      fail(file, fmt::format("reduction.{}", k), "expected a non-empty string");
+    return n->value<std::string>().value();
+  };
+  Scene::Reduction r{};
+  r.of = (dir / text("of", true)).lexically_normal().string();
+  r.source = text("source", true);
+  r.measured = text("measured", false);
+  const ParamSpec& q = *find_param("run", "target_quantity");
+  r.quantity = TargetQuantity::outlet_flow_rate;
+  if (const std::string name = text("quantity", false); !name.empty()) {
+    const int i = choice_index(q, name);
+    if (i < 0) fail(file, "reduction.quantity", fmt::format("'{}' is not {}", name, range_text(q)));
+    r.quantity = static_cast<TargetQuantity>(i);
+  }
+  // The measured range of the bias, in % of the full setting's value: [lo, hi], or one number.
+  const toml::node* b = t->get("bias_pct");
+  if (!b) fail(file, "reduction.bias_pct", "missing (the measured bias in %: [lo, hi] or one number)");
+  std::vector<double> v;
+  if (const toml::array* a = b->as_array())
+    for (const auto& e : *a) v.push_back(checked_number(e, file, "reduction.bias_pct"));
+  else
+    v.push_back(checked_number(*b, file, "reduction.bias_pct"));
+  if (v.empty() || v.size() > 2) fail(file, "reduction.bias_pct", "expected one number or two: [lo, hi]");
+  for (double x : v)
+    if (!std::isfinite(x) || x <= -100 || x > 1000)
+      fail(file, "reduction.bias_pct", fmt::format("{:g} is out of range: allowed (-100, 1000] %", x));
+  r.bias_lo_pct = std::min(v.front(), v.back()), r.bias_hi_pct = std::max(v.front(), v.back());
+  s.reduction = r;
+}
+
 void apply_table(Scene& s, const toml::table& root, const std::string& file, const std::filesystem::path& dir,
                  ExtendsChain& chain) {
   if (auto ext = root.get("extends")) {
@@ -236,6 +281,10 @@ void apply_table(Scene& s, const toml::table& root, const std::string& file, con
   for (auto&& [sec, node] : root) {
     const std::string section(sec.str());
     if (section == "extends") continue;
+    if (section == "reduction") {
+      read_reduction(s, node, file, dir);
+      continue;
+    }
     if (section == "wall" || section == "grain") {
       auto* arr = node.as_array();
       if (!arr) fail(file, section, "expected an array of tables: [[" + section + "]]");
@@ -303,13 +352,42 @@ void apply_override(Scene& s, const std::string& ov) {
   apply_value(s, *p, *t.get("v"), "--set");
 }
 
-Scene scene_from_table(const toml::table& root, const std::string& name,
-                       const std::vector<std::string>& overrides) {
+Scene read_scene_file(const std::string& path, const std::vector<std::string>& overrides, bool reduction_base);
+
+// A reduction's full setting, read as a scene of its own; what the reduced file (before
+// any --set) changes against it.
+void resolve_reduction(Scene& s) {
+  Scene::Reduction& r = *s.reduction;
+  const std::string said = fmt::format("reduction.of = \"{}\"", r.of);
+  if (file_key(r.of) == file_key(s.source)) fail(s.source, said, "a scene cannot be a reduction of itself");
+  const Scene full = [&] {
+    try {
+      return read_scene_file(r.of, {}, true);
+    } catch (const SceneError& e) {
+      fail(s.source, said, e.what());
+    }
+  }();
+  const auto d = scene_differences(full, s);
+  if (d.empty()) fail(s.source, said, "reduces nothing: every parameter equals the full setting's");
+  for (const auto& x : d) r.changed_keys.push_back(x.key), r.changes.push_back(changes_text({x}));
+}
+
+Scene scene_from_table(const toml::table& root, const std::string& name, const std::vector<std::string>& overrides,
+                       bool reduction_base = false) {
   Scene s = default_scene();
   s.source = name;
   ExtendsChain chain{{name}, {file_key(name)}};
   apply_table(s, root, name, std::filesystem::path(name).parent_path(), chain);
+  if (s.reduction && reduction_base)  // the bias is measured against the full setting, not another reduction
+    fail(name, "reduction", "the full setting of a reduction may not itself be a reduction");
+  if (s.reduction) resolve_reduction(s);
+  const Scene file_scene = s;
   for (const auto& ov : overrides) apply_override(s, ov);
+  if (s.reduction && !overrides.empty()) {
+    const auto& keys = s.reduction->changed_keys;
+    for (const auto& d : scene_differences(file_scene, s))
+      if (std::find(keys.begin(), keys.end(), d.key) != keys.end()) s.reduction->overridden.push_back(d.key);
+  }
   validate_scene(s);
   return s;
 }
@@ -331,13 +409,19 @@ Scene parse_scene(const std::string& text, const std::string& name, const std::v
   return scene_from_table(parse_toml(text, name), name, overrides);
 }
 
-Scene read_scene(const std::string& path, const std::vector<std::string>& overrides) {
+namespace {
+Scene read_scene_file(const std::string& path, const std::vector<std::string>& overrides, bool reduction_base) {
   const FileText ft = slurp(path, "scene file");
   if (!ft.error.empty()) throw SceneError(fmt::format("{}: {}", path, ft.error));
   const toml::table root = parse_toml(ft.text, path);
-  Scene s = scene_from_table(root, path, overrides);
+  Scene s = scene_from_table(root, path, overrides, reduction_base);
   if (root.empty()) note_sets_nothing(path);
   return s;
+}
+}  // namespace
+
+Scene read_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  return read_scene_file(path, overrides, false);
 }
 
 void validate_scene(const Scene& s) {

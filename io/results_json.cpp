@@ -64,6 +64,27 @@ Measurement measurement_from_json(const json& j) {
   return m;
 }
 
+json to_json(const ReductionInfo& r) {
+  return {{"of", r.of},
+          {"changes", r.changes},
+          {"quantity", r.quantity},
+          {"bias_pct", {num(r.bias_lo_pct), num(r.bias_hi_pct)}},
+          {"measured", r.measured},
+          {"source", r.source},
+          {"overridden", r.overridden}};
+}
+
+ReductionInfo reduction_from_json(const json& j) {
+  ReductionInfo r;
+  r.of = j.at("of"), r.quantity = j.at("quantity"), r.source = j.at("source");
+  r.changes = j.at("changes").get<std::vector<std::string>>();
+  const auto& b = j.at("bias_pct");
+  r.bias_lo_pct = get_num(b.at(0)), r.bias_hi_pct = get_num(b.at(1));
+  r.measured = j.value("measured", "");
+  r.overridden = j.value("overridden", std::vector<std::string>{});
+  return r;
+}
+
 json to_json(const FillInfo& f) {
   return {{"grains_small", f.n_small},           {"grains_big", f.n_big},
           {"mass_fraction_big", f.mass_fraction_big}, {"pour_time_s", f.pour_time_s},
@@ -152,6 +173,7 @@ json to_json(const Results& r) {
                 {"sha256", r.scene.sha256},
                 {"fill_hash", r.scene.fill_hash},
                 {"resolved_toml", r.scene.resolved_toml}};
+  if (r.reduction) j["reduction"] = to_json(*r.reduction);
   json d = json::object();
   for (const auto& q : r.derived) d[q.name] = {{"value", num(q.value)}, {"unit", q.unit}};
   j["derived"] = d;
@@ -188,6 +210,7 @@ Results results_from_json(const json& j, const std::string& where) {
     r.seed = j.at("seed"), r.threads = j.at("threads");
     const auto& sc = j.at("scene");
     r.scene = {sc.at("source"), sc.at("kind"), sc.at("sha256"), sc.value("fill_hash", ""), sc.at("resolved_toml")};
+    if (j.contains("reduction")) r.reduction = reduction_from_json(j["reduction"]);
     for (const auto& [k, v] : j.at("derived").items()) r.derived.push_back({k, get_num(v.at("value")), v.at("unit")});
     r.hopper = r.scene.kind == "hopper";
     if (r.hopper && j.contains("fill")) r.fill = fill_from_json(j["fill"]);

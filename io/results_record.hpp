@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -59,6 +60,17 @@ struct SceneInfo {
   std::string source, kind, sha256, fill_hash, resolved_toml;
 };
 
+// A run of a documented reduction of another scene (core/scene.hpp Scene::Reduction): what
+// it reduces and the bias measured for it, so that its numbers are read beside that bias.
+struct ReductionInfo {
+  std::string of;                       // the full scene file
+  std::vector<std::string> changes;     // "fill.fill_height_mm: 425 -> 175", the file against `of`
+  std::string quantity;                 // "outlet_flow.flow_rate"
+  double bias_lo_pct = NAN, bias_hi_pct = NAN;  // 100 (reduced - full) / full, measured
+  std::string measured, source;
+  std::vector<std::string> overridden;  // reduced keys this run's --set changed again
+};
+
 struct DerivedValue {
   std::string name;
   double value = 0;
@@ -77,6 +89,7 @@ struct Results {
   std::int64_t seed = 0;
   int threads = 1;
   SceneInfo scene;
+  std::optional<ReductionInfo> reduction;  // written only for a reduced scene
   std::vector<DerivedValue> derived;
   bool hopper = true;  // a hopper scene (fill, outlet) or a free one
   std::size_t grains = 0;

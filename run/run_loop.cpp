@@ -15,6 +15,7 @@
 #include "measure/observers.hpp"
 #include "run/pour.hpp"
 #include "run/progress.hpp"
+#include "run/reduction_note.hpp"
 #include "run/run.hpp"
 #include "run/snapshot_files.hpp"
 #include "version.hpp"
@@ -206,6 +207,7 @@ Results results_header(const Scene& s, std::string_view engine, int threads) {
   const std::string canon = canonical_toml(s);
   r.hopper = s.kind == SceneKind::hopper;
   r.scene = {s.source, r.hopper ? "hopper" : "free", sha256_hex(canon), fill_hash(s, engine), canon};
+  if (s.reduction) r.reduction = reduction_info(*s.reduction);
   for (const auto& q : derived_quantities(s)) r.derived.push_back({q.name, q.value, q.unit});
   return r;
 }
