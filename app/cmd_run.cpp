@@ -13,6 +13,7 @@
 #include "io/results_json.hpp"
 #include "run/derived.hpp"
 #include "run/engines.hpp"
+#include "run/reduction_note.hpp"
 #include "run/run.hpp"
 
 namespace hopper {
@@ -22,19 +23,28 @@ struct RunArgs : SceneArgs {
   bool resume = false, pile_any_fill = false, no_snapshots = false;
 };
 
-// The line a finished run ends with.
-void print_summary(const Scene& s, const Results& r, const std::string& out, bool fill_only) {
+// The line a finished run ends with: the scene file and the overrides that make this run
+// differ from it, what it measured; for a documented reduction, a second line with the
+// measured bias beside this run's error bar.
+void print_summary(const Scene& s, const Results& r, const std::string& out, bool fill_only, const std::string& ov) {
+  const std::string what = ov.empty() ? s.source : fmt::format("{} (--set {})", s.source, ov);
   if (fill_only) {
-    fmt::print("{}: {} grains, pile written to {}/pile.bin (bulk packing {:.4f})\n", s.source, r.grains, out,
+    fmt::print("{}: {} grains, pile written to {}/pile.bin (bulk packing {:.4f})\n", what, r.grains, out,
                r.bulk_packing());
   } else if (s.kind == SceneKind::hopper) {
     const std::string flow = flow_verdict(s, r);
     fmt::print("{}: {} grains, {}, bulk packing {:.4f}, {:.3g} particle-steps/s; results in {}/results.json\n",
-               s.source, r.grains, flow, r.bulk_packing(), r.timing.particle_steps_per_s, out);
+               what, r.grains, flow, r.bulk_packing(), r.timing.particle_steps_per_s, out);
+    if (r.reduction) fmt::print("{}: {}\n", s.source, reduction_beside_error(r));
   } else {
-    fmt::print("{}: {} grains, {} steps, {:.3g} particle-steps/s; results in {}/results.json\n", s.source, r.grains,
+    fmt::print("{}: {} grains, {} steps, {:.3g} particle-steps/s; results in {}/results.json\n", what, r.grains,
                r.timing.steps, r.timing.particle_steps_per_s, out);
   }
+}
+
+// A documented reduction says so before any work (stderr, like every note).
+void note_reduction(const Scene& s) {
+  if (s.reduction) fmt::print(stderr, "note: {}: {}\n", s.source, reduction_line(reduction_info(*s.reduction)));
 }
 
 int cmd_run(const RunArgs& c, bool fill_only) {
@@ -43,6 +53,7 @@ int cmd_run(const RunArgs& c, bool fill_only) {
   const auto* stop = stop_on_signals();
   const Scene s = load_scene(c);
   require_stable(s);
+  note_reduction(s);
   if (fill_only && s.kind != SceneKind::hopper) throw SceneError(s.source + ": scene.kind: fill needs a hopper scene");
   if (!c.pile.empty() && s.kind != SceneKind::hopper)
     throw SceneError("--pile: a free scene starts from its grains ([[grain]] or scene.grains_csv), not from a pile");
@@ -64,17 +75,48 @@ int cmd_run(const RunArgs& c, bool fill_only) {
   const Results r = run_scene(s, *sim, opt).results;
   write_results(out + (fill_only ? "/fill.json" : "/results.json"), r);
   std::filesystem::remove(out + "/checkpoint.bin");  // the run is complete
-  print_summary(s, r, out, fill_only);
+  print_summary(s, r, out, fill_only, override_changes(c, s));
   return 0;
+}
+
+// The cost of a run at the cap, and for an adaptive run (run.target_rel_error) where it
+// is expected to stop (run/derived.hpp expected_stop: an estimate, labelled so).
+void print_cost(const Scene& s, const std::vector<Derived>& derived) {
+  const auto value = [&](std::string_view name) -> double {
+    for (const auto& d : derived)
+      if (d.name == name) return d.value;
+    return NAN;
+  };
+  const double cap = value("estimated_wall_s_1_thread");
+  const bool adaptive = s.kind == SceneKind::hopper && s.run.target_rel_error > 0;
+  fmt::print("  cost on 1 thread at {:.2g} particle-steps/s: {:.3g} s{}\n", kParticleStepsPerS, cap,
+             adaptive ? fmt::format(" at the cap (run.duration_s = {:g} s measured)", s.run.duration_s) : "");
+  if (!adaptive) return;
+  const TargetSeries& q = target_series(s.run.target_quantity);
+  const std::string target = fmt::format("run.target_rel_error = {:g} on {}.{}", s.run.target_rel_error, q.observer,
+                                         q.series);
+  const ExpectedStop e = expected_stop(s);
+  if (!std::isfinite(e.measured_s)) {
+    fmt::print("  adaptive stop ({}): no estimate of when for this quantity; the cap bounds the cost\n", target);
+    return;
+  }
+  fmt::print("  adaptive stop ({}): expected after about {:.2g} s measured, {:.3g} s on 1 thread (estimate: "
+             "relative error {:g}/sqrt(grains out) at {:.0f} grains/s from Beverloo, docs/physics.md \"Expected "
+             "stop\")\n",
+             target, e.measured_s, value("expected_wall_s_1_thread"), kExpectedFano, e.grains_per_s);
 }
 
 int cmd_check(const SceneArgs& c) {
   const Scene s = load_scene(c);
   const auto st = stability(s);
   fmt::print("{}: valid ({} scene)\n", s.source, s.kind == SceneKind::hopper ? "hopper" : "free");
-  for (const auto& d : derived_quantities(s))
+  const auto derived = derived_quantities(s);
+  for (const auto& d : derived)
     fmt::print("  {:<28} {:>14.6g} {:<6} {}\n", d.name, d.value, d.unit, d.doc);
   fmt::print("  stability limit set by {}\n", st.limiting);
+  print_cost(s, derived);
+  if (const std::string ov = override_changes(c, s); !ov.empty()) fmt::print("  --set changes {}\n", ov);
+  if (s.reduction) fmt::print("  {}\n", reduction_line(reduction_info(*s.reduction)));
   if (!st.ok) {
     fmt::print(stderr, "{}\n", st.message);
     return s.time.allow_unstable ? 0 : 2;

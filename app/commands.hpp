@@ -33,6 +33,9 @@ struct SceneArgs {
 void add_scene_options(CLI::App* sub, SceneArgs& a, bool runs);
 std::vector<std::string> overrides(const SceneArgs& a);  // --set, then --seed as scene.seed
 Scene load_scene(const SceneArgs& a);
+// What the overrides change in `s` against its scene file alone ("hopper.outlet_mm: 30 -> 20,
+// scene.seed: 1 -> 3"; "" when they change nothing).
+std::string override_changes(const SceneArgs& a, const Scene& s);
 
 // An input file named on the command line must be readable before any work starts.
 // `option` opens the message: "--pile" for "--pile X: no such file", "--resume:" for a file

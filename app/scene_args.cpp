@@ -6,6 +6,7 @@
 #include "app/commands.hpp"
 #include "app/input_checks.hpp"
 #include "core/cpu_budget.hpp"
+#include "core/scene_diff.hpp"
 #include "core/scene_params.hpp"
 #include "core/scene_reader.hpp"
 #include "run/engines.hpp"
@@ -50,6 +51,11 @@ std::vector<std::string> overrides(const SceneArgs& a) {
 }
 
 Scene load_scene(const SceneArgs& a) { return read_scene(a.scene_path, overrides(a)); }
+
+std::string override_changes(const SceneArgs& a, const Scene& s) {
+  if (overrides(a).empty()) return "";
+  return changes_text(scene_differences(read_scene(a.scene_path), s));
+}
 
 void require_readable(const std::string& option, const std::string& path, std::string_view noun,
                       std::string_view missing) {

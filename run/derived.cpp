@@ -1,9 +1,11 @@
 #include "run/derived.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/material.hpp"
 #include "core/rng.hpp"
+#include "measure/beverloo_fit.hpp"
 #include "run/mixture.hpp"
 
 namespace hopper {
@@ -41,17 +43,51 @@ std::vector<Derived> derived_quantities(const Scene& s) {
     // Pour + settle: about the free-fall time over the hopper height per 40 % band, and as much again to settle.
     const double fall = std::sqrt(2 * 0.4 * s.hopper.height_m / gs);
     const double sim_t = 2.0 * fall / 0.4 * 0.5 + s.run.transient_s + s.run.duration_s;
-    d.push_back({"estimated_simulated_time", sim_t, "s", "pour + settle (estimate) + transient + measured"});
+    const bool adaptive = s.run.target_rel_error > 0;
+    d.push_back({"estimated_simulated_time", sim_t, "s",
+                 adaptive ? "pour + settle (estimate) + transient + measured up to the cap run.duration_s"
+                          : "pour + settle (estimate) + transient + measured"});
     particle_steps = n * sim_t / s.time.dt_s;
     d.push_back({"estimated_particle_steps", particle_steps, "", "grains x steps, whole protocol"});
+    if (adaptive) {
+      const ExpectedStop e = expected_stop(s);
+      if (std::isfinite(e.measured_s)) {
+        const double t = sim_t - s.run.duration_s + e.measured_s;
+        d.push_back({"expected_outflow", e.grains_per_s, "1/s", "grains per second, 2D Beverloo (estimate)"});
+        d.push_back({"expected_measured_time", e.measured_s, "s", "adaptive stop on the target error (estimate)"});
+        d.push_back({"expected_wall_s_1_thread", n * t / s.time.dt_s / kParticleStepsPerS, "s",
+                     "to the expected stop, at 3e7 particle-steps/s (estimate)"});
+      }
+    }
   } else {
     particle_steps = n * s.run.duration_s / s.time.dt_s;
     d.push_back({"estimated_particle_steps", particle_steps, "", "grains x steps"});
   }
   d.push_back({"grains", n, "", "grains in the scene"});
-  // 3e7 particle-steps/s per thread: the default scene measured on the development machine (README).
-  d.push_back({"estimated_wall_s_1_thread", particle_steps / 3e7, "s", "at 3e7 particle-steps/s"});
+  d.push_back({"estimated_wall_s_1_thread", particle_steps / kParticleStepsPerS, "s",
+               s.run.target_rel_error > 0 ? "at the cap, at 3e7 particle-steps/s" : "at 3e7 particle-steps/s"});
   return d;
+}
+
+ExpectedStop expected_stop(const Scene& s) {
+  ExpectedStop e;
+  const TargetQuantity q = s.run.target_quantity;
+  if (s.kind != SceneKind::hopper || !(s.run.target_rel_error > 0) ||
+      (q != TargetQuantity::outlet_flow_rate && q != TargetQuantity::key_area_flow_rate))
+    return e;
+  Rng rng(s.seed);
+  const auto plan = plan_mixture(s, rng);
+  const auto c = count_poured(plan, std::size_t(plan.estimated_count));
+  const double a_small = M_PI * s.small_radius() * s.small_radius();
+  const double a_big = a_small * s.grains.size_ratio * s.grains.size_ratio;
+  const double count = double(c.n_small + c.n_big);
+  const double a_mean = count > 0 ? (double(c.n_small) * a_small + double(c.n_big) * a_big) / count : a_small;
+  const double d_m = mass_mean_diameter(s.grains.big_mass_fraction, s.grains.small_diameter_m, s.big_diameter());
+  const double open = s.hopper.outlet_m - kExpectedBeverlooK * d_m;
+  e.grains_per_s = open > 0 ? kExpectedBeverlooC * std::sqrt(s.gravity.effective()) * std::pow(open, 1.5) / a_mean : 0;
+  const double t = e.grains_per_s > 0 ? std::pow(kExpectedFano / s.run.target_rel_error, 2) / e.grains_per_s : HUGE_VAL;
+  e.measured_s = std::clamp(t, std::min(s.run.min_duration_s, s.run.duration_s), s.run.duration_s);
+  return e;
 }
 
 }  // namespace hopper

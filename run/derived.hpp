@@ -1,5 +1,6 @@
 // Quantities derived from a scene, listed once for `hopper check` and the results file.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -15,5 +16,24 @@ struct Derived {
 };
 
 std::vector<Derived> derived_quantities(const Scene& s);
+
+// Particle-steps per second on one thread: the default scene measured on the development
+// machine (README), for the cost estimates.
+inline constexpr double kParticleStepsPerS = 3e7;
+
+// When an adaptive run (run.target_rel_error > 0) is expected to stop, an estimate for
+// `hopper check` (physics.md §5, "Expected stop"). Assumed: a flow rate's block-averaged
+// relative error is F / sqrt(N), N the grains out in the measured time (a counting error:
+// it falls as 1/sqrt(T)), F = 0.5, the validation campaign's median (its runs: 0.24-0.86);
+// the rate of grains from the 2D Beverloo law, area per second C sqrt(g*) (D - k d_m)^{3/2}
+// over the mean grain area, with C = 1.0 and k = 2.1 (the campaign's fits: C 0.93-1.05 in
+// grain area, k 1.9-2.3). The stop lies in [run.min_duration_s, run.duration_s]: no flow
+// (D <= k d_m) gives the cap. Only the flow rates have this model: NaN for phi and v_n.
+inline constexpr double kExpectedFano = 0.5, kExpectedBeverlooC = 1.0, kExpectedBeverlooK = 2.1;
+struct ExpectedStop {
+  double grains_per_s = NAN;  // expected outflow
+  double measured_s = NAN;    // expected measured time at the stop
+};
+ExpectedStop expected_stop(const Scene& s);
 
 }  // namespace hopper
