@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/input_error.hpp"
 #include "io/atomic_file.hpp"
@@ -37,7 +38,46 @@ json row_json(const SweepTableRow& r) {
           {"critical_height_mm", json_number(r.critical_height_mm)},
           {"critical_height_err_mm", json_number(r.critical_height_err_mm)},
           {"bulk_packing", json_number(r.bulk_packing)},
-          {"wall_s", json_number(r.wall_s)}};
+          {"wall_s", json_number(r.wall_s)},
+          {"critical_height_kind", r.critical_height_kind},
+          {"missing", r.missing}};
+}
+
+// A CSV cell: empty for an absent number (its reason is in the `missing` column).
+std::string csv_num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); }
+
+// A CSV text cell, quoted when it holds a comma, a quote or a line break (RFC 4180).
+std::string csv_text(const std::string& v) {
+  if (v.find_first_of(",\"\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string missing_text(const SweepTableRow& r) {
+  std::string out;
+  for (const auto& [k, why] : r.missing) out += fmt::format("{}{}: {}", out.empty() ? "" : "; ", k, why);
+  return out;
+}
+
+// A Markdown number cell: the value, or why there is none.
+std::string md_cell(const SweepTableRow& r, const char* key, double v, const char* f) {
+  if (std::isfinite(v)) return fmt::format(fmt::runtime(f), v);
+  const auto m = r.missing.find(key);
+  return m == r.missing.end() ? std::string("-") : "- (" + m->second + ")";
+}
+
+std::string md_estimate(const SweepTableRow& r, const char* key, const char* err_key, double v, double e) {
+  if (!std::isfinite(v)) return md_cell(r, key, v, "");
+  if (std::isfinite(e)) return fmt::format("{:.1f} +- {:.1f}", v, e);
+  return fmt::format("{:.1f} {}", v, md_cell(r, err_key, e, ""));
+}
+
+// H_c: a lower bound as ">= 147.5", never "+- 0".
+std::string md_critical_height(const SweepTableRow& r) {
+  if (r.critical_height_kind == "lower_bound" && std::isfinite(r.critical_height_mm))
+    return fmt::format(">= {:.1f}", r.critical_height_mm);
+  return md_estimate(r, "critical_height_mm", "critical_height_err_mm", r.critical_height_mm, r.critical_height_err_mm);
 }
 
 double num_at(const json& r, const char* k) { return r.contains(k) ? number_or_nan(r[k]) : NAN; }
@@ -59,13 +99,14 @@ std::string sweep_table_csv(const std::vector<SweepTableRow>& rows) {
   std::string csv =
       "name,engine,ok,outlet_mm,big_mass_fraction,size_ratio,seed,flow_mS_per_s,flow_err,steady,clogged,"
       "key_area_flow_mS_per_s,key_area_flow_err,key_area_packing,key_area_vn_m_s,critical_height_mm,"
-      "critical_height_err_mm,bulk_packing,wall_s,dir\n";
+      "critical_height_err_mm,critical_height_kind,bulk_packing,wall_s,dir,missing\n";
   for (const auto& r : rows)
-    csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-                       "{:.6g},{}\n",
-                       r.name, r.engine, r.ok, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.seed, r.flow,
-                       r.flow_err, r.steady, r.clogged, r.key_area_flow, r.key_area_flow_err, r.key_area_packing,
-                       r.key_area_vn, r.critical_height_mm, r.critical_height_err_mm, r.bulk_packing, r.wall_s, r.dir);
+    csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_text(r.name),
+                       r.engine, r.ok, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.seed, csv_num(r.flow),
+                       csv_num(r.flow_err), r.steady, r.clogged, csv_num(r.key_area_flow), csv_num(r.key_area_flow_err),
+                       csv_num(r.key_area_packing), csv_num(r.key_area_vn), csv_num(r.critical_height_mm),
+                       csv_num(r.critical_height_err_mm), r.critical_height_kind, csv_num(r.bulk_packing),
+                       csv_num(r.wall_s), csv_text(r.dir), csv_text(missing_text(r)));
   return csv;
 }
 
@@ -73,10 +114,13 @@ std::string sweep_table_markdown(const std::vector<SweepTableRow>& rows, const s
   std::string md = "| run | engine | D (mm) | X_B | gamma | Q (m_S/s) | steady | key-area Q | phi_key | H_c (mm) |\n"
                    "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& r : rows)
-    md += r.ok ? fmt::format("| {} | {} | {:g} | {:g} | {:g} | {:.1f} +- {:.1f} | {} | {:.1f} +- {:.1f} | {:.3f} | {:.1f} |\n",
-                             r.name, r.engine, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.flow, r.flow_err,
-                             r.clogged ? "CLOGGED" : r.steady ? "yes" : "no", r.key_area_flow, r.key_area_flow_err,
-                             r.key_area_packing, r.critical_height_mm)
+    md += r.ok ? fmt::format("| {} | {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} |\n", r.name, r.engine,
+                             r.outlet_mm, r.big_mass_fraction, r.size_ratio,
+                             md_estimate(r, "flow_mS_per_s", "flow_err", r.flow, r.flow_err),
+                             r.clogged ? "CLOGGED" : r.steady ? "yes" : "no",
+                             md_estimate(r, "key_area_flow_mS_per_s", "key_area_flow_err", r.key_area_flow,
+                                         r.key_area_flow_err),
+                             md_cell(r, "key_area_packing", r.key_area_packing, "{:.3f}"), md_critical_height(r))
                : fmt::format("| {} | {} | {:g} | {:g} | {:g} | not done: {} | | | | |\n", r.name, r.engine,
                              r.outlet_mm, r.big_mass_fraction, r.size_ratio,
                              r.error.empty() ? "no results" : r.error.substr(0, 80));
@@ -175,6 +219,8 @@ std::vector<SweepTableRow> read_sweep_table(const std::string& path) {
       w.critical_height_mm = num_at(r, "critical_height_mm");
       w.critical_height_err_mm = num_at(r, "critical_height_err_mm");
       w.bulk_packing = num_at(r, "bulk_packing"), w.wall_s = num_at(r, "wall_s");
+      w.critical_height_kind = r.value("critical_height_kind", "");
+      w.missing = r.value("missing", std::map<std::string, std::string>{});
     } catch (const json::exception& e) {
       throw InputError(fmt::format("{}: row {} ({}): {}", file.string(), i, w.name, e.what()));
     }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,13 @@ struct SweepTableRow {
   bool steady = false, clogged = false;
   double key_area_flow = NAN, key_area_flow_err = NAN, key_area_packing = NAN, key_area_vn = NAN;
   double critical_height_mm = NAN, critical_height_err_mm = NAN, bulk_packing = NAN, wall_s = NAN;
+  // What critical_height_mm is (measure/columns.hpp): crossing, lower_bound (H_c >= the
+  // value, no error bar), uniform, none; "" when not known (a table of older results).
+  std::string critical_height_kind;
+  // Why a number of a done row is absent, by its JSON key ("critical_height_mm": "needs
+  // columns B and E inside the hopper"): JSON null + this reason, CSV an empty cell + the
+  // `missing` column, Markdown the reason in the cell. A row not done has no numbers: `error`.
+  std::map<std::string, std::string> missing;
 };
 
 // A Beverloo group as table.md lists it: a fit, or why it failed.

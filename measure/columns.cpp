@@ -156,12 +156,30 @@ void Columns::write(Measurement& m) const {
       for (double x : per_block) s2 += (x - mean) * (x - mean);
       hc_err = std::sqrt(s2 / double(per_block.size() - 1) / double(per_block.size()));
     }
-  } else if (!used_[kB] || !used_[kE]) {
-    m.extra["critical_height_note"] = "needs columns B and E inside the hopper";
+  }
+  // What the number is: a crossing, a lower bound (no error bar: every block is at the top
+  // too, and 0 would read as exact), E and B alike down to the baffles, or none and why.
+  std::string kind = "crossing", note;
+  if (!used_[kB] || !used_[kE]) {
+    kind = "none", note = "needs columns B and E inside the hopper";
+  } else if (table_.empty()) {
+    kind = "none", note = "no measured sample";
+  } else if (!std::isfinite(hc)) {
+    kind = "none", note = "no cell where columns E and B both held grains";
+  } else if (at_top) {
+    kind = "lower_bound", hc_err = NAN;
+    note = fmt::format("E and B differ up to the top cell: H_c >= {:g} mm, a lower bound (taller columns, "
+                       "measure.column_height_mm, or a fuller pile find the crossing)", hc);
+  } else if (hc == 0) {
+    kind = "uniform", note = "E and B agree down to the baffles (H_c = 0)";
+  } else if (!std::isfinite(hc_err)) {
+    note = "fewer than 2 blocks gave an H_c: no error bar";
   }
   m.values["critical_height_mm"] = hc;
   m.values["critical_height_err_mm"] = hc_err;
   m.extra["critical_height_at_top"] = at_top;
+  m.extra["critical_height_kind"] = kind;
+  if (!note.empty()) m.extra["critical_height_note"] = note;
   std::vector<double> centres;
   for (double d : centre_m_) centres.push_back(d * 1e3);
   m.extra["centres_mm_from_axis"] = centres;

@@ -14,7 +14,10 @@
 // transition; H_c is where g crosses 0, interpolated linearly between that cell's centre and
 // the one above. Above H_c every cell satisfies |v_E - v_B| <= t |v_E|. If the top cell
 // already exceeds, H_c is the top cell's centre (a lower bound, flagged); if no cell
-// exceeds, H_c = 0. Error: H_c of each block's mean profiles, standard error over blocks.
+// exceeds, H_c = 0. Error: H_c of each block's mean profiles, standard error over blocks;
+// none for a lower bound. Written: values critical_height_mm, critical_height_err_mm; extra
+// critical_height_kind (crossing | lower_bound | uniform | none), critical_height_note (why,
+// for all but a crossing with its error bar), critical_height_at_top.
 #pragma once
 #include <string>
 #include <vector>

@@ -1,5 +1,7 @@
 #include "study/sweep_table.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -10,6 +12,42 @@
 
 namespace hopper {
 namespace {
+
+// Why an estimate of the results has no mean (or, `err`, no error bar).
+std::string estimate_gap(const Results& res, const std::string& meas, const std::string& key, bool err) {
+  const auto m = res.measurements.find(meas);
+  if (m == res.measurements.end()) return fmt::format("not measured (no {} measurement)", meas);
+  const auto e = m->second.estimates.find(key);
+  if (e == m->second.estimates.end()) return fmt::format("not measured ({} has no {})", meas, key);
+  if (!std::isfinite(e->second.mean)) return "no measured sample had one";
+  if (err && e->second.blocks < 2) return "fewer samples than blocks: no error bar";
+  return err ? "no error bar" : "not measured";
+}
+
+// H_c: its kind and the reason for an absent value or error bar (measure/columns.hpp);
+// results written before the kind existed say only critical_height_at_top.
+void critical_height(const Results& res, SweepTableRow& w) {
+  const auto m = res.measurements.find("columns");
+  if (m == res.measurements.end()) {
+    w.critical_height_kind = "none";
+    w.missing["critical_height_mm"] = "not measured (no columns measurement)";
+    return;
+  }
+  const auto& x = m->second.extra;
+  const std::string note = x.value("critical_height_note", "");
+  w.critical_height_kind = x.value("critical_height_kind", "");
+  if (w.critical_height_kind.empty())
+    w.critical_height_kind = x.value("critical_height_at_top", false) ? "lower_bound"
+                             : std::isfinite(w.critical_height_mm) ? "crossing" : "none";
+  if (w.critical_height_kind == "lower_bound") {
+    w.critical_height_err_mm = NAN;  // older results wrote 0: every block was at the top too
+    w.missing["critical_height_err_mm"] = "a lower bound: E and B differ up to the top cell";
+  }
+  if (!std::isfinite(w.critical_height_mm))
+    w.missing["critical_height_mm"] = note.empty() ? "no crossing found" : note;
+  else if (!std::isfinite(w.critical_height_err_mm) && !w.missing.count("critical_height_err_mm"))
+    w.missing["critical_height_err_mm"] = note.empty() ? "no error bar" : note;
+}
 
 SweepTableRow table_row(const SweepRun& r, const Scene& s, const std::string& out_dir) {
   SweepTableRow w;
@@ -28,6 +66,17 @@ SweepTableRow table_row(const SweepRun& r, const Scene& s, const std::string& ou
   w.critical_height_mm = res.value("columns", "critical_height_mm");
   w.critical_height_err_mm = res.value("columns", "critical_height_err_mm");
   w.bulk_packing = res.bulk_packing(), w.wall_s = res.timing.wall_s;
+  critical_height(res, w);
+  const auto gap = [&](const char* column, double v, const char* meas, const char* key, bool err) {
+    if (!std::isfinite(v)) w.missing[column] = estimate_gap(res, meas, key, err);
+  };
+  gap("flow_mS_per_s", w.flow, "outlet_flow", "flow_rate", false);
+  gap("flow_err", w.flow_err, "outlet_flow", "flow_rate", true);
+  gap("key_area_flow_mS_per_s", w.key_area_flow, "key_area", "flow_rate", false);
+  gap("key_area_flow_err", w.key_area_flow_err, "key_area", "flow_rate", true);
+  gap("key_area_packing", w.key_area_packing, "key_area", "packing_fraction", false);
+  gap("key_area_vn_m_s", w.key_area_vn, "key_area", "normal_velocity", false);
+  if (!std::isfinite(w.bulk_packing)) w.missing["bulk_packing"] = "not measured (no bulk_packing measurement)";
   return w;
 }
 

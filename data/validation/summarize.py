@@ -76,8 +76,9 @@ def main(out: Path) -> None:
         if h:
             cv = h[0][1]["measurements"]["columns"]
             top = cv.get("extra", {}).get("critical_height_at_top")
-            hc = f"{cv['values']['critical_height_mm']:.0f} +- {cv['values']['critical_height_err_mm']:.0f}" + \
-                 (" (at the top: lower bound)" if top else "")
+            # A lower bound has no error bar (its "+- 0" read as exact: issue 23).
+            hc = f">= {cv['values']['critical_height_mm']:.0f} (at the top: lower bound)" if top else \
+                f"{cv['values']['critical_height_mm']:.0f} +- {cv['values']['critical_height_err_mm']:.0f}"
         ps, pk = PAPER_STATIC.get(x, "-"), PAPER_KEY_PHI.get(x, "-")
         print(f"| {x:g} | {bp['packing_fraction']:.3f} +- {bp['packing_fraction_err']:.3f} | {ps} | "
               f"{phi:.3f} +- {phi_e:.3f} | {pk} | {vn:.4f} +- {vn_e:.4f} | {kq / q:.3f} +- "

@@ -334,11 +334,8 @@ def prepare_columns(rf, opt: Options, cache: dict) -> dict:
             cols.append((k, name, p))
     if not cols:
         raise Skip(f"{rf.path}: columns has none of the profiles vy_A..vy_E")
-    vals = m.get("values", {})
-    hc, hc_err = vals.get("critical_height_mm"), vals.get("critical_height_err_mm")
     centres = m.get("extra", {}).get("centres_mm_from_axis")
-    return {"rf": rf, "cols": cols, "hc": None if hc is None else float(hc),
-            "hc_err": None if hc_err is None else float(hc_err),
+    return {"rf": rf, "cols": cols, "hc": readers.critical_height(rf),
             "centres": centres if isinstance(centres, list) and len(centres) == len(COLUMN_NAMES) else None}
 
 
@@ -349,13 +346,19 @@ def draw_columns(d: dict, opt: Options):
         where = f" ({d['centres'][k]:g} mm from the axis)" if d["centres"] else ""
         ax.errorbar(vy, height, xerr=np.nan_to_num(err), fmt="o-", ms=3.5, capsize=2, lw=1.2,
                     color=COLUMN_COLORS[k], label=f"{name}{where}")
-    hc, err = d["hc"], d["hc_err"]
-    if hc is not None and np.isfinite(hc):
-        e = err if err is not None and np.isfinite(err) else 0.0
-        ax.axhspan(hc - e, hc + e, color="0.5", alpha=0.25, lw=0, zorder=0)
-        ax.axhline(hc, color="black", ls="--", lw=1.2, label=f"$H_c$ = {hc:.0f} $\\pm$ {e:.0f} mm")
+    hc = d["hc"]
+    if hc is not None and hc.value_mm is not None:
+        if hc.lower_bound:  # a bound: an arrow up from it, no error band
+            ax.axhline(hc.value_mm, color="black", ls=":", lw=1.2, label=hc.label())
+            ax.annotate("", xy=(0.92, hc.value_mm + 10), xycoords=("axes fraction", "data"),
+                        xytext=(0.92, hc.value_mm), textcoords=("axes fraction", "data"),
+                        arrowprops=dict(arrowstyle="->", color="black", lw=1.2), annotation_clip=False)
+        else:
+            if hc.err_mm is not None:
+                ax.axhspan(hc.value_mm - hc.err_mm, hc.value_mm + hc.err_mm, color="0.5", alpha=0.25, lw=0, zorder=0)
+            ax.axhline(hc.value_mm, color="black", ls="--", lw=1.2, label=hc.label())
     else:
-        ax.plot([], [], " ", label="$H_c$: not found")
+        ax.plot([], [], " ", label=hc.label() if hc is not None else "$H_c$: not found")
     ax.axvline(0.0, color="0.7", lw=0.8, zorder=0)
     ax.set_xlabel(style.LABELS["vy"])
     ax.set_ylabel(style.LABELS["height"])

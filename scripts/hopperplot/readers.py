@@ -4,7 +4,8 @@ raises PlotInputError naming the file and what is wrong (the tools exit 2 on it)
 - `read_results(path)`: a results.json (or the run directory holding one), checked by
   `read_results_json`; `read_fields(results)`: its fields.bin grids (None with the reason
   when the results have none or the file is missing); `read_run(dir)`: a run directory
-  with its snapshot list (for movies); `read_snapshot(csv)`: one snapshot as SI arrays.
+  with its snapshot list (for movies); `read_snapshot(csv)`: one snapshot as SI arrays;
+  `critical_height(rf)`: the columns' H_c, a crossing or a lower bound.
 - `read_sweep_table(path)`: a sweep's table.json, run paths resolved against the table's
   folder (falling back to the path as written); `read_beverloo(path)`: the sweep's C++
   Beverloo fits (study/sweep_table.cpp + measure/beverloo_fit.cpp); `read_clogging_study(path)`:
@@ -269,6 +270,42 @@ class ResultsFile:
 
     def snapshot_files(self) -> list[Path]:
         return sorted((self.dir / "snapshots").glob("snap_*.csv"))
+
+
+@dataclass
+class CriticalHeight:
+    """H_c of a run's columns (measure/columns.hpp): a crossing with its error bar, or a
+    lower bound (E and B differ up to the top cell: H_c >= value, no error bar)."""
+
+    value_mm: float | None  # None: not measured (note says why)
+    err_mm: float | None
+    lower_bound: bool
+    note: str
+
+    def label(self) -> str:
+        if self.value_mm is None:
+            return "$H_c$: not found" + (f" ({self.note})" if self.note else "")
+        if self.lower_bound:
+            return f"$H_c \\geq$ {self.value_mm:.0f} mm (lower bound: E and B differ up to the column top)"
+        if self.err_mm is None:
+            return f"$H_c$ = {self.value_mm:.0f} mm (no error bar)"
+        return f"$H_c$ = {self.value_mm:.0f} $\\pm$ {self.err_mm:.0f} mm"
+
+
+def critical_height(rf: "ResultsFile") -> CriticalHeight | None:
+    """The columns' H_c, None without a columns measurement. Results older than
+    critical_height_kind say only critical_height_at_top (their error of 0 is dropped)."""
+    m = rf.measurement("columns")
+    if m is None:
+        return None
+    vals, extra = m.get("values", {}) or {}, m.get("extra", {}) or {}
+    hc, err = _num(vals.get("critical_height_mm")), _num(vals.get("critical_height_err_mm"))
+    kind = extra.get("critical_height_kind") or ("lower_bound" if extra.get("critical_height_at_top") else "")
+    note = extra.get("critical_height_note") or ""
+    lower = kind == "lower_bound" and math.isfinite(hc)
+    return CriticalHeight(value_mm=hc if math.isfinite(hc) else None,
+                          err_mm=err if math.isfinite(err) and not lower else None,
+                          lower_bound=lower, note=str(note))
 
 
 def read_results(path: str | Path) -> ResultsFile:

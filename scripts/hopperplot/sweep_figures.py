@@ -69,15 +69,12 @@ def to_point(rf: readers.ResultsFile) -> Point:
         s = rf.results.get("summary", {}).get("outlet_flow_rate")
         q, source = estimate({"estimates": {"q": s}}, "q"), "outlet"
     key = rf.measurement("key_area")
-    cols = (rf.measurement("columns") or {}).get("values", {})
-    hc = cols.get("critical_height_mm")
-    hc_err = cols.get("critical_height_err_mm")
-    at_top = bool(((rf.measurement("columns") or {}).get("extra", {}) or {}).get("critical_height_at_top"))
-    return Point(hc_at_top=at_top, rf=rf, d_mm=rf.hopper.outlet_m * MM, x_b=x_b, gamma=rf.hopper.size_ratio, engine=rf.engine, q=q,
+    c = readers.critical_height(rf)
+    return Point(hc_at_top=bool(c and c.lower_bound), rf=rf, d_mm=rf.hopper.outlet_m * MM, x_b=x_b, gamma=rf.hopper.size_ratio, engine=rf.engine, q=q,
                  q_source=source, clogged=clogged, vn=estimate(key, "normal_velocity"),
                  phi=estimate(key, "packing_fraction"),
-                 hc=(float(hc), float(hc_err) if hc_err is not None else float("nan"))
-                 if hc is not None and math.isfinite(hc) else None)
+                 hc=(c.value_mm, c.err_mm if c.err_mm is not None else float("nan"))
+                 if c is not None and c.value_mm is not None else None)
 
 
 # --- marks ---------------------------------------------------------------------------
@@ -274,25 +271,30 @@ def draw_key_vs_xb(d: dict, opt: Options):
 
 def prepare_hc_vs_xb(rfs, opt: Options, cache: dict) -> dict:
     with_hc = [p for p in cache["points"] if p.hc is not None]
-    pts = [p for p in with_hc if not p.hc_at_top]
-    if not pts:
-        if with_hc:
-            raise Skip(f"H_c is at the column top in all {len(with_hc)} runs (columns E and B differ up to the "
-                       "top: a lower bound only, the pile is too shallow for the transition)")
+    if not with_hc:
         raise Skip("no run has a \"columns\" measurement with a critical height H_c")
-    _need_xb(pts, "a critical height H_c")
-    return {"points": pts, "at_top": len(with_hc) - len(pts)}
+    _need_xb(with_hc, "a critical height H_c")
+    return {"points": [p for p in with_hc if not p.hc_at_top], "bounds": [p for p in with_hc if p.hc_at_top],
+            "all": with_hc}
 
 
 def draw_hc_vs_xb(d: dict, opt: Options):
+    from matplotlib.lines import Line2D
+
     fig, axes = style.new_figure(width_in=SWEEP_SIZE_IN[0], height_in=SWEEP_SIZE_IN[1])
     ax = axes[0, 0]
-    pts = d["points"]
-    marks = Marks(pts, _d_gamma)
-    handles = _vs_xb(pts, lambda p: p.hc, ax, marks, lambda v: f"D = {v:g} mm")
-    if d["at_top"]:
-        ax.text(0.02, 0.02, f"{d['at_top']} runs with H_c at the column top (lower bounds) not drawn",
-                transform=ax.transAxes, fontsize=style.FONT_SIZE - 3)
+    marks = Marks(d["all"], _d_gamma)
+    handles = _vs_xb(d["points"], lambda p: p.hc, ax, marks, lambda v: f"D = {v:g} mm") if d["points"] else \
+        [Line2D([], [], color=GROUP_COLORS[k % len(GROUP_COLORS)], marker="o", ls="-", label=f"D = {v:g} mm")
+         for k, v in enumerate(marks.groups)]
+    # Lower bounds (E and B differ up to the column top): an upward arrow from the bound, no error bar.
+    for p in d["bounds"]:
+        ax.annotate("", xy=(p.x_b, p.hc[0] * 1.08 + 2), xytext=(p.x_b, p.hc[0]),
+                    arrowprops=dict(arrowstyle="->", color=marks.color(p), lw=1.4), annotation_clip=False)
+        ax.plot([p.x_b], [p.hc[0]], marker="_", ms=12, mew=2, color=marks.color(p), ls="none")
+    if d["bounds"]:
+        handles.append(Line2D([], [], marker="$\\uparrow$", ms=10, color=style.MUTED_COLOR, ls="none",
+                              label="$H_c \\geq$ value: a lower bound (E, B differ up to the column top)"))
     ax.set_xlabel(style.LABELS["XB"])
     ax.set_ylabel(style.LABELS["Hc"])
     ax.legend(handles=handles, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)

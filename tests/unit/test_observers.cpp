@@ -242,6 +242,7 @@ TEST(FieldsAndColumns, UniformVerticalVelocityEverywhere) {
   }
   // No difference between B and E anywhere: mass flow down to the baffles.
   EXPECT_EQ(m.values.at("critical_height_mm"), 0);
+  EXPECT_EQ(m.extra.at("critical_height_kind"), "uniform");
   EXPECT_TRUE(m.extra.at("skipped").empty());
 }
 
@@ -269,6 +270,8 @@ TEST(Columns, SkipsWhatDoesNotFitTheDefaultScene) {
   col.write(m);
   EXPECT_EQ(m.extra.at("skipped").size(), 4u);  // A, B, C and the cells above the top
   EXPECT_TRUE(std::isnan(m.values.at("critical_height_mm")));
+  EXPECT_EQ(m.extra.at("critical_height_kind"), "none");
+  EXPECT_EQ(m.extra.at("critical_height_note"), "needs columns B and E inside the hopper");
 }
 
 // v_B = -1 everywhere; v_E = -(1 + k (H0 - h)) below H0: g = 0.9 k (H0 - h) - 0.1 is linear
@@ -321,7 +324,34 @@ TEST(Columns, CriticalHeightAndItsBlockError) {
   EXPECT_LT(hc, 62.5);  // the mean profile crosses between these cell centres
   EXPECT_GT(err, 0);
   EXPECT_TRUE(std::isfinite(err));
+  EXPECT_EQ(m.extra.at("critical_height_kind"), "crossing");
+  EXPECT_FALSE(m.extra.contains("critical_height_note"));
   EXPECT_NEAR(m.profiles.at("vy_B").mean[10], -0.03, 1e-14);
+}
+
+// E and B differ up to the top cell (issue 23): the results carry a lower bound, kind and
+// reason, and no error bar (every block at the top gave "+- 0", read as exact).
+TEST(Columns, CriticalHeightAtTheTopIsALowerBoundWithoutErrorBar) {
+  Scene s = paper_scene();
+  s.run.block_count = 4;
+  Columns col(s);
+  const double hb = 0.025, r = 1e-3;
+  for (int t = 0; t < 8; ++t) {
+    std::vector<Grain> g;
+    for (int j = 0; j < 30; ++j) {
+      const double y = hb + 0.0025 + 0.005 * j;
+      g.push_back({0.020, y, 0, -0.03, r}), g.push_back({0.080, y, 0, -0.03, r});
+      g.push_back({0.050, y, 0, -0.3, r});  // E 10x faster than B at every height
+    }
+    feed(col, snapshot_of(s, g));
+  }
+  Measurement m;
+  col.write(m);
+  EXPECT_DOUBLE_EQ(m.values.at("critical_height_mm"), 147.5);
+  EXPECT_TRUE(std::isnan(m.values.at("critical_height_err_mm")));
+  EXPECT_EQ(m.extra.at("critical_height_kind"), "lower_bound");
+  EXPECT_TRUE(m.extra.at("critical_height_at_top").get<bool>());
+  EXPECT_NE(m.extra.at("critical_height_note").get<std::string>().find("H_c >= 147.5 mm"), std::string::npos);
 }
 
 namespace {
