@@ -209,6 +209,28 @@ cl=(--set grains.big_mass_fraction=0 --set hopper.outlet_mm=5 --set clog.interva
 out=$("$hopper" run "$sh" "${cl[@]}" --pile "$tmp/clog_pile/pile.bin" --set run.duration_s=1 --out "$tmp/clog5" --quiet 2>&1)
 echo "$out" | tail -1 | grep -q "CLOGGED (an arch blocked the outlet" && grep -q '"clogged_at_end": 1' "$tmp/clog5/results.json" &&
   grep -q '"clogged": 1' "$tmp/clog5/results.json" && ok || bad "5 mm outlet: $(echo "$out" | tail -1)"
+# Issue 23: the summary line names the --set changes against the scene file (file value -> used).
+echo "$out" | tail -1 | grep -qF "$sh (--set clog.interval_tau: 20 -> 6, grains.big_mass_fraction: 0.5 -> 0, hopper.outlet_mm: 12 -> 5, run.duration_s: 0.3 -> 1, run.transient_s: 0.1 -> 0.05): " &&
+  ok || bad "summary without its overrides: $(echo "$out" | tail -1)"
+out=$("$hopper" run "$sh" --pile "$tmp/int_pile/pile.bin" --out "$tmp/plain" --quiet 2>&1)
+echo "$out" | tail -1 | grep -q "^$sh: [0-9]* grains" && ok || bad "a run without overrides: $(echo "$out" | tail -1)"
+# A documented reduction says so before the run (stderr), and at the end beside the error bar,
+# --set on top or not; results.json carries it.
+printf 'extends = "%s"\n[reduction]\nof = "%s"\nbias_pct = [-5, -3]\nsource = "NOTES.md"\n[run]\nduration_s = 0.2\n' \
+  "$PWD/$sh" "$PWD/$sh" > "$tmp/reduced.toml"
+out=$("$hopper" run "$tmp/reduced.toml" --pile "$tmp/int_pile/pile.bin" --set run.transient_s=0.05 --out "$tmp/reduced" --quiet 2>&1)
+echo "$out" | grep -qF "note: $tmp/reduced.toml: reduced setting of $PWD/$sh (run.duration_s: 0.3 -> 0.2): measured bias of outlet_flow.flow_rate -5 to -3 % against it; see NOTES.md" &&
+  echo "$out" | tail -1 | grep -qE "^$tmp/reduced.toml: reduced setting of $PWD/$sh: outlet_flow.flow_rate measured -5 to -3 % against it = .* this run's error bar" &&
+  grep -q '"reduction"' "$tmp/reduced/results.json" && ok || bad "reduced run: $out"
+# check: the cost at the cap and, for an adaptive run, at the expected stop, labelled an estimate.
+out=$("$hopper" check data/scenes/paper_reduced.toml)
+echo "$out" | grep -q "cost on 1 thread at 3e+07 particle-steps/s: .* s at the cap (run.duration_s = 6 s measured)" &&
+  echo "$out" | grep -q "adaptive stop (run.target_rel_error = 0.02 on outlet_flow.flow_rate): expected after about 1 s measured, .* s on 1 thread (estimate:" &&
+  echo "$out" | grep -q "reduced setting of data/scenes/paper.toml (fill.fill_height_mm: 425 -> 175," && ok || bad "check of the reduced scene: $out"
+out=$("$hopper" check "$sh" --set run.target_rel_error=0.01 --set run.duration_s=100 --set run.target_quantity=key_area.packing_fraction)
+echo "$out" | grep -q "no estimate of when for this quantity; the cap bounds the cost" &&
+  echo "$out" | grep -q "  --set changes run.duration_s: 0.3 -> 100, run.target_quantity: \"outlet_flow.flow_rate\" -> \"key_area.packing_fraction\", run.target_rel_error: 0 -> 0.01" &&
+  ok || bad "check, adaptive on phi: $out"
 # `hopper clog` ends with the avalanches, <s> and its 95 % CI, the clogging probability per grain.
 EXPECT_REGEX=1 expect 0 '3 avalanches, <s> = [0-9.]* grains (95 % CI \[.*\]), clogging probability per grain [0-9.e-]* (95 % CI' -- \
   "$hopper" clog "$sh" "${cl[@]}" --set clog.transient_s=0.03 --pile "$tmp/clog_pile/pile.bin" --avalanches 3 --out "$tmp/clog_av" --quiet

@@ -93,3 +93,46 @@ TEST(SweepTable, OldTablesFindTheirRunsBesideThem) {
   std::filesystem::remove_all(dir / "t" / "a");
   EXPECT_EQ(read_sweep_table((dir / "t").string())[2].dir, (dir / "elsewhere" / "a").string());  // then as given
 }
+
+// Lower bounds and absent numbers (issue 23.4): H_c at the column top is ">= 147.5", never
+// "+- 0" (results written before critical_height_kind said only critical_height_at_top, with
+// an error of 0), and every absent number says why, in JSON, CSV and Markdown, not "nan".
+TEST(SweepTable, LowerBoundsAndReasonsInsteadOfNan) {
+  const auto dir = std::filesystem::temp_directory_path() / "hopper_test_sweep_table_bounds";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  SweepFile f;
+  f.path = (dir / "sweep.toml").string();
+  f.scene_path = std::string(HOPPER_SOURCE_DIR) + "/tests/scenes/small_hopper.toml";
+  std::vector<SweepRun> runs = {run("top", 10, 24, 500), run("short", 12, 24, 600), run("nocols", 14, 24, 700)};
+  auto& old = runs[0].results.measurements["columns"];  // an older results file: at the top, error 0
+  old.values = {{"critical_height_mm", 147.5}, {"critical_height_err_mm", 0.0}};
+  old.extra["critical_height_at_top"] = true;
+  auto& few = runs[1].results.measurements["columns"];  // a crossing without an error bar
+  few.values = {{"critical_height_mm", 60.0}, {"critical_height_err_mm", NAN}};
+  few.extra = {{"critical_height_kind", "crossing"}, {"critical_height_note", "fewer than 2 blocks gave an H_c: no error bar"}};
+  runs[1].results.measurements["outlet_flow"].estimates["flow_rate"].stderr_ = NAN;
+  runs[1].results.measurements["outlet_flow"].estimates["flow_rate"].blocks = 0;
+  for (auto& r : runs) r.dir = (dir / r.row.name).string();
+  const std::string md = merge_sweep(f, dir.string(), runs);
+  EXPECT_NE(md.find("| >= 147.5 |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("147.5 +- 0"), std::string::npos) << md;
+  EXPECT_NE(md.find("60.0 - (fewer than 2 blocks gave an H_c: no error bar)"), std::string::npos) << md;
+  EXPECT_NE(md.find("600.0 - (fewer samples than blocks: no error bar)"), std::string::npos) << md;
+  EXPECT_NE(md.find("- (not measured (no columns measurement))"), std::string::npos) << md;
+  EXPECT_NE(md.find("- (not measured (no key_area measurement))"), std::string::npos) << md;
+  EXPECT_EQ(md.find("nan"), std::string::npos) << md;
+  std::ifstream csv_in(dir / "table.csv");
+  const std::string csv((std::istreambuf_iterator<char>(csv_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(csv.find("nan"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",147.5,,lower_bound,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("critical_height_err_mm: a lower bound: E and B differ up to the top cell"), std::string::npos);
+  const auto rows = read_sweep_table(dir.string());
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].critical_height_kind, "lower_bound");
+  EXPECT_TRUE(std::isnan(rows[0].critical_height_err_mm));  // null in JSON, with its reason
+  EXPECT_EQ(rows[0].missing.at("critical_height_err_mm"), "a lower bound: E and B differ up to the top cell");
+  EXPECT_EQ(rows[2].critical_height_kind, "none");
+  EXPECT_EQ(rows[2].missing.at("critical_height_mm"), "not measured (no columns measurement)");
+  EXPECT_EQ(rows[1].missing.at("flow_err"), "fewer samples than blocks: no error bar");
+}
