@@ -34,7 +34,14 @@ int cmd_params(bool markdown) {
                "- `[[grain]]`: `x_mm`, `y_mm`, `diameter_mm`, optional `vx_m_s`, `vy_m_s`, `omega_rad_s` "
                "(free scenes).\n- `scene.grains_csv`: a CSV with header "
                "`x_mm,y_mm,vx_m_s,vy_m_s,omega_rad_s,diameter_mm`.\n"
-               "- `extends = \"other.toml\"` at the top: start from another scene file.\n");
+               "- `extends = \"other.toml\"` at the top: start from another scene file.\n"
+               "- `[reduction]`: the scene is a documented reduction of another file: `of` (that file, "
+               "relative to this one), `bias_pct` (the measured bias of `quantity` against it, % of its value: "
+               "[lo, hi] or one number), `source` (where it is documented), optional `quantity` (one of "
+               "run.target_quantity's, default outlet_flow.flow_rate) and `measured` (how). Every run and "
+               "`hopper check` of it print what it changes and the bias (beside the run's error bar at its "
+               "end), and results.json carries it (`reduction`); it is not part of the scene hash. Example: "
+               "`data/scenes/paper_reduced.toml`.\n");
   return 0;
 }
 
