@@ -52,6 +52,28 @@ print(int(((abs(a[..., 0] - 0x00) < 20) & (abs(a[..., 1] - 0x72) < 20) & (abs(a[
 [ "$(n_level "$f/fig2_force_map.png")" -gt 300 ] && [ "$(n_level "$tmp/lv/fig2_force_map.png")" -lt 50 ] && ok ||
   bad "contour of level 50: $(n_level "$f/fig2_force_map.png") px drawn, $(n_level "$tmp/lv/fig2_force_map.png") px with levels above the data"
 
+# H_c at the column top is a lower bound (issue 23): "H_c >= 148 mm", never "+- 0", also for
+# results written before critical_height_kind (at_top with an error of 0).
+out=$($py - "$tmp/fake" <<'PY'
+import json, sys
+from pathlib import Path
+sys.path.insert(0, "scripts")
+from hopperplot import figures, readers
+r = json.loads((Path(sys.argv[1]) / "results.json").read_text())
+c = r["measurements"]["columns"]
+c["values"] = {"critical_height_mm": 147.5, "critical_height_err_mm": 0.0}
+c["extra"]["critical_height_at_top"] = True
+top = Path(sys.argv[1] + "_top"); top.mkdir(exist_ok=True)
+(top / "results.json").write_text(json.dumps(r))
+hc = figures.prepare_columns(readers.read_results(top), None, {})["hc"]
+new = readers.critical_height(readers.read_results(sys.argv[1]))
+print(hc.lower_bound, hc.err_mm, hc.label(), "|", new.lower_bound, new.label())
+PY
+)
+echo "$out" | grep -qF 'True None $H_c \geq$ 148 mm (lower bound' && echo "$out" | grep -qF '| False $H_c$ = 60 $\pm$ 5 mm' &&
+  ok || bad "H_c lower bound label: $out"
+expect 0 "wrote .*fig8_columns.png" -- "$hopper" plot "$tmp/fake_top" --only fig8_columns
+
 # --- a real tiny run (as tests/plot/test_movie.sh makes it): its snapshot and flow series --
 tiny=(--set fill.grain_count=150 --set hopper.height_mm=60 --set fill.fill_height_mm=40
       --set run.transient_s=0.02 --set run.duration_s=0.1 --set output.snapshot_interval_s=0.05
