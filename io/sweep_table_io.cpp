@@ -99,14 +99,14 @@ std::string sweep_table_csv(const std::vector<SweepTableRow>& rows) {
   std::string csv =
       "name,engine,ok,outlet_mm,big_mass_fraction,size_ratio,seed,flow_mS_per_s,flow_err,steady,clogged,"
       "key_area_flow_mS_per_s,key_area_flow_err,key_area_packing,key_area_vn_m_s,critical_height_mm,"
-      "critical_height_err_mm,critical_height_kind,bulk_packing,wall_s,dir,missing\n";
+      "critical_height_err_mm,critical_height_kind,bulk_packing,wall_s,missing,dir\n";
   for (const auto& r : rows)
     csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_text(r.name),
                        r.engine, r.ok, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.seed, csv_num(r.flow),
                        csv_num(r.flow_err), r.steady, r.clogged, csv_num(r.key_area_flow), csv_num(r.key_area_flow_err),
                        csv_num(r.key_area_packing), csv_num(r.key_area_vn), csv_num(r.critical_height_mm),
                        csv_num(r.critical_height_err_mm), r.critical_height_kind, csv_num(r.bulk_packing),
-                       csv_num(r.wall_s), csv_text(r.dir), csv_text(missing_text(r)));
+                       csv_num(r.wall_s), csv_text(missing_text(r)), csv_text(r.dir));
   return csv;
 }
 
