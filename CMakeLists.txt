@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # No -ffast-math: results must be bit-identical for a scene, seed and thread count.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# No fused multiply-add either: GCC contracts a*b+c by default in C++ wherever the target
+# has FMA (the AVX2 and AVX-512 pair kernels, a -march=native build), which would make a
+# pair's force differ in the last bit between SIMD targets and CPUs. Off, every target
+# computes the scalar reference's bits (ARCHITECTURE.md, "Determinism").
+add_compile_options(-ffp-contract=off)
 option(HOPPER_NATIVE "tune for this CPU (-march=native); off keeps binaries portable" OFF)
 if(HOPPER_NATIVE)
   add_compile_options(-march=native)
@@ -46,6 +51,8 @@ find_package(Boost REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(GTest REQUIRED)
 find_package(box2d REQUIRED)
+# Google Highway (libhwy-dev): the SIMD pair kernel's portable vectors and runtime dispatch.
+find_package(hwy REQUIRED)
 find_package(benchmark QUIET)
 
 # generated/version.hpp: the version and `git describe`, written now and refreshed at every build.
@@ -74,7 +81,7 @@ add_dependencies(hopper_core hopper_version)
 # engine/: the DEM engine: grain state, neighbour search, integrator, force passes.
 file(GLOB ENGINE_SRC CONFIGURE_DEPENDS engine/*.cpp)
 add_library(hopper_engine STATIC ${ENGINE_SRC})
-target_link_libraries(hopper_engine PUBLIC hopper_core OpenMP::OpenMP_CXX)
+target_link_libraries(hopper_engine PUBLIC hopper_core OpenMP::OpenMP_CXX PRIVATE hwy::hwy)
 
 # io/: atomic files, hashes, snapshot writers, the typed results and their JSON.
 file(GLOB IO_SRC CONFIGURE_DEPENDS io/*.cpp)
@@ -151,6 +158,6 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "hopper maintainers <maintainers@users.noreply.hopper.example>")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libc6 (>= 2.35), libstdc++6 (>= 12), libgcc-s1, libgomp1, libfmt9, libtomlplusplus3, libbox2d2, python3, python3-matplotlib, python3-numpy")
+    "libc6 (>= 2.35), libstdc++6 (>= 12), libgcc-s1, libgomp1, libfmt9, libtomlplusplus3, libbox2d2, libhwy1, python3, python3-matplotlib, python3-numpy")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS ffmpeg)
 include(CPack)

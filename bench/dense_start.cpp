@@ -15,6 +15,7 @@
 #include "core/cpu_budget.hpp"
 #include "core/material.hpp"
 #include "core/scene_reader.hpp"
+#include "engine/pair_kernel.hpp"
 #include "lammps_input.hpp"
 #include "version.hpp"
 
@@ -107,6 +108,7 @@ int main(int argc, char** argv) {
     if (!no_run) {
       auto e = bench::make_dense_engine(s, pile, threads, !closed);
       if (raw_threads) e->set_parallel_min_grains(0);
+      j["simd"] = simd_target();  // the pair pass's target (HOPPER_SIMD forces one)
       e->compute_forces();  // zero velocities: only to count the initial contacts
       j["contacts_initial"] = count_contacts(*e);
       j["max_overlap_initial"] = e->max_overlap_fraction();

@@ -6,7 +6,10 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 #include "contact_kinematics.hpp"
+#include "pair_kernel.hpp"
 #include "core/hopper_walls.hpp"
 #include "core/material.hpp"
 #include "core/segment_geometry.hpp"
@@ -23,6 +26,7 @@ const std::size_t DemEngine::kParallelMinGrains = 1500;
 
 DemEngine::DemEngine(const Scene& scene, int threads)
     : scene_(scene), threads_(std::max(threads, 1)), dt_(scene.time.dt_s), g_star_(scene.gravity.effective()) {
+  select_simd_target_from_env();  // HOPPER_SIMD (pair_kernel.hpp)
   gg_ = grain_grain_material(scene);
   gw_ = grain_wall_material(scene);
   friction_ = scene.material.friction > 0 || scene.material.wall_friction > 0;
@@ -140,49 +144,28 @@ void DemEngine::drift_and_kick() {
   max_disp2_ = md2;
 }
 
+// The pair pass (pair_kernel.hpp: SIMD on this CPU's widest target): each pair writes only
+// its own slot, so the threads' ranges (static, whole vectors) change no bit.
 template <bool Friction>
 void DemEngine::pair_forces() {
   const std::size_t np = pairs_.size();
-  const double dt = dt_;
+  const PairArrays arr{g_.x.data(),     g_.y.data(),         g_.vx.data(),        g_.vy.data(),
+                       g_.omega.data(), g_.radius.data(),    g_.inv_mass.data(),  pairs_.i.data(),
+                       pairs_.j.data(), pairs_.xi.data(),    pairs_.fx.data(),    pairs_.fy.data(),
+                       pairs_.ft.data()};
   const PairMaterial mat = gg_;
-  const double* __restrict x = g_.x.data();
-  const double* __restrict y = g_.y.data();
-  const double* __restrict vx = g_.vx.data();
-  const double* __restrict vy = g_.vy.data();
-  const double* __restrict om = g_.omega.data();
-  const double* __restrict r = g_.radius.data();
-  const double* __restrict im = g_.inv_mass.data();
-  const std::uint32_t* __restrict pi = pairs_.i.data();
-  const std::uint32_t* __restrict pj = pairs_.j.data();
-  double* __restrict xi = pairs_.xi.data();
-  double* __restrict pfx = pairs_.fx.data();
-  double* __restrict pfy = pairs_.fy.data();
-  double* __restrict pft = pairs_.ft.data();
-#pragma omp parallel for num_threads(team()) schedule(static)
-  for (std::size_t k = 0; k < np; ++k) {
-    const std::uint32_t a = pi[k], b = pj[k];
-    const double dx = x[a] - x[b], dy = y[a] - y[b], rs = r[a] + r[b];
-    const double d2 = dx * dx + dy * dy;
-    if (d2 >= rs * rs) {  // apart: the contact (if any) has ended, and its history with it
-      xi[k] = 0, pfx[k] = 0, pfy[k] = 0, pft[k] = 0;
-      continue;
-    }
-    const double d = std::sqrt(d2), inv_d = 1.0 / d;
-    const double nx = dx * inv_d, ny = dy * inv_d;  // from b to a
-    const ContactInput c = contact_input<Friction>(rs - d, nx, ny, vx[a] - vx[b], vy[a] - vy[b], om[a] * r[a],
-                                                   om[b] * r[b], r[a] * r[b] / rs, 1.0 / (im[a] + im[b]));
-    ContactForce f;
-    if constexpr (Friction) {
-      f = hertz_mindlin(c, mat, dt, xi[k]);
-    } else {
-      double unused = 0;
-      PairMaterial m0 = mat;
-      m0.mu = 0;
-      f = hertz_mindlin(c, m0, dt, unused);
-      f.f_t = 0;
-    }
-    force_xy(f.f_n, f.f_t, nx, ny, pfx[k], pfy[k]);
-    pft[k] = f.f_t;
+  const double dt = dt_;
+  const int nt = team();
+  if (nt == 1) {
+    pair_pass(arr, mat, dt, Friction, 0, np);
+    return;
+  }
+#pragma omp parallel num_threads(nt)
+  {
+    const std::size_t t = std::size_t(omp_get_thread_num()), nth = std::size_t(omp_get_num_threads());
+    const std::size_t per = ((np + nth - 1) / nth + 15) / 16 * 16;
+    const std::size_t k0 = std::min(np, t * per), k1 = std::min(np, k0 + per);
+    pair_pass(arr, mat, dt, Friction, k0, k1);
   }
 }
 

@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config git time
       libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-      libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbox2d-dev libboost-math-dev
+      libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbox2d-dev libboost-math-dev libhwy-dev
       python3 python3-matplotlib python3-numpy python3-scipy python3-vtk9 ffmpeg parallel "$@")
 missing=()
 for p in "${pkgs[@]}"; do
