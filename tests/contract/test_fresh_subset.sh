@@ -18,6 +18,7 @@ grep -q "^note: row dem_xb0_r4: in A (data/clogging/dem_xb0) only" "$tmp/cmp.log
 cp -r data/clogging/dem_xb0 "$tmp/committed_copy"
 "$hopper" compare "$tmp/committed_copy" "$tmp/fresh" > "$tmp/cmp2.log" 2>&1; rc2=$?
 [ "$rc2" = "$rc" ] && ok || bad "the copied study compares otherwise (exit $rc2 vs $rc)"
-diff <(grep -v "^note\|^differs\|^tolerances" "$tmp/cmp.log") <(grep -v "^note\|^differs\|^tolerances" "$tmp/cmp2.log") \
+# (lines naming the folders differ: notes, their wrapped continuations, differs, the set in use)
+diff <(grep -v "^note\|^  \|^differs\|^tolerances" "$tmp/cmp.log") <(grep -v "^note\|^  \|^differs\|^tolerances" "$tmp/cmp2.log") \
   > /dev/null && ok || bad "the copied study's table differs from the committed one's"
 finish

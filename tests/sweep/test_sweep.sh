@@ -104,10 +104,13 @@ before=$(stat -c %Y "$tmp/sl/outlet_mm-12/results.json")
 [ "$(stat -c %Y "$tmp/sl/outlet_mm-12/results.json")" = "$before" ] && ok || bad "a finished run was rerun by Slurm"
 HOPPER=/nonexistent/hopper bash "$tmp/sl/submit.sh" > "$tmp/nohopper.log" 2>&1
 [ $? = 2 ] && grep -q "no hopper binary at /nonexistent/hopper: set HOPPER" "$tmp/nohopper.log" && ok || bad "HOPPER not checked"
-# 4c. The time limit: TERM every 2 s (the stand-in's limit), checkpoint, requeue, resume. At most
+# 4c. The time limit: TERM every 1 s (the stand-in's limit), checkpoint, requeue, resume. At most
 # one requeue first: the task stops at its second limit, its checkpoint kept, the merge says so.
-sed 's/= \[12, 14, 16\]/= [12]/' "$tmp/long.toml" > "$tmp/one.toml"
-limit=(STANDIN_TERM_JOB=hopper-runs STANDIN_TERM_AFTER_S=2)
+# The run measures 1.2 s (about 10 s of wall time here, 4x the limits this part needs: a faster
+# machine must still reach three limits), compared with the same sweep run uninterrupted.
+sed -e 's/= \[12, 14, 16\]/= [12]/' -e 's/"run.duration_s" = 0.3/"run.duration_s" = 1.2/' "$tmp/long.toml" > "$tmp/one.toml"
+"$hopper" sweep "$tmp/one.toml" --out "$tmp/tlref" --quiet > /dev/null 2>&1 && ok || bad "uninterrupted one.toml"
+limit=(STANDIN_TERM_JOB=hopper-runs STANDIN_TERM_AFTER_S=1)
 "$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=1 > /dev/null 2>&1 && ok || bad "emit one.toml"
 standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run.log" 2>&1
 [ "$(grep -c "^hopper-runs .* start" "$tmp/standin/starts")" = 2 ] && ok || bad "not 2 starts: $(cat "$tmp/standin/starts")"
@@ -122,7 +125,7 @@ standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run2.log" 2>&1 && ok || bad "second s
 [ "$(grep -c "interrupted at t = .*checkpoint written" "$tmp/tl/outlet_mm-12/log.txt")" -ge 3 ] && ok ||
   bad "fewer than 3 checkpoints at the limit: $(cat "$tmp/tl/outlet_mm-12/log.txt")"
 rows_ok "$tmp/tl/table.json" 1 && ok || bad "table after requeues"
-$py tests/sweep/same_results.py "$tmp/s3/outlet_mm-12/results.json" "$tmp/tl/outlet_mm-12/results.json" && ok ||
+$py tests/sweep/same_results.py "$tmp/tlref/outlet_mm-12/results.json" "$tmp/tl/outlet_mm-12/results.json" && ok ||
   bad "a run requeued at its time limit differs from the uninterrupted one"
 
 # 5. Bad sweep files: exit 2, the file and the key named, nothing written.

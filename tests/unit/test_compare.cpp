@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -560,16 +561,20 @@ TEST(CompareVerdicts, ProvenanceDifferencesNameEveryKey) {
   Results a = hand_made(), b = hand_made();
   a.scene.resolved_toml = "[material]\nfriction = 0.5\nyoungs_modulus_pa = 1e9\n[hopper]\noutlet_mm = 12\n";
   b.scene.resolved_toml = "[material]\nfriction = 0.495\nyoungs_modulus_pa = 1e9\n[hopper]\noutlet_mm = 16\nx = \"y\"\n";
-  b.engine = "box2d", b.seed = 2, b.threads = 4, b.build = "clang";
+  b.engine = "box2d", b.seed = 2, b.threads = 4, b.threads_used = 2, b.build = "clang";
   const auto d = provenance_differences(a, b);
   const std::vector<std::string> want = {"hopper.outlet_mm: 12 vs 16", "hopper.x: (absent) vs \"y\"",
                                          "material.friction: 0.5 vs 0.495", "engine: dem vs box2d", "seed: 1 vs 2",
-                                         "threads: 1 vs 4", "build:  vs clang"};
+                                         "threads: 1 vs 4 (2 used)", "build:  vs clang"};
   EXPECT_EQ(d, want);
   EXPECT_TRUE(provenance_differences(a, a).empty());
   Comparison c;
   compare_runs({a, "."}, {b, "."}, "", c);
   EXPECT_EQ(c.differences, want);
+  // A seed that is a scene key is listed once, with the scene's keys.
+  a.scene.resolved_toml = "seed = 1\n" + a.scene.resolved_toml, b.scene.resolved_toml = "seed = 2\n" + b.scene.resolved_toml;
+  const auto s = provenance_differences(a, b);
+  EXPECT_EQ(std::count_if(s.begin(), s.end(), [](const std::string& l) { return l.rfind("seed: ", 0) == 0; }), 1);
 }
 
 // Settings and numbers derived from tested statistics are never judged by a `*` rule;
