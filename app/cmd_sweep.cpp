@@ -28,6 +28,7 @@ struct SweepArgs {
   Emit emit = Emit::none;
   std::vector<std::string> sets;
   int jobs = 0, threads = 0;  // 0: the sweep file's (or its default)
+  int replicas = -1;          // -1: the sweep file's (or 1)
   bool merge = false, quiet = false;
   // --slurm-*: over the sweep file's [slurm]; "" and -1: not given.
   std::string slurm_time, slurm_pile_time, slurm_mem, slurm_partition, slurm_account;
@@ -55,7 +56,7 @@ SlurmSettings slurm_settings(const SweepArgs& a, SlurmSettings s, const std::str
 
 // Exit code: 0 every run done, 1 some failed or are not done (listed), 2 bad input.
 int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
-  SweepFile f = read_sweep_file(a.file, a.sets);
+  SweepFile f = read_sweep_file(a.file, a.sets, a.replicas);
   f.slurm = slurm_settings(a, f.slurm, a.file);
   SweepOptions o;
   o.scene_path = f.scene_path, o.base = f.base;
@@ -111,6 +112,8 @@ void add_sweep(CLI::App& app, Commands& out) {
   sweep->add_option("--set", sw->sets, "override a parameter of every run: section.key=value (repeatable)");
   sweep->add_option("--jobs", sw->jobs, "runs at once (default: the sweep file's, else the number of cores)")
       ->check(cli::integer_in(1, 1024));
+  sweep->add_option("--replicas", sw->replicas,
+                    "independent piles per point, in [1, 64] (default: the sweep file's `replicas`, else 1)");
   sweep->add_option("--threads", sw->threads, "threads per run (default: the sweep file's, else 1)")
       ->check(cli::integer_in(1, 256));
   std::vector<std::string> emits;

@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "core/input_error.hpp"
 #include "io/beverloo_io.hpp"
@@ -22,6 +24,12 @@ struct Row {
   fs::path results;
 };
 
+// A sweep's table rows; none for a clogging study.
+std::vector<SweepTableRow> table_rows(const fs::path& dir) {
+  if (!fs::is_regular_file(dir / "table.json")) return {};
+  return read_sweep_table((dir / "table.json").string());
+}
+
 std::vector<Row> read_rows(const fs::path& dir) {
   std::vector<Row> rows;
   if (fs::is_regular_file(dir / "table.json")) {
@@ -37,6 +45,60 @@ Estimate fit_estimate(double value, double err, const char* unit) {
   Estimate e;  // blocks 0: the normal limit
   e.mean = value, e.stderr_ = err, e.unit = unit;
   return e;
+}
+
+// A point's pooled estimate as compare_estimate takes it: a between-replica error has N - 1
+// degrees of freedom (blocks = N), a block error (floor or one pile) the normal limit.
+Estimate pool_estimate(const ReplicaPool& p, const char* unit) {
+  Estimate e;
+  e.mean = p.mean, e.stderr_ = p.err, e.unit = unit;
+  e.blocks = p.error_used == std::string(kErrorBetween) ? p.replicas : 0;
+  return e;
+}
+
+std::string pool_text(const ReplicaPool& p) {
+  return fmt::format("{} ({} pile{})", p.error_used, p.replicas, p.replicas == 1 ? "" : "s");
+}
+
+// Sweeps with replicas: every point in both tables has its pooled Q and key-area Q compared
+// with the pooled error (io/replica_pool_record.hpp), metrics "point.flow_rate" and
+// "point.key_area_flow_rate" of row "point <name>"; the test line says which error each
+// side used. The runs themselves are compared too (replica r against replica r, their
+// block errors: the same pile in a regression). Without replicas on either side the
+// points are the runs, already compared: a note says their errors are block errors.
+void compare_points(const std::vector<SweepTableRow>& ta, const std::vector<SweepTableRow>& tb, Comparison& out) {
+  auto has_replicas = [](const std::vector<SweepTableRow>& t) {
+    return std::any_of(t.begin(), t.end(), [](const SweepTableRow& r) { return r.replica > 0; });
+  };
+  if (!has_replicas(ta) && !has_replicas(tb)) {
+    if (!ta.empty() && !tb.empty())
+      out.notes.push_back("sweeps of one pile per point: Q compared with each run's block error, which misses the "
+                          "pile-to-pile scatter (replicas = N in the sweep file measures it)");
+    return;
+  }
+  std::map<std::string, const SweepTableRow*> pb;
+  for (const auto& r : tb) pb.emplace(r.point, &r);
+  std::set<std::string> seen;
+  int compared = 0;
+  for (const auto& r : ta) {
+    if (!seen.insert(r.point).second) continue;
+    const auto it = pb.find(r.point);
+    if (it == pb.end()) continue;  // its runs are noted as in A only
+    const SweepTableRow& o = *it->second;
+    for (const auto& [name, a, b] : {std::tuple{"point.flow_rate", &r.point_flow, &o.point_flow},
+                                     std::tuple{"point.key_area_flow_rate", &r.point_key_area_flow,
+                                                &o.point_key_area_flow}}) {
+      if (a->replicas == 0 && b->replicas == 0) continue;  // neither measured it
+      Metric m = compare_estimate(name, pool_estimate(*a, "m_S/s"), pool_estimate(*b, "m_S/s"));
+      m.row = "point " + r.point;
+      m.test += fmt::format("{}pooled errors: A {}, B {}", m.test.empty() ? "" : "; ", pool_text(*a), pool_text(*b));
+      out.metrics.push_back(std::move(m));
+    }
+    ++compared;
+  }
+  out.notes.push_back(fmt::format("{} sweep points: pooled Q compared with each point's pooled error (between_replicas "
+                                  "= s/sqrt(N) over its piles, block_floor or block_one_pile where so marked)",
+                                  compared));
 }
 
 // Each fit group in both files: C and k; a group in one only is noted.
@@ -92,6 +154,7 @@ void compare_sweeps(const std::string& dir_a, const std::string& dir_b, Comparis
   }
   for (const auto& rb : rows_b)
     if (!in_a.contains(rb.name)) out.notes.push_back(fmt::format("row {}: in B ({}) only", rb.name, dir_b));
+  compare_points(table_rows(dir_a), table_rows(dir_b), out);
 
   const fs::path ba = fs::path(dir_a) / "beverloo.json", bb = fs::path(dir_b) / "beverloo.json";
   if (fs::exists(ba) && fs::exists(bb)) {

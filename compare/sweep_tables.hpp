@@ -6,7 +6,11 @@
 // beverloo.json (io/beverloo_io, the file the sweep merge writes), each fit group (engine,
 // X_B, gamma, d) in both has its C and k compared by Welch's test in the normal limit (a
 // fit's error has no block count), as metrics "beverloo.C" and "beverloo.k" of row
-// "beverloo <group>".
+// "beverloo <group>". Sweeps with replicas (io/replica_pool_record.hpp): every point in
+// both has its pooled Q and key-area Q compared with its pooled error ("point.flow_rate",
+// "point.key_area_flow_rate" of row "point <name>"; the test says which error each side
+// used), beside the runs' own comparisons; sweeps of one pile per point get a note that
+// their errors are block errors.
 #pragma once
 #include <string>
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "core/input_error.hpp"
 #include "io/atomic_file.hpp"
@@ -14,6 +15,25 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+json pool_json(const ReplicaPool& p) {
+  return {{"replicas", p.replicas},       {"mean", json_number(p.mean)},
+          {"se_between", json_number(p.se_between)}, {"block_err", json_number(p.block_err)},
+          {"err", json_number(p.err)},     {"error_used", p.error_used},
+          {"chi2", json_number(p.chi2)},   {"ndf", p.ndf},
+          {"p_value", json_number(p.p_value)}};
+}
+
+double num_at(const json& r, const char* k);
+
+ReplicaPool read_pool(const json& j) {
+  ReplicaPool p;
+  p.replicas = j.value("replicas", 0);
+  p.mean = num_at(j, "mean"), p.se_between = num_at(j, "se_between"), p.block_err = num_at(j, "block_err");
+  p.err = num_at(j, "err"), p.error_used = j.value("error_used", std::string(kErrorNone));
+  p.chi2 = num_at(j, "chi2"), p.ndf = j.value("ndf", 0), p.p_value = num_at(j, "p_value");
+  return p;
+}
 
 json row_json(const SweepTableRow& r) {
   return {{"name", r.name},
@@ -40,7 +60,11 @@ json row_json(const SweepTableRow& r) {
           {"bulk_packing", json_number(r.bulk_packing)},
           {"wall_s", json_number(r.wall_s)},
           {"critical_height_kind", r.critical_height_kind},
-          {"missing", r.missing}};
+          {"missing", r.missing},
+          {"point", r.point},
+          {"replica", r.replica},
+          {"point_flow", pool_json(r.point_flow)},
+          {"point_key_area_flow", pool_json(r.point_key_area_flow)}};
 }
 
 // A CSV cell: empty for an absent number (its reason is in the `missing` column).
@@ -52,6 +76,18 @@ std::string csv_text(const std::string& v) {
   std::string q = "\"";
   for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
+}
+
+std::string csv_pool(const ReplicaPool& p) {
+  return fmt::format("{},{},{},{},{},{},{},{},{}", p.replicas, csv_num(p.mean), csv_num(p.se_between),
+                     csv_num(p.block_err), csv_num(p.err), p.error_used, csv_num(p.chi2), p.ndf, csv_num(p.p_value));
+}
+
+std::string csv_pool_head(const std::string& q) {
+  std::string h;
+  for (const char* c : {"replicas", "mean", "se_between", "block_err", "err", "error_used", "chi2", "ndf", "p"})
+    h += fmt::format("{}_{},", q, c);
+  return h;
 }
 
 std::string missing_text(const SweepTableRow& r) {
@@ -82,6 +118,36 @@ std::string md_critical_height(const SweepTableRow& r) {
 
 double num_at(const json& r, const char* k) { return r.contains(k) ? number_or_nan(r[k]) : NAN; }
 
+// A pooled estimate: "12.3 +- 0.4 (between_replicas)".
+std::string md_pool(const ReplicaPool& p) {
+  if (!std::isfinite(p.mean)) return "-";
+  if (!std::isfinite(p.err)) return fmt::format("{:.1f} (no error bar)", p.mean);
+  return fmt::format("{:.1f} +- {:.1f} ({})", p.mean, p.err, p.error_used);
+}
+
+std::string md_num(double v, const char* f) { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : "-"; }
+
+// The points of a sweep with replicas, once each (their first row), in the rows' order.
+std::string md_points(const std::vector<SweepTableRow>& rows) {
+  std::string md =
+      "\n| point | engine | D (mm) | X_B | gamma | piles | Q (m_S/s) pooled | SE between | block err | chi2/ndf | p "
+      "| key-area Q pooled |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  std::set<std::string> seen;
+  for (const auto& r : rows) {
+    if (!seen.insert(r.point).second) continue;
+    const ReplicaPool& q = r.point_flow;
+    const std::string chi = q.ndf > 0 ? fmt::format("{:.2f}/{}", q.chi2, q.ndf) : "-";
+    md += fmt::format("| {} | {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} | {} | {} |\n", r.point, r.engine,
+                      r.outlet_mm, r.big_mass_fraction, r.size_ratio, q.replicas, md_pool(q),
+                      md_num(q.se_between, "{:.2f}"), md_num(q.block_err, "{:.2f}"), chi,
+                      md_num(q.p_value, "{:.3g}"), md_pool(r.point_key_area_flow));
+  }
+  return md +
+         "\nPooled errors (docs/physics.md, Replicas): between_replicas = s/sqrt(N) over the piles; block_floor = the "
+         "mean block error / sqrt(N), where it is larger; chi2 tests the piles against their block errors (p < 0.01: "
+         "they scatter more than one run's error bar says). Clogged, unsteady and unfinished replicas are left out.\n";
+}
+
 bool present(const fs::path& p) {
   std::error_code ec;
   return fs::exists(p, ec);
@@ -99,14 +165,17 @@ std::string sweep_table_csv(const std::vector<SweepTableRow>& rows) {
   std::string csv =
       "name,engine,ok,outlet_mm,big_mass_fraction,size_ratio,seed,flow_mS_per_s,flow_err,steady,clogged,"
       "key_area_flow_mS_per_s,key_area_flow_err,key_area_packing,key_area_vn_m_s,critical_height_mm,"
-      "critical_height_err_mm,critical_height_kind,bulk_packing,wall_s,missing,dir\n";
+      "critical_height_err_mm,critical_height_kind,bulk_packing,wall_s,point,replica," +
+      csv_pool_head("point_flow") + csv_pool_head("point_key_area_flow") + "missing,dir\n";
   for (const auto& r : rows)
-    csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_text(r.name),
+    csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                       csv_text(r.name),
                        r.engine, r.ok, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.seed, csv_num(r.flow),
                        csv_num(r.flow_err), r.steady, r.clogged, csv_num(r.key_area_flow), csv_num(r.key_area_flow_err),
                        csv_num(r.key_area_packing), csv_num(r.key_area_vn), csv_num(r.critical_height_mm),
                        csv_num(r.critical_height_err_mm), r.critical_height_kind, csv_num(r.bulk_packing),
-                       csv_num(r.wall_s), csv_text(missing_text(r)), csv_text(r.dir));
+                       csv_num(r.wall_s), csv_text(r.point), r.replica, csv_pool(r.point_flow),
+                       csv_pool(r.point_key_area_flow), csv_text(missing_text(r)), csv_text(r.dir));
   return csv;
 }
 
@@ -124,6 +193,10 @@ std::string sweep_table_markdown(const std::vector<SweepTableRow>& rows, const s
                : fmt::format("| {} | {} | {:g} | {:g} | {:g} | not done: {} | | | | |\n", r.name, r.engine,
                              r.outlet_mm, r.big_mass_fraction, r.size_ratio,
                              r.error.empty() ? "no results" : r.error.substr(0, 80));
+  const bool replicas = std::any_of(rows.begin(), rows.end(), [](const auto& r) { return r.replica > 0; });
+  md += replicas ? md_points(rows)
+                 : "\nErrors: one pile per point, so every error bar is a run's block error, which misses the "
+                   "pile-to-pile scatter (`replicas = N` in the sweep file measures it).\n";
   const bool fitted = std::any_of(fits.begin(), fits.end(), [](const auto& l) { return l.failed.empty(); });
   if (!fitted) return md;
   md += "\n| engine | X_B | gamma | d (mm) | C | k | chi2/ndf | n (free exponent) | excluded |\n"
@@ -154,6 +227,14 @@ std::string write_sweep_table(const std::string& dir, const std::vector<SweepTab
   const std::string md = sweep_table_markdown(rows, fits);
   write_atomic_text(dir + "/table.md", md);
   return md;
+}
+
+ReplicaPool one_pile_pool(double value, double block_err) {
+  ReplicaPool p;
+  if (!std::isfinite(value)) return p;
+  p.replicas = 1, p.mean = value, p.block_err = block_err, p.err = block_err;
+  p.error_used = std::isfinite(block_err) ? kErrorOnePile : kErrorNone;
+  return p;
 }
 
 std::string table_relative(const std::string& table_dir, const std::string& run_dir) {
@@ -221,6 +302,15 @@ std::vector<SweepTableRow> read_sweep_table(const std::string& path) {
       w.bulk_packing = num_at(r, "bulk_packing"), w.wall_s = num_at(r, "wall_s");
       w.critical_height_kind = r.value("critical_height_kind", "");
       w.missing = r.value("missing", std::map<std::string, std::string>{});
+      // Before replicas: each row its own point of one pile.
+      w.point = r.value("point", w.name), w.replica = r.value("replica", 0);
+      const bool usable = w.ok && !w.clogged && w.steady;  // what the writer pools
+      w.point_flow = r.contains("point_flow") ? read_pool(r["point_flow"])
+                     : usable                 ? one_pile_pool(w.flow, w.flow_err)
+                                              : ReplicaPool{};
+      w.point_key_area_flow = r.contains("point_key_area_flow") ? read_pool(r["point_key_area_flow"])
+                              : usable ? one_pile_pool(w.key_area_flow, w.key_area_flow_err)
+                                       : ReplicaPool{};
     } catch (const json::exception& e) {
       throw InputError(fmt::format("{}: row {} ({}): {}", file.string(), i, w.name, e.what()));
     }

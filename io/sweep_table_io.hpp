@@ -2,6 +2,13 @@
 // rendered three ways by the one writer here, read back (JSON) by the one reader here
 // (`hopper compare`; the Python figures read the runs' results.json themselves).
 //
+// Replicas: a row is one run; the runs of one point (`point`, the same for its N replicas,
+// `replica` 0 ... N-1) carry the point's pooled numbers (io/replica_pool_record.hpp), the
+// same on each of its rows: JSON "point_flow" and "point_key_area_flow" objects, CSV the
+// point_flow_* and point_key_area_flow_* columns, Markdown a table of points. Tables written
+// before replicas have neither: each row is read as its own point of one pile (the pool of
+// its block error, flagged "block_one_pile"), so every consumer sees one row model.
+//
 // Run paths travel with the table: "dir" and "results" are written relative to the
 // table's folder (a copied or committed sweep stays readable). The reader resolves them
 // relative to the table file; tables written before (paths relative to where the sweep
@@ -18,6 +25,7 @@
 #include <vector>
 
 #include "io/beverloo_io.hpp"
+#include "io/replica_pool_record.hpp"
 
 namespace hopper {
 
@@ -40,7 +48,16 @@ struct SweepTableRow {
   // columns B and E inside the hopper"): JSON null + this reason, CSV an empty cell + the
   // `missing` column, Markdown the reason in the cell. A row not done has no numbers: `error`.
   std::map<std::string, std::string> missing;
+  // The point this run is a replica of (its own name for a sweep of one pile per point),
+  // and the point's replicas pooled: the ones that finished, did not clog and were steady
+  // (what a Beverloo fit admits), so that the table and the fits say the same.
+  std::string point;
+  int replica = 0;
+  ReplicaPool point_flow, point_key_area_flow;
 };
+
+// The pool of a single run (a table written before replicas): its value and block error.
+ReplicaPool one_pile_pool(double value, double block_err);
 
 // A Beverloo group as table.md lists it: a fit, or why it failed.
 struct BeverlooTableLine {

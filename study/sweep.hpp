@@ -21,6 +21,10 @@ struct SweepRow {
   bool snapshots = false;              // write snapshot files
   std::string pile;                    // "": the shared pile of its fill; else start from this file
   bool pile_any_fill = false;          // accept a pile of another time step or material
+  // Replicas (study/replica_seeds.hpp): the point this run is a pile of ("" : the run is
+  // its own point, named like the run) and which replica it is.
+  std::string point;
+  int replica = 0;
 };
 
 struct SweepOptions {

@@ -51,6 +51,7 @@ void write_inputs(const SweepFile& f, const std::string& dir) {
   toml::table t = toml::parse_file(f.path);  // read before: valid
   t.insert_or_assign("scene", "scene.toml");
   t.erase("slurm");  // in the .sbatch files, with the command line's over it
+  if (f.replicas > 1 || t.contains("replicas")) t.insert_or_assign("replicas", f.replicas);  // --replicas included
   std::ostringstream s;
   s << "# " << fs::path(f.path).filename().string()
     << " as emitted by `hopper sweep --emit`: its scene beside it, its [slurm] in the .sbatch files\n"

@@ -10,6 +10,7 @@
 #include "core/input_error.hpp"
 #include "core/scene_reader.hpp"
 #include "run/engines.hpp"
+#include "study/replica_seeds.hpp"
 
 namespace hopper {
 namespace {
@@ -209,6 +210,34 @@ SlurmSettings read_slurm(const toml::node* n, const std::string& path) {
   return s;
 }
 
+// N >= 2 replicas: each row becomes N runs of the point, replica r with its own seed
+// (study/replica_seeds.hpp), derived from the seed the point's scene has.
+void expand_replicas(SweepFile& f) {
+  for (auto& r : f.rows) r.point = r.name;
+  if (f.replicas < 2) return;
+  std::vector<SweepRow> out;
+  std::set<std::string> names;
+  for (const auto& r : f.rows) names.insert(r.name);
+  for (const auto& r : f.rows) {
+    auto ov = f.base;
+    ov.insert(ov.end(), r.overrides.begin(), r.overrides.end());
+    std::uint64_t seed = 0;
+    try {
+      seed = read_scene(f.scene_path, ov).seed;
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: run '{}': {}", f.path, r.name, e.what()));
+    }
+    for (int k = 0; k < f.replicas; ++k) {
+      SweepRow c = r;
+      c.name = fmt::format("{}_r{}", r.name, k), c.replica = k;
+      if (names.count(c.name)) fail(f.path, "replicas", fmt::format("replica '{}' has the name of a run", c.name));
+      c.overrides.push_back(fmt::format("scene.seed={}", replica_seed(seed, k)));  // last: over the point's
+      out.push_back(std::move(c));
+    }
+  }
+  f.rows.swap(out);
+}
+
 // Every run's scene is valid before anything runs (the message names the key).
 void check_rows(const SweepFile& f) {
   for (const auto& r : f.rows) {
@@ -224,15 +253,17 @@ void check_rows(const SweepFile& f) {
 
 }  // namespace
 
-SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base) {
+SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base, int cli_replicas) {
   namespace fs = std::filesystem;
   const toml::table t = parse_toml(path);
   SweepFile f;
   f.path = path;
-  static const std::set<std::string> known = {"scene", "engines", "jobs", "threads", "set", "axes", "row", "slurm"};
+  static const std::set<std::string> known = {"scene", "engines", "jobs", "threads", "replicas",
+                                              "set",   "axes",    "row",  "slurm"};
   for (const auto& [k, v] : t)
     if (!known.count(std::string(k.str())))
-      fail(path, std::string(k.str()), "unknown key (one of scene, engines, jobs, threads, set, axes, row, slurm)");
+      fail(path, std::string(k.str()),
+           "unknown key (one of scene, engines, jobs, threads, replicas, set, axes, row, slurm)");
   const auto scene = t["scene"].value<std::string>();
   if (!scene) fail(path, "scene", "missing: the base scene file (a string, relative to the sweep file)");
   f.scene_path = (fs::path(path).parent_path() / *scene).lexically_normal().string();
@@ -240,6 +271,12 @@ SweepFile read_sweep_file(const std::string& path, const std::vector<std::string
   RowList rows(f, read_engines(t, path));
   f.jobs = int_in(t, path, "jobs", 1, 1024, 0);
   f.threads = int_in(t, path, "threads", 1, 256, 1);
+  f.replicas = int_in(t, path, "replicas", 1, kMaxReplicas, 1);
+  if (cli_replicas != -1) {
+    if (cli_replicas < 1 || cli_replicas > kMaxReplicas)
+      throw InputError(fmt::format("--replicas: must be an integer in [1, {}]", kMaxReplicas));
+    f.replicas = cli_replicas;
+  }
   f.slurm = read_slurm(t.get("slurm"), path);
   f.base = read_sets(t.get("set"), path, "set");
   f.base.insert(f.base.end(), extra_base.begin(), extra_base.end());
@@ -247,6 +284,7 @@ SweepFile read_sweep_file(const std::string& path, const std::vector<std::string
   add_axis_rows(axis_combinations(t, path), rows);
   add_listed_rows(t, path, rows);
   if (f.rows.empty()) fail(path, "axes", "the sweep has no runs: give [axes] or [[row]]");
+  expand_replicas(f);
   check_rows(f);
   return f;
 }

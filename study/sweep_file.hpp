@@ -6,6 +6,7 @@
 //   engines = ["dem", "box2d"]            # an axis over engines (default ["dem"])
 //   jobs = 2                              # runs at once (default: the number of cores)
 //   threads = 1                           # threads per run (default 1: best for sweeps)
+//   replicas = 3                          # independent piles per point (default 1; --replicas)
 //   [set]                                 # overrides for every run
 //   "run.duration_s" = 2.0
 //   [axes]                                # every combination of these
@@ -31,10 +32,16 @@ struct SweepFile {
   std::vector<std::string> cli_sets;  // the command line's --set alone (for the merge step)
   std::vector<SweepRow> rows;
   int jobs = 0, threads = 1;       // jobs 0: the number of cores
+  // Piles per point, in [1, kMaxReplicas] (study/replica_seeds.hpp). With N >= 2 each row
+  // of the axes and [[row]] is a point of N runs named POINT_r0 ... POINT_r<N-1>, replica r
+  // with scene.seed = replica_seed(the point's seed, r); N = 1 is the sweep of before.
+  int replicas = 1;
   SlurmSettings slurm;             // [slurm], checked; the command line's flags go over it
 };
 
-// Throws InputError. `extra_base` (the command line's --set) applies after [set].
-SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base = {});
+// Throws InputError. `extra_base` (the command line's --set) applies after [set];
+// `cli_replicas` (--replicas, -1: not given) over the file's `replicas`.
+SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base = {},
+                          int cli_replicas = -1);
 
 }  // namespace hopper

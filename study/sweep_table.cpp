@@ -9,6 +9,7 @@
 #include "core/scene_reader.hpp"
 #include "io/sweep_table_io.hpp"
 #include "measure/beverloo_fit.hpp"
+#include "measure/replica_stats.hpp"
 
 namespace hopper {
 namespace {
@@ -55,6 +56,7 @@ SweepTableRow table_row(const SweepRun& r, const Scene& s, const std::string& ou
   w.dir = table_relative(out_dir, r.dir), w.results = w.dir + "/results.json";
   w.outlet_mm = s.hopper.outlet_m * 1e3, w.big_mass_fraction = s.grains.big_mass_fraction;
   w.size_ratio = s.grains.size_ratio, w.seed = s.seed;
+  w.point = r.row.point.empty() ? r.row.name : r.row.point, w.replica = r.row.replica;
   if (!r.ok) return w;
   const Results& res = r.results;
   const Estimate &q = res.outlet_flow(), &kq = res.estimate("key_area", "flow_rate");
@@ -80,7 +82,35 @@ SweepTableRow table_row(const SweepRun& r, const Scene& s, const std::string& ou
   return w;
 }
 
-// One group's fit (measure/beverloo_fit.hpp): clogged, unsteady, unfinished runs excluded.
+// A replica a point's pool admits: finished, not clogged, steady (as a Beverloo fit admits).
+bool poolable(const SweepTableRow& w) { return w.ok && !w.clogged && w.steady; }
+
+// Each point's replicas pooled (measure/replica_stats.hpp), written on each of its rows.
+void pool_points(std::vector<SweepTableRow>& rows) {
+  std::map<std::string, std::vector<SweepTableRow*>> points;
+  for (auto& w : rows) points[w.point].push_back(&w);
+  for (auto& [name, members] : points) {
+    std::vector<double> q, qe, k, ke;
+    for (const SweepTableRow* w : members)
+      if (poolable(*w))
+        q.push_back(w->flow), qe.push_back(w->flow_err), k.push_back(w->key_area_flow),
+            ke.push_back(w->key_area_flow_err);
+    const ReplicaPool pq = pool_replicas(q, qe), pk = pool_replicas(k, ke);
+    for (SweepTableRow* w : members) w->point_flow = pq, w->point_key_area_flow = pk;
+  }
+}
+
+// Why a point has no flow to fit: its first replica's reason (all replicas were left out).
+const char* point_gap(const std::vector<const SweepTableRow*>& replicas) {
+  for (const SweepTableRow* w : replicas) {
+    if (!w->ok) continue;
+    return w->clogged ? "clogged" : !w->steady ? "not steady" : "no error bar";
+  }
+  return "not done";
+}
+
+// One group's fit (measure/beverloo_fit.hpp), one point per sweep point: its replicas'
+// pooled Q and error (clogged, unsteady, unfinished replicas left out of the pool).
 BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, const Scene*>>& members) {
   const Scene& s = *members.front().second;
   BeverlooTableLine l;
@@ -89,11 +119,18 @@ BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, co
   const double d = mass_mean_diameter(s.grains.big_mass_fraction, s.grains.small_diameter_m, s.big_diameter());
   l.fit.d_mm = d * 1e3;
   std::vector<BeverlooPoint> pts;
+  std::vector<std::string> order;  // the points in the rows' order
+  std::map<std::string, std::vector<const SweepTableRow*>> points;
+  std::map<std::string, double> outlet;
   for (const auto& [w, scene] : members) {
-    BeverlooPoint p{scene->hopper.outlet_m, w->flow, w->flow_err, true, ""};
-    const char* why = !w->ok ? "not done" : w->clogged ? "clogged" : !w->steady ? "not steady"
-                      : !(w->flow > 0 && w->flow_err > 0) ? "no error bar" : "";
-    if (*why) p.included = false, p.reason = why;
+    if (!points.count(w->point)) order.push_back(w->point);
+    points[w->point].push_back(w), outlet[w->point] = scene->hopper.outlet_m;
+  }
+  for (const auto& name : order) {
+    const ReplicaPool& q = points[name].front()->point_flow;
+    BeverlooPoint p{outlet[name], q.mean, q.err, true, ""};
+    if (q.replicas == 0) p.included = false, p.reason = point_gap(points[name]);
+    else if (!(q.mean > 0 && q.err > 0)) p.included = false, p.reason = "no error bar";
     pts.push_back(p);
   }
   try {
@@ -122,6 +159,7 @@ std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const st
     scenes.push_back(read_scene(f.scene_path, ov));
     rows.push_back(table_row(r, scenes.back(), out_dir));
   }
+  pool_points(rows);
   // Beverloo: groups of runs that differ only in D (and the seed: seeds are pooled), i.e.
   // the same engine and the same scene once the outlet, the seed and the run windows are
   // set aside. Anything else that differs (W, fill, dt, material, the measurements made)
@@ -138,7 +176,7 @@ std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const st
   for (const auto& [key, members] : groups) {
     std::map<double, int> outlets;  // a fit needs three outlets with included points
     for (const auto& [w, s] : members)
-      if (w->ok && !w->clogged && w->steady && w->flow > 0 && w->flow_err > 0) outlets[s->hopper.outlet_m]++;
+      if (w->point_flow.mean > 0 && w->point_flow.err > 0) outlets[s->hopper.outlet_m]++;
     if (outlets.size() >= 3) fits.push_back(fit_group(members));
   }
   return write_sweep_table(out_dir, rows, fits);

@@ -187,7 +187,7 @@ std::vector<TradeRow> run_tradeoff(const std::string& scene_path, const std::vec
       rows[k].dt_fraction_rayleigh = stability(s).dt_fraction_rayleigh;
       require_stable(s);
       if (ladder[k].engine == Engine::box2d) make_engine(s, Engine::box2d, 1);  // refused settings fail here, not in a process
-      SweepRow r{fmt::format("run_{:02d}", k), std::string(engine_name(ladder[k].engine)), ladder[k].overrides, ladder[k].snapshots, "", false};
+      SweepRow r{fmt::format("run_{:02d}", k), std::string(engine_name(ladder[k].engine)), ladder[k].overrides, ladder[k].snapshots, "", false, "", 0};
       if (s.kind == SceneKind::hopper && k == 0 && ref_pile.empty()) ref_pile = shared_pile_path(o, r);
       if (s.kind == SceneKind::hopper && (k == 0 || ladder[k].reuse_pile)) r.pile = ref_pile, r.pile_any_fill = true;
       if (k == 0 && pile.empty()) r.pile.clear(), r.pile_any_fill = false;  // the reference makes the shared pile

@@ -1,0 +1,30 @@
+// Pooling N replicas of one sweep point (independent piles, each run's mean x_i with its
+// block error e_i) into one estimate, and the chi^2 test of whether they agree with their
+// block errors. The rule (docs/physics.md, "Replicas"):
+//
+//   mean      = (1/N) sum x_i                     (equal runs: equal weights)
+//   SE_between = s / sqrt(N),  s^2 = sum (x_i - mean)^2 / (N - 1)
+//   block     = (1/N) sum e_i
+//   N = 1:  err = block, flagged "block_one_pile" (the pile-to-pile scatter is not known;
+//           the LAMMPS cross-check found it twice one run's block error)
+//   N >= 2: err = max(SE_between, block / sqrt(N)): the between-replica scatter is the
+//           honest error of a mean over piles (it holds the pile-to-pile variation the
+//           block error misses), but with few piles s is itself uncertain (N = 2: one
+//           degree of freedom; s < 0.1 sigma one time in 12) and can come out by chance
+//           below what the runs' own noise allows. block / sqrt(N) is the error of the mean
+//           of N runs that scatter only by their block errors, a floor measured with many
+//           degrees of freedom. "between_replicas" or "block_floor" says which won.
+//   chi2 = sum (x_i - x_w)^2 / e_i^2 about the inverse-variance mean x_w, ndf = N - 1.
+//
+// Replicas with a value but no usable block error (NaN or <= 0) enter the mean and s, not
+// the block mean nor the chi^2 (ndf counts those that enter).
+#pragma once
+#include <span>
+
+#include "io/replica_pool_record.hpp"
+
+namespace hopper {
+
+ReplicaPool pool_replicas(std::span<const double> values, std::span<const double> block_errs);
+
+}  // namespace hopper
