@@ -132,13 +132,16 @@ std::string md_points(const std::vector<SweepTableRow>& rows) {
   std::string md =
       "\n| point | engine | D (mm) | X_B | gamma | piles | Q (m_S/s) pooled | SE between | block err | chi2/ndf | p "
       "| key-area Q pooled |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  std::map<std::string, int> made;  // the point's rows: its piles, pooled or not
+  for (const auto& r : rows) ++made[r.point];
   std::set<std::string> seen;
   for (const auto& r : rows) {
     if (!seen.insert(r.point).second) continue;
     const ReplicaPool& q = r.point_flow;
     const std::string chi = q.ndf > 0 ? fmt::format("{:.2f}/{}", q.chi2, q.ndf) : "-";
     md += fmt::format("| {} | {} | {:g} | {:g} | {:g} | {} | {} | {} | {} | {} | {} | {} |\n", r.point, r.engine,
-                      r.outlet_mm, r.big_mass_fraction, r.size_ratio, q.replicas, md_pool(q),
+                      r.outlet_mm, r.big_mass_fraction, r.size_ratio, fmt::format("{} of {}", q.replicas, made[r.point]),
+                      md_pool(q),
                       md_num(q.se_between, "{:.2f}"), md_num(q.block_err, "{:.2f}"), chi,
                       md_num(q.p_value, "{:.3g}"), md_pool(r.point_key_area_flow));
   }

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# `hopper sweep` as a user meets it: a tiny sweep of 3 runs in parallel sharing one pile,
+# `hopper sweep` as a user meets it: a tiny sweep of 3 runs in parallel sharing one pile, one of
+# 2 outlets x 2 replica piles,
 # its resume after a kill, the emitted GNU parallel and Slurm files run for real (GNU
 # parallel) and by a stand-in sbatch that runs each array task in turn, and bad sweep files.
 set -u
@@ -32,6 +33,38 @@ before=$(stat -c %Y "$tmp/s1/outlet_mm-12/results.json")
 sleep 1
 "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/s1" --quiet > /dev/null 2>&1 && ok || bad "rerun failed"
 [ "$(stat -c %Y "$tmp/s1/outlet_mm-12/results.json")" = "$before" ] && ok || bad "a finished run was rerun"
+
+# 1b. Replicas (--replicas over the file's): two outlets x two piles, replica r of both outlets
+# on pile r; each point's pooled Q on both of its rows; the merge again gives the same bytes.
+sed 's/= \[12, 14, 16\]/= [12, 14]/' "$tmp/tiny.toml" | sed '1i replicas = 3' > "$tmp/rep.toml"
+"$hopper" sweep "$tmp/rep.toml" --replicas 2 --out "$tmp/rep" --quiet > "$tmp/rep.log" 2>&1 && ok || { bad "replica sweep failed"; tail -5 "$tmp/rep.log"; }
+[ "$(ls -d "$tmp"/rep/piles/*/ | wc -l)" = 2 ] && ok || bad "not one pile per replica: $(ls "$tmp/rep/piles")"
+$py -c "
+import json, sys, math
+t = json.load(open(sys.argv[1]))
+assert [r['name'] for r in t] == ['outlet_mm-12_r0', 'outlet_mm-12_r1', 'outlet_mm-14_r0', 'outlet_mm-14_r1'], t
+assert [r['replica'] for r in t] == [0, 1, 0, 1] and t[0]['point'] == t[1]['point'] == 'outlet_mm-12'
+assert t[0]['seed'] == t[2]['seed'] != t[1]['seed'] == t[3]['seed'], [r['seed'] for r in t]  # pile r shared by the outlets
+for a, b in ((t[0], t[1]), (t[2], t[3])):
+    assert a['point_flow'] == b['point_flow'], (a['point_flow'], b['point_flow'])
+    p = a['point_flow']
+    used = [r for r in (a, b) if r['ok'] and r['steady'] and not r['clogged']]
+    assert p['replicas'] == len(used), (p, used)
+    if p['replicas'] == 2:
+        q = [r['flow_mS_per_s'] for r in used]
+        se = abs(q[0] - q[1]) / 2  # s / sqrt(2) for two values
+        assert math.isclose(p['mean'], sum(q) / 2, rel_tol=1e-12) and math.isclose(p['se_between'], se, rel_tol=1e-9), p
+        assert p['error_used'] in ('between_replicas', 'block_floor') and p['ndf'] == 1, p
+    elif p['replicas'] == 1:
+        assert p['error_used'] == 'block_one_pile', p
+" "$tmp/rep/table.json" && ok || bad "replica table"
+grep -q "^| point | engine |" "$tmp/rep/table.md" && ok || bad "table.md has no table of points"
+cp "$tmp/rep/table.json" "$tmp/rep_table.json"
+"$hopper" sweep "$tmp/rep.toml" --replicas 2 --out "$tmp/rep" --merge --quiet > /dev/null 2>&1 && cmp -s "$tmp/rep/table.json" "$tmp/rep_table.json" && ok || bad "the merge of the same runs differs"
+# Emitted: every replica a job, the count in input/sweep.toml (the file's 3 replaced by the flag's 2).
+"$hopper" sweep "$tmp/rep.toml" --replicas 2 --out "$tmp/rep_p" --emit parallel > /dev/null 2>&1 && ok || bad "--emit parallel with replicas"
+[ "$(wc -l < "$tmp/rep_p/runs.jobs")" = 4 ] && [ "$(wc -l < "$tmp/rep_p/piles.jobs")" = 2 ] && grep -qx "replicas = 2" "$tmp/rep_p/input/sweep.toml" &&
+  ok || bad "emitted replicas: $(cat "$tmp/rep_p/input/sweep.toml")"
 
 # 2. Killed in the middle, resumed: the same table as the uninterrupted sweep.
 sed -e 's/"run.duration_s" = 0.06/"run.duration_s" = 0.3/' -e 's/\[set\]/[set]\n"output.checkpoint_interval_s" = 0.01/' "$tmp/tiny.toml" > "$tmp/long.toml"
@@ -149,6 +182,13 @@ expect2 "the sweep has no runs" "scene = \"$root/tests/scenes/small_hopper.toml\
 expect2 "outlet_mm" "scene = \"$root/tests/scenes/small_hopper.toml\"
 [axes]
 \"hopper.outlet_mm\" = [12, 500]"
+# replicas: an integer in [1, 64], from the file and from the command line.
+for v in 0 1.5 65 '"2"'; do
+  expect2 "bad.toml: replicas: must be an integer in [1, 64]" "scene = \"$root/tests/scenes/small_hopper.toml\"
+replicas = $v
+[axes]
+\"hopper.outlet_mm\" = [12]"
+done
 # [slurm] values, from the file and from the command line.
 sc="scene = \"$root/tests/scenes/small_hopper.toml\"
 [axes]
@@ -186,4 +226,7 @@ expect2cli "--slurm-*: these set the scheduler's requests: give --emit slurm" --
 expect2cli "slurm.signal_lead_s (or --slurm-signal-lead): 120 s must be shorter than the time limit slurm.time = 2 (120 s)" \
   --emit slurm --slurm-time=2
 expect2cli "--slurm-max-requeues" --emit slurm --slurm-max-requeues=-1
+expect2cli "--replicas: must be an integer in [1, 64]" --replicas 0
+expect2cli "--replicas: must be an integer in [1, 64]" --replicas 65
+expect2cli "Could not convert: --replicas = 1.5" --replicas 1.5
 finish

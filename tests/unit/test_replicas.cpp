@@ -218,7 +218,7 @@ TEST(Replicas, SyntheticSweepTableCarriesThePooledErrors) {
   EXPECT_EQ(rows[5].point_flow.error_used, kErrorBlockFloor);
   EXPECT_GT(rows[5].point_flow.p_value, 0.01);
   // Markdown: a table of points saying which error each used; CSV: the columns.
-  EXPECT_NE(md.find(fmt::format("| D12 | dem | 12 | 0 | {:g} | 5 | {:.1f} +- 1.4 (between_replicas) |",
+  EXPECT_NE(md.find(fmt::format("| D12 | dem | 12 | 0 | {:g} | 5 of 5 | {:.1f} +- 1.4 (between_replicas) |",
                                 rows[0].size_ratio, rows[0].point_flow.mean)),
             std::string::npos)
       << md;
