@@ -202,20 +202,29 @@ std::string sweep_table_markdown(const std::vector<SweepTableRow>& rows, const s
                    "pile-to-pile scatter (`replicas = N` in the sweep file measures it).\n";
   const bool fitted = std::any_of(fits.begin(), fits.end(), [](const auto& l) { return l.failed.empty(); });
   if (!fitted) return md;
-  md += "\n| engine | X_B | gamma | d (mm) | C | k | chi2/ndf | n (free exponent) | excluded |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md += "\n| engine | X_B | gamma | d (mm) | C | k | k 95 % (profile) | chi2/ndf | p | errors | n (free exponent) | "
+        "excluded |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& [b, failed] : fits) {
     if (!failed.empty()) {
-      md += fmt::format("| {} | {:g} | {:g} | | fit failed: {} | | | | |\n", b.engine, b.x_b, b.size_ratio, failed);
+      md += fmt::format("| {} | {:g} | {:g} | | fit failed: {} | | | | | | | |\n", b.engine, b.x_b, b.size_ratio,
+                        failed);
       continue;
     }
     std::string exs;
     for (const auto& e : b.excluded) exs += fmt::format("{:g} mm ({}) ", e.outlet_mm, e.reason);
     const std::string n = b.free_exponent ? fmt::format("{:.2f} +- {:.2f}", b.free_exponent->n, b.free_exponent->n_err)
                                           : std::string("-");
-    md += fmt::format("| {} | {:g} | {:g} | {:.3f} | {:.4g} +- {:.2g} | {:.3f} +- {:.3f} | {:.2f}/{} | {} | {} |\n",
-                      b.engine, b.x_b, b.size_ratio, b.d_mm, b.c, b.c_err, b.k, b.k_err, b.chi2, b.ndf, n, exs);
+    const auto bound = [](double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string("open"); };
+    const std::string prof =
+        std::isfinite(b.k_profile) ? fmt::format("[{}, {}]", bound(b.k_lo), bound(b.k_hi)) : std::string("-");
+    md += fmt::format(
+        "| {} | {:g} | {:g} | {:.3f} | {:.4g} +- {:.2g} | {:.3f} +- {:.3f} | {} | {:.2f}/{} | {} | {} | {} | {} |\n",
+        b.engine, b.x_b, b.size_ratio, b.d_mm, b.c, b.c_err, b.k, b.k_err, prof, b.chi2, b.ndf,
+        md_num(b.p_value, "{:.3g}"), b.error_used.empty() ? "-" : b.error_used, n, exs);
   }
+  md += "\n";
+  for (const auto& [b, failed] : fits)
+    if (failed.empty()) md += beverloo_summary(b) + "\n";
   return md;
 }
 

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -9,6 +10,7 @@
 #include "core/scene_reader.hpp"
 #include "io/sweep_table_io.hpp"
 #include "measure/beverloo_fit.hpp"
+#include "measure/beverloo_profile.hpp"
 #include "measure/replica_stats.hpp"
 
 namespace hopper {
@@ -109,6 +111,57 @@ const char* point_gap(const std::vector<const SweepTableRow*>& replicas) {
   return "not done";
 }
 
+// The fit of these points and its profile-likelihood interval, as a refit record.
+BeverlooRefit refit(const std::vector<BeverlooPoint>& pts, double g, double d) {
+  BeverlooRefit r;
+  try {
+    const BeverlooFit b = fit_beverloo(pts, g, d);
+    r.c = b.c, r.c_err = b.c_err, r.k = b.k, r.k_err = b.k_err;
+    r.chi2 = b.chi2, r.ndf = b.ndf, r.p_value = b.p_value, r.points = b.points_used;
+    const BeverlooProfile p = profile_k(pts, g, d);
+    r.k_lo = p.k_lo, r.k_hi = p.k_hi;
+  } catch (const std::invalid_argument& e) {
+    r.failed = e.what();
+  }
+  return r;
+}
+
+// The issue-20 additions: which errors the points carried, k's profile interval, k without
+// the smallest flowing outlet (where the law is least sure to hold: a few grains across,
+// intermittent flow), and the key-area Q fitted the same way (the paper fits the key area).
+void honest_errors(BeverlooFitRecord& f, const std::vector<BeverlooPoint>& pts, const std::vector<std::string>& used,
+                   const std::vector<BeverlooPoint>& key_pts, double g, double d) {
+  std::map<std::string, int> kinds;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].included) ++kinds[used[i]];
+  for (const auto& [k, n] : kinds)
+    f.error_used += kinds.size() == 1 ? k : fmt::format("{}{} x {}", f.error_used.empty() ? "" : ", ", k, n);
+  try {
+    const BeverlooProfile p = profile_k(pts, g, d);
+    f.k_profile = p.k, f.k_lo = p.k_lo, f.k_hi = p.k_hi;
+  } catch (const std::invalid_argument&) {  // the fit itself failed the same way: said there
+  }
+  const auto smallest = std::min_element(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
+    return a.included != b.included ? a.included : a.outlet_m < b.outlet_m;  // included first, then by D
+  });
+  if (f.points >= 4) {
+    std::vector<BeverlooPoint> rest = pts;
+    rest[std::size_t(smallest - pts.begin())].included = false;
+    f.drop_smallest = refit(rest, g, d);
+    f.drop_smallest->dropped_outlet_mm = smallest->outlet_m * 1e3;
+  }
+  if (std::any_of(key_pts.begin(), key_pts.end(), [](const auto& p) { return p.included; }))
+    f.key_area = refit(key_pts, g, d);
+}
+
+// A point of a fit from a pool: excluded (with the replicas' reason) when nothing was pooled.
+BeverlooPoint fit_point(double outlet_m, const ReplicaPool& q, const std::vector<const SweepTableRow*>& replicas) {
+  BeverlooPoint p{outlet_m, q.mean, q.err, true, ""};
+  if (q.replicas == 0) p.included = false, p.reason = point_gap(replicas);
+  else if (!(q.mean > 0 && q.err > 0)) p.included = false, p.reason = "no error bar";
+  return p;
+}
+
 // One group's fit (measure/beverloo_fit.hpp), one point per sweep point: its replicas'
 // pooled Q and error (clogged, unsteady, unfinished replicas left out of the pool).
 BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, const Scene*>>& members) {
@@ -126,12 +179,13 @@ BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, co
     if (!points.count(w->point)) order.push_back(w->point);
     points[w->point].push_back(w), outlet[w->point] = scene->hopper.outlet_m;
   }
+  std::vector<BeverlooPoint> key_pts;
+  std::vector<std::string> used;
   for (const auto& name : order) {
-    const ReplicaPool& q = points[name].front()->point_flow;
-    BeverlooPoint p{outlet[name], q.mean, q.err, true, ""};
-    if (q.replicas == 0) p.included = false, p.reason = point_gap(points[name]);
-    else if (!(q.mean > 0 && q.err > 0)) p.included = false, p.reason = "no error bar";
-    pts.push_back(p);
+    const SweepTableRow& w = *points[name].front();
+    pts.push_back(fit_point(outlet[name], w.point_flow, points[name]));
+    key_pts.push_back(fit_point(outlet[name], w.point_key_area_flow, points[name]));
+    used.push_back(w.point_flow.error_used);
   }
   try {
     const BeverlooFit b = fit_beverloo(pts, s.gravity.effective(), d);
@@ -142,6 +196,7 @@ BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, co
     if (b.free_exponent)
       f.free_exponent = BeverlooFreeExponent{b.free_exponent->n, b.free_exponent->n_err, b.free_exponent->k,
                                              b.free_exponent->k_err, b.free_exponent->converged};
+    honest_errors(f, pts, used, key_pts, s.gravity.effective(), d);
   } catch (const std::invalid_argument& e) {
     l.failed = e.what();
   }

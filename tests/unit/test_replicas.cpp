@@ -229,7 +229,21 @@ TEST(Replicas, SyntheticSweepTableCarriesThePooledErrors) {
   // Beverloo: one point per outlet, not one per pile.
   const auto fits = read_beverloo((d.dir / "beverloo.json").string());
   ASSERT_EQ(fits.size(), 1u);
-  EXPECT_EQ(fits[0].points, 4);
+  const BeverlooFitRecord& b = fits[0];
+  EXPECT_EQ(b.points, 4);
+  // Which errors the points carried, k's profile interval around the fit, the refits.
+  EXPECT_EQ(b.error_used, "between_replicas x 1, block_floor x 3");
+  EXPECT_LT(b.k_lo, b.k_profile);
+  EXPECT_GT(b.k_hi, b.k_profile);
+  EXPECT_NEAR(b.k_profile, b.k, 3 * b.k_err);
+  ASSERT_TRUE(b.drop_smallest.has_value());
+  EXPECT_EQ(b.drop_smallest->dropped_outlet_mm, 12);
+  EXPECT_EQ(b.drop_smallest->points, 3);
+  EXPECT_TRUE(b.drop_smallest->failed.empty()) << b.drop_smallest->failed;
+  ASSERT_TRUE(b.key_area.has_value());  // the same numbers as the outlet here: the same k
+  EXPECT_DOUBLE_EQ(b.key_area->k, b.k);
+  EXPECT_NE(md.find(beverloo_summary(b)), std::string::npos) << md;
+  EXPECT_NE(md.find("without D = 12 mm: k = "), std::string::npos) << md;
 }
 
 // A table written before replicas: each row its own point of one pile, its block error flagged.
