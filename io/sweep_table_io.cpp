@@ -146,7 +146,7 @@ std::string md_points(const std::vector<SweepTableRow>& rows) {
                       md_num(q.p_value, "{:.3g}"), md_pool(r.point_key_area_flow));
   }
   return md +
-         "\nPooled errors (docs/physics.md, Replicas): between_replicas = s/sqrt(N) over the piles; block_floor = the "
+         "\nPooled errors (docs/physics.md §6.11): between_replicas = s/sqrt(N) over the piles; block_floor = the "
          "mean block error / sqrt(N), where it is larger; chi2 tests the piles against their block errors (p < 0.01: "
          "they scatter more than one run's error bar says). Clogged, unsteady and unfinished replicas are left out.\n";
 }

@@ -1,6 +1,6 @@
 // Pooling N replicas of one sweep point (independent piles, each run's mean x_i with its
 // block error e_i) into one estimate, and the chi^2 test of whether they agree with their
-// block errors. The rule (docs/physics.md, "Replicas"):
+// block errors. The rule (physics.md §6.11):
 //
 //   mean      = (1/N) sum x_i                     (equal runs: equal weights)
 //   SE_between = s / sqrt(N),  s^2 = sum (x_i - mean)^2 / (N - 1)
