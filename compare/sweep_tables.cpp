@@ -120,6 +120,9 @@ void compare_beverloo(const fs::path& fa, const fs::path& fb, Comparison& out) {
                                       fit_estimate(o.c, o.c_err, kBeverlooCUnit)),
                      compare_estimate("beverloo.k", fit_estimate(a.k, a.k_err, "d"), fit_estimate(o.k, o.k_err, "d"))}) {
       m.row = row;
+      if (!a.error_used.empty() || !o.error_used.empty())  // the points' errors the fits were weighted by
+        m.test += fmt::format("; fit weights: A {}, B {}", a.error_used.empty() ? "block errors (older file)" : a.error_used,
+                              o.error_used.empty() ? "block errors (older file)" : o.error_used);
       out.metrics.push_back(std::move(m));
     }
   }

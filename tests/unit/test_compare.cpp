@@ -484,6 +484,11 @@ TEST(CompareSweeps, ReplicaPointsUseThePooledError) {
       write_run(s / w.name, hand_made(w.flow));
     }
     std::ofstream(s / "table.json") << sweep_table_json(rows);
+    BeverlooFitRecord fit;
+    fit.engine = "dem", fit.x_b = 0, fit.size_ratio = 1.2, fit.d_mm = 2;
+    fit.c = 0.58, fit.c_err = 0.02, fit.k = 1.5, fit.k_err = 0.1;
+    fit.error_used = a ? "between_replicas x 4" : "block_one_pile x 4";
+    write_beverloo((s / "beverloo.json").string(), {fit});
   }
   const Comparison c = compare_paths((t.path / "A").string(), (t.path / "B").string());
   const Metric& q = find(c, "point.flow_rate");
@@ -498,6 +503,8 @@ TEST(CompareSweeps, ReplicaPointsUseThePooledError) {
   EXPECT_TRUE(std::any_of(c.notes.begin(), c.notes.end(), [](const std::string& n) {
     return n.find("1 sweep points: pooled Q compared with each point's pooled error") != std::string::npos;
   }));
+  EXPECT_NE(find(c, "beverloo.k").test.find("fit weights: A between_replicas x 4, B block_one_pile x 4"),
+            std::string::npos) << find(c, "beverloo.k").test;
   int runs = 0;  // the replicas themselves, replica r against replica r
   for (const auto& m : c.metrics) runs += m.name == "outlet_flow.flow_rate";
   EXPECT_EQ(runs, 3);
