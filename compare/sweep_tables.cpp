@@ -80,11 +80,13 @@ void compare_points(const std::vector<SweepTableRow>& ta, const std::vector<Swee
   for (const auto& r : tb) pb.emplace(r.point, &r);
   std::set<std::string> seen;
   int compared = 0;
+  std::map<std::string, int> kinds_a, kinds_b;  // the outlet Q's errors, for the note
   for (const auto& r : ta) {
     if (!seen.insert(r.point).second) continue;
     const auto it = pb.find(r.point);
     if (it == pb.end()) continue;  // its runs are noted as in A only
     const SweepTableRow& o = *it->second;
+    ++kinds_a[r.point_flow.error_used], ++kinds_b[o.point_flow.error_used];
     for (const auto& [name, a, b] : {std::tuple{"point.flow_rate", &r.point_flow, &o.point_flow},
                                      std::tuple{"point.key_area_flow_rate", &r.point_key_area_flow,
                                                 &o.point_key_area_flow}}) {
@@ -96,9 +98,14 @@ void compare_points(const std::vector<SweepTableRow>& ta, const std::vector<Swee
     }
     ++compared;
   }
-  out.notes.push_back(fmt::format("{} sweep points: pooled Q compared with each point's pooled error (between_replicas "
-                                  "= s/sqrt(N) over its piles, block_floor or block_one_pile where so marked)",
-                                  compared));
+  auto kinds = [](const std::map<std::string, int>& k) {
+    std::string s;
+    for (const auto& [kind, n] : k) s += fmt::format("{}{} x {}", s.empty() ? "" : ", ", kind, n);
+    return s;
+  };
+  out.notes.push_back(fmt::format("{} sweep points: pooled Q compared with each point's pooled error (docs/physics.md "
+                                  "§6.11); A: {}; B: {}",
+                                  compared, kinds(kinds_a), kinds(kinds_b)));
 }
 
 // Each fit group in both files: C and k; a group in one only is noted.

@@ -75,3 +75,13 @@ TEST(BeverlooProfile, NeedsThreePoints) {
   std::vector<BeverlooPoint> two = {{0.01, 1, 0.1, true, ""}, {0.012, 2, 0.1, true, ""}};
   EXPECT_THROW(profile_k(two, kG, kD), std::invalid_argument);
 }
+
+// Three points with 100 % errors do not pin k: the profile stays within 3.84 of its minimum
+// up to the domain edge D_min = k d, and the interval says so (NaN: open), never clipped.
+TEST(BeverlooProfile, AnIntervalReachingTheDomainEdgeIsOpen) {
+  std::vector<BeverlooPoint> pts;
+  for (double D_mm : {8.0, 9.0, 10.0}) pts.push_back({D_mm * 1e-3, law(D_mm * 1e-3), 1.0 * law(D_mm * 1e-3), true, ""});
+  const BeverlooProfile pr = profile_k(pts, kG, kD);
+  EXPECT_TRUE(std::isnan(pr.k_hi));
+  EXPECT_LT(pr.k, 8e-3 / kD);  // the minimum lies inside the domain
+}

@@ -501,7 +501,8 @@ TEST(CompareSweeps, ReplicaPointsUseThePooledError) {
   const Metric& k = find(c, "point.key_area_flow_rate");
   EXPECT_NE(k.test.find("B block_floor (3 piles)"), std::string::npos) << k.test;
   EXPECT_TRUE(std::any_of(c.notes.begin(), c.notes.end(), [](const std::string& n) {
-    return n.find("1 sweep points: pooled Q compared with each point's pooled error") != std::string::npos;
+    return n.find("1 sweep points: pooled Q compared with each point's pooled error (docs/physics.md §6.11); "
+                  "A: between_replicas x 1; B: between_replicas x 1") != std::string::npos;
   }));
   EXPECT_NE(find(c, "beverloo.k").test.find("fit weights: A between_replicas x 4, B block_one_pile x 4"),
             std::string::npos) << find(c, "beverloo.k").test;
