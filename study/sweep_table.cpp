@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -9,6 +10,8 @@
 #include "core/scene_reader.hpp"
 #include "io/sweep_table_io.hpp"
 #include "measure/beverloo_fit.hpp"
+#include "measure/beverloo_profile.hpp"
+#include "measure/replica_stats.hpp"
 
 namespace hopper {
 namespace {
@@ -55,6 +58,7 @@ SweepTableRow table_row(const SweepRun& r, const Scene& s, const std::string& ou
   w.dir = table_relative(out_dir, r.dir), w.results = w.dir + "/results.json";
   w.outlet_mm = s.hopper.outlet_m * 1e3, w.big_mass_fraction = s.grains.big_mass_fraction;
   w.size_ratio = s.grains.size_ratio, w.seed = s.seed;
+  w.point = r.row.point.empty() ? r.row.name : r.row.point, w.replica = r.row.replica;
   if (!r.ok) return w;
   const Results& res = r.results;
   const Estimate &q = res.outlet_flow(), &kq = res.estimate("key_area", "flow_rate");
@@ -80,7 +84,86 @@ SweepTableRow table_row(const SweepRun& r, const Scene& s, const std::string& ou
   return w;
 }
 
-// One group's fit (measure/beverloo_fit.hpp): clogged, unsteady, unfinished runs excluded.
+// A replica a point's pool admits: finished, not clogged, steady (as a Beverloo fit admits).
+bool poolable(const SweepTableRow& w) { return w.ok && !w.clogged && w.steady; }
+
+// Each point's replicas pooled (measure/replica_stats.hpp), written on each of its rows.
+void pool_points(std::vector<SweepTableRow>& rows) {
+  std::map<std::string, std::vector<SweepTableRow*>> points;
+  for (auto& w : rows) points[w.point].push_back(&w);
+  for (auto& [name, members] : points) {
+    std::vector<double> q, qe, k, ke;
+    for (const SweepTableRow* w : members)
+      if (poolable(*w))
+        q.push_back(w->flow), qe.push_back(w->flow_err), k.push_back(w->key_area_flow),
+            ke.push_back(w->key_area_flow_err);
+    const ReplicaPool pq = pool_replicas(q, qe), pk = pool_replicas(k, ke);
+    for (SweepTableRow* w : members) w->point_flow = pq, w->point_key_area_flow = pk;
+  }
+}
+
+// Why a point has no flow to fit: its first replica's reason (all replicas were left out).
+const char* point_gap(const std::vector<const SweepTableRow*>& replicas) {
+  for (const SweepTableRow* w : replicas) {
+    if (!w->ok) continue;
+    return w->clogged ? "clogged" : !w->steady ? "not steady" : "no error bar";
+  }
+  return "not done";
+}
+
+// The fit of these points and its profile-likelihood interval, as a refit record.
+BeverlooRefit refit(const std::vector<BeverlooPoint>& pts, double g, double d) {
+  BeverlooRefit r;
+  try {
+    const BeverlooFit b = fit_beverloo(pts, g, d);
+    r.c = b.c, r.c_err = b.c_err, r.k = b.k, r.k_err = b.k_err;
+    r.chi2 = b.chi2, r.ndf = b.ndf, r.p_value = b.p_value, r.points = b.points_used;
+    const BeverlooProfile p = profile_k(pts, g, d);
+    r.k_lo = p.k_lo, r.k_hi = p.k_hi;
+  } catch (const std::invalid_argument& e) {
+    r.failed = e.what();
+  }
+  return r;
+}
+
+// The issue-20 additions: which errors the points carried, k's profile interval, k without
+// the smallest flowing outlet (where the law is least sure to hold: a few grains across,
+// intermittent flow), and the key-area Q fitted the same way (the paper fits the key area).
+void honest_errors(BeverlooFitRecord& f, const std::vector<BeverlooPoint>& pts, const std::vector<std::string>& used,
+                   const std::vector<BeverlooPoint>& key_pts, double g, double d) {
+  std::map<std::string, int> kinds;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].included) ++kinds[used[i]];
+  for (const auto& [k, n] : kinds)
+    f.error_used += kinds.size() == 1 ? k : fmt::format("{}{} x {}", f.error_used.empty() ? "" : ", ", k, n);
+  try {
+    const BeverlooProfile p = profile_k(pts, g, d);
+    f.k_profile = p.k, f.k_lo = p.k_lo, f.k_hi = p.k_hi;
+  } catch (const std::invalid_argument&) {  // the fit itself failed the same way: said there
+  }
+  const auto smallest = std::min_element(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
+    return a.included != b.included ? a.included : a.outlet_m < b.outlet_m;  // included first, then by D
+  });
+  if (f.points >= 4) {
+    std::vector<BeverlooPoint> rest = pts;
+    rest[std::size_t(smallest - pts.begin())].included = false;
+    f.drop_smallest = refit(rest, g, d);
+    f.drop_smallest->dropped_outlet_mm = smallest->outlet_m * 1e3;
+  }
+  if (std::any_of(key_pts.begin(), key_pts.end(), [](const auto& p) { return p.included; }))
+    f.key_area = refit(key_pts, g, d);
+}
+
+// A point of a fit from a pool: excluded (with the replicas' reason) when nothing was pooled.
+BeverlooPoint fit_point(double outlet_m, const ReplicaPool& q, const std::vector<const SweepTableRow*>& replicas) {
+  BeverlooPoint p{outlet_m, q.mean, q.err, true, ""};
+  if (q.replicas == 0) p.included = false, p.reason = point_gap(replicas);
+  else if (!(q.mean > 0 && q.err > 0)) p.included = false, p.reason = "no error bar";
+  return p;
+}
+
+// One group's fit (measure/beverloo_fit.hpp), one point per sweep point: its replicas'
+// pooled Q and error (clogged, unsteady, unfinished replicas left out of the pool).
 BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, const Scene*>>& members) {
   const Scene& s = *members.front().second;
   BeverlooTableLine l;
@@ -89,12 +172,20 @@ BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, co
   const double d = mass_mean_diameter(s.grains.big_mass_fraction, s.grains.small_diameter_m, s.big_diameter());
   l.fit.d_mm = d * 1e3;
   std::vector<BeverlooPoint> pts;
+  std::vector<std::string> order;  // the points in the rows' order
+  std::map<std::string, std::vector<const SweepTableRow*>> points;
+  std::map<std::string, double> outlet;
   for (const auto& [w, scene] : members) {
-    BeverlooPoint p{scene->hopper.outlet_m, w->flow, w->flow_err, true, ""};
-    const char* why = !w->ok ? "not done" : w->clogged ? "clogged" : !w->steady ? "not steady"
-                      : !(w->flow > 0 && w->flow_err > 0) ? "no error bar" : "";
-    if (*why) p.included = false, p.reason = why;
-    pts.push_back(p);
+    if (!points.count(w->point)) order.push_back(w->point);
+    points[w->point].push_back(w), outlet[w->point] = scene->hopper.outlet_m;
+  }
+  std::vector<BeverlooPoint> key_pts;
+  std::vector<std::string> used;
+  for (const auto& name : order) {
+    const SweepTableRow& w = *points[name].front();
+    pts.push_back(fit_point(outlet[name], w.point_flow, points[name]));
+    key_pts.push_back(fit_point(outlet[name], w.point_key_area_flow, points[name]));
+    used.push_back(w.point_flow.error_used);
   }
   try {
     const BeverlooFit b = fit_beverloo(pts, s.gravity.effective(), d);
@@ -105,6 +196,7 @@ BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, co
     if (b.free_exponent)
       f.free_exponent = BeverlooFreeExponent{b.free_exponent->n, b.free_exponent->n_err, b.free_exponent->k,
                                              b.free_exponent->k_err, b.free_exponent->converged};
+    honest_errors(f, pts, used, key_pts, s.gravity.effective(), d);
   } catch (const std::invalid_argument& e) {
     l.failed = e.what();
   }
@@ -122,6 +214,7 @@ std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const st
     scenes.push_back(read_scene(f.scene_path, ov));
     rows.push_back(table_row(r, scenes.back(), out_dir));
   }
+  pool_points(rows);
   // Beverloo: groups of runs that differ only in D (and the seed: seeds are pooled), i.e.
   // the same engine and the same scene once the outlet, the seed and the run windows are
   // set aside. Anything else that differs (W, fill, dt, material, the measurements made)
@@ -138,7 +231,7 @@ std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const st
   for (const auto& [key, members] : groups) {
     std::map<double, int> outlets;  // a fit needs three outlets with included points
     for (const auto& [w, s] : members)
-      if (w->ok && !w->clogged && w->steady && w->flow > 0 && w->flow_err > 0) outlets[s->hopper.outlet_m]++;
+      if (w->point_flow.mean > 0 && w->point_flow.err > 0) outlets[s->hopper.outlet_m]++;
     if (outlets.size() >= 3) fits.push_back(fit_group(members));
   }
   return write_sweep_table(out_dir, rows, fits);
