@@ -12,13 +12,16 @@ std::string threads_text(const Results& r) {
 
 std::vector<std::string> provenance_differences(const Results& a, const Results& b) {
   std::vector<std::string> lines;
-  for (const auto& d : scene_differences(a.scene.resolved_toml, b.scene.resolved_toml))
+  bool seed_listed = false;  // the scene's own seed key, when it differs, says it once
+  for (const auto& d : scene_differences(a.scene.resolved_toml, b.scene.resolved_toml)) {
+    seed_listed = seed_listed || d.key == "scene.seed";
     lines.push_back(fmt::format("{}: {} vs {}", d.key, d.a.empty() ? "(absent)" : d.a, d.b.empty() ? "(absent)" : d.b));
+  }
   auto line = [&](const char* what, const std::string& va, const std::string& vb) {
     if (va != vb) lines.push_back(fmt::format("{}: {} vs {}", what, va, vb));
   };
   line("engine", a.engine, b.engine);
-  if (!keys.count("seed")) line("seed", std::to_string(a.seed), std::to_string(b.seed));  // else listed above
+  if (!seed_listed) line("seed", std::to_string(a.seed), std::to_string(b.seed));  // else listed above
   line("threads", threads_text(a), threads_text(b));
   line("build", a.build, b.build);
   return lines;
