@@ -27,12 +27,13 @@ std::vector<Derived> derived_quantities(const Scene& s) {
   d.push_back({"dt_limit", st.dt_limit_s, "s", "stability limit on time.dt_s"});
   d.push_back({"dt_fraction_rayleigh", st.dt_fraction_rayleigh, "", "time.dt_s / Rayleigh time"});
   d.push_back({"steps_per_contact", st.contact_time_s / s.time.dt_s, "", "time steps in one contact"});
-  double n = double(s.grains_init.size()), particle_steps = 0;
+  const CostEstimate cost = estimated_cost(s);
+  const double n = cost.grains;
+  double particle_steps = 0;
   if (s.kind == SceneKind::hopper) {
     Rng rng(s.seed);
     const auto plan = plan_mixture(s, rng);
     const auto c = count_poured(plan, std::size_t(plan.estimated_count));
-    n = double(plan.estimated_count);
     d.push_back({"grains_small_estimated", double(c.n_small), "", "small grains to reach the fill height (estimate)"});
     d.push_back({"grains_big_estimated", double(c.n_big), "", "big grains to reach the fill height (estimate)"});
     d.push_back({"mass_fraction_big", c.mass_fraction_big, "", "X_B of that pour"});
@@ -40,33 +41,50 @@ std::vector<Derived> derived_quantities(const Scene& s) {
                  s.hopper.outlet_m / (s.grains.big_mass_fraction * s.big_diameter() +
                                       (1 - s.grains.big_mass_fraction) * s.grains.small_diameter_m),
                  "", "D / d_m, d_m = X_B d_B + (1 - X_B) d_S"});
-    // Pour + settle: about the free-fall time over the hopper height per 40 % band, and as much again to settle.
-    const double fall = std::sqrt(2 * 0.4 * s.hopper.height_m / gs);
-    const double sim_t = 2.0 * fall / 0.4 * 0.5 + s.run.transient_s + s.run.duration_s;
     const bool adaptive = s.run.target_rel_error > 0;
-    d.push_back({"estimated_simulated_time", sim_t, "s",
+    d.push_back({"estimated_simulated_time", cost.sim_s_cap, "s",
                  adaptive ? "pour + settle (estimate) + transient + measured up to the cap run.duration_s"
                           : "pour + settle (estimate) + transient + measured"});
-    particle_steps = n * sim_t / s.time.dt_s;
+    particle_steps = n * cost.sim_s_cap / s.time.dt_s;
     d.push_back({"estimated_particle_steps", particle_steps, "", "grains x steps, whole protocol"});
     if (adaptive) {
       const ExpectedStop e = expected_stop(s);
       if (std::isfinite(e.measured_s)) {
-        const double t = sim_t - s.run.duration_s + e.measured_s;
         d.push_back({"expected_outflow", e.grains_per_s, "1/s", "grains per second, 2D Beverloo (estimate)"});
         d.push_back({"expected_measured_time", e.measured_s, "s", "adaptive stop on the target error (estimate)"});
-        d.push_back({"expected_wall_s_1_thread", n * t / s.time.dt_s / kParticleStepsPerS, "s",
+        d.push_back({"expected_wall_s_1_thread", cost.particle_steps() / kParticleStepsPerS, "s",
                      "to the expected stop, at 3e7 particle-steps/s (estimate)"});
       }
     }
   } else {
-    particle_steps = n * s.run.duration_s / s.time.dt_s;
+    particle_steps = n * cost.sim_s_cap / s.time.dt_s;
     d.push_back({"estimated_particle_steps", particle_steps, "", "grains x steps"});
   }
   d.push_back({"grains", n, "", "grains in the scene"});
   d.push_back({"estimated_wall_s_1_thread", particle_steps / kParticleStepsPerS, "s",
                s.run.target_rel_error > 0 ? "at the cap, at 3e7 particle-steps/s" : "at 3e7 particle-steps/s"});
   return d;
+}
+
+CostEstimate estimated_cost(const Scene& s) {
+  CostEstimate c;
+  c.dt_s = s.time.dt_s;
+  c.grains = double(s.grains_init.size());
+  if (s.kind != SceneKind::hopper) {
+    c.sim_s_cap = c.sim_s_expected = s.run.duration_s;
+    return c;
+  }
+  Rng rng(s.seed);
+  c.grains = double(plan_mixture(s, rng).estimated_count);
+  // Pour + settle: about the free-fall time over the hopper height per 40 % band, and as much again to settle.
+  const double fall = std::sqrt(2 * 0.4 * s.hopper.height_m / s.gravity.effective());
+  c.fill_s = 2.0 * fall / 0.4 * 0.5;
+  c.sim_s_cap = c.fill_s + s.run.transient_s + s.run.duration_s;
+  c.sim_s_expected = c.sim_s_cap;
+  if (s.run.target_rel_error > 0)
+    if (const ExpectedStop e = expected_stop(s); std::isfinite(e.measured_s))
+      c.sim_s_expected = c.sim_s_cap - s.run.duration_s + e.measured_s;
+  return c;
 }
 
 ExpectedStop expected_stop(const Scene& s) {

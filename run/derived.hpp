@@ -36,4 +36,22 @@ struct ExpectedStop {
 };
 ExpectedStop expected_stop(const Scene& s);
 
+// The work of one run in particle-steps (grains x steps), the one estimate behind
+// `hopper check`'s costs and the sweep's schedule (study/sweep_order.hpp). A hopper run is
+// its fill (pour + settle, estimated) and what follows it (transient + measured), split so
+// that a run started from a shared pile costs only the second part. Measured: to the
+// expected adaptive stop where expected_stop has one, else to the cap run.duration_s.
+// Clogging's avalanche-count stop has no model here: its runs count at the cap.
+struct CostEstimate {
+  double grains = 0;
+  double fill_s = 0;          // simulated seconds of pour + settle (0 for a free scene)
+  double sim_s_cap = 0;       // whole protocol, measured to run.duration_s
+  double sim_s_expected = 0;  // whole protocol, measured to the expected stop (= sim_s_cap without one)
+  double dt_s = 1;
+  double fill_particle_steps() const { return grains * fill_s / dt_s; }
+  double after_fill_particle_steps() const { return grains * (sim_s_expected - fill_s) / dt_s; }
+  double particle_steps() const { return grains * sim_s_expected / dt_s; }
+};
+CostEstimate estimated_cost(const Scene& s);
+
 }  // namespace hopper

@@ -3,8 +3,9 @@
 // Runs that share a fill (same engine and fill hash: everything but the outlet, [run],
 // [output]) share one settled pile, made once by `hopper fill` under OUT/piles/. An
 // interrupted sweep resumes: finished runs (results.json) are read, not rerun;
-// interrupted ones continue with --resume. The trade study, `hopper sweep` and the
-// clogging studies all run through it.
+// interrupted ones continue with --resume. Runs start longest first by estimated cost,
+// each run from a shared pile once that pile is made (study/sweep_order.hpp). The trade
+// study, `hopper sweep` and the clogging studies all run through it.
 #pragma once
 #include <csignal>
 #include <string>
@@ -52,9 +53,14 @@ struct SweepCommand {
   std::vector<std::string> args;
   std::string dir;        // the run directory, or the pile's folder
   std::size_t row = 0;    // index into the rows (runs only)
+  double cost = 0;        // estimated particle-steps (run/derived.hpp estimated_cost): a run
+                          // from a pile without the pour, a pile the pour and settle alone
 };
+// piles and commands are in the order they are started (study/sweep_order.hpp): piles
+// first, the one the costliest runs wait for first, then the runs longest first by
+// estimated cost, ties in row order. Only when a run starts depends on it, never its results.
 struct SweepPlan {
-  std::vector<SweepRun> runs;           // one per row, with its dir and pile
+  std::vector<SweepRun> runs;           // one per row, in row order, with its dir and pile
   std::vector<SweepCommand> piles, commands;
 };
 SweepPlan plan_sweep(const SweepOptions& o, const std::vector<SweepRow>& rows);

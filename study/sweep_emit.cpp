@@ -74,7 +74,9 @@ SweepPlan work_plan(const SweepFile& f, const SweepOptions& o) {
 }
 
 // One line per pile: skipped when made. One line per run: skipped when finished, resumed
-// when interrupted; its log beside its results. `exec`: the line's process is hopper
+// when interrupted; its log beside its results. Lines in the plan's order, longest first by
+// estimated cost (study/sweep_order.hpp): GNU parallel starts them in that order, and a
+// Slurm array's tasks are usually started by index. `exec`: the line's process is hopper
 // itself, so a signal sent to it reaches hopper (which checkpoints).
 void write_job_lists(const SweepOptions& o, const SweepPlan& plan) {
   std::string piles, runs;
@@ -187,7 +189,7 @@ std::string emit_parallel(const SweepFile& f, const SweepOptions& o) {
                            "\"${{par[@]}}\" ${{PARALLEL_OPTS:-}} -j \"$jobs\" < runs.jobs || true  # failed runs are listed by the merge\n"
                            "{2}\n",
                            work_prologue(exe), std::max(1, o.jobs), merge_line(f)));
-  return fmt::format("written: {0}/piles.jobs ({1} piles), {0}/runs.jobs ({2} runs), {0}/run_parallel.sh, {0}/input/\n"
+  return fmt::format("written: {0}/piles.jobs ({1} piles), {0}/runs.jobs ({2} runs, longest first by estimated cost), {0}/run_parallel.sh, {0}/input/\n"
                      "run:     bash {0}/run_parallel.sh   (JOBS=N for N at once; the folder may be moved first)\n",
                      o.out_dir, plan.piles.size(), plan.commands.size());
 }
@@ -229,7 +231,7 @@ std::string emit_slurm(const SweepFile& f, const SweepOptions& o) {
             "echo \"submitted in $HOPPER_WORK:" +
             std::string(plan.piles.empty() ? "" : " piles ${p%%;*},") + " runs ${r%%;*}, merge ${m%%;*}\"\n";
   write_script(o.out_dir + "/submit.sh", submit);
-  return fmt::format("written: {0}/runs.sbatch (array of {1}){2}, {0}/merge.sbatch, {0}/submit.sh, {0}/input/\n"
+  return fmt::format("written: {0}/runs.sbatch (array of {1}, longest first by estimated cost){2}, {0}/merge.sbatch, {0}/submit.sh, {0}/input/\n"
                      "submit:  bash {0}/submit.sh   (the folder may be copied anywhere first; HOPPER=path for another binary)\n",
                      o.out_dir, plan.commands.size(),
                      plan.piles.empty() ? "" : fmt::format(", {}/piles.sbatch (array of {})", o.out_dir, plan.piles.size()));
