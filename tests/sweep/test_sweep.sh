@@ -27,6 +27,19 @@ for d in outlet_mm-12 outlet_mm-14 outlet_mm-16; do
   [ -s "$tmp/s1/$d/results.json" ] && grep -q -- "--pile" "$tmp/s1/$d/log.txt" 2>/dev/null || grep -q '"pile_from": ".*pile.bin"' "$tmp/s1/$d/results.json" || bad "$d did not start from the shared pile"
 done
 ok
+# The same sweep one run at a time: the schedule differs, the results do not (every bit but
+# timing and paths); the progress names the order.
+"$hopper" sweep "$tmp/tiny.toml" --out "$tmp/s1j1" --jobs 1 > "$tmp/s1j1.log" 2>&1 && ok || { bad "--jobs 1 sweep failed"; tail -5 "$tmp/s1j1.log"; }
+grep -q "^sweep order: piles first, then runs longest first by estimated cost" "$tmp/s1j1.log" && ok || bad "no order line: $(head -3 "$tmp/s1j1.log")"
+for d in outlet_mm-12 outlet_mm-14 outlet_mm-16; do
+  $py tests/sweep/same_results.py "$tmp/s1/$d/results.json" "$tmp/s1j1/$d/results.json" || bad "--jobs 1 and --jobs 3 differ: $d"
+done
+ok
+# Rows of unequal cost: the emitted job list (the local order too) is longest first.
+sed -e '/^"run.duration_s" = /d' -e 's/^"hopper.outlet_mm" = .*/"run.duration_s" = [0.03, 0.09, 0.06]/' "$tmp/tiny.toml" > "$tmp/uneven.toml"
+"$hopper" sweep "$tmp/uneven.toml" --out "$tmp/u" --emit parallel > /dev/null 2>&1 && ok || bad "--emit parallel uneven"
+[ "$(grep -o "duration_s-0\.0[0-9]" "$tmp/u/runs.jobs" | uniq | tr '\n' ' ')" = "duration_s-0.09 duration_s-0.06 duration_s-0.03 " ] &&
+  ok || bad "runs.jobs not longest first: $(cat "$tmp/u/runs.jobs")"
 # Run again: every run is reused, nothing recomputed.
 before=$(stat -c %Y "$tmp/s1/outlet_mm-12/results.json")
 sleep 1
@@ -104,10 +117,13 @@ before=$(stat -c %Y "$tmp/sl/outlet_mm-12/results.json")
 [ "$(stat -c %Y "$tmp/sl/outlet_mm-12/results.json")" = "$before" ] && ok || bad "a finished run was rerun by Slurm"
 HOPPER=/nonexistent/hopper bash "$tmp/sl/submit.sh" > "$tmp/nohopper.log" 2>&1
 [ $? = 2 ] && grep -q "no hopper binary at /nonexistent/hopper: set HOPPER" "$tmp/nohopper.log" && ok || bad "HOPPER not checked"
-# 4c. The time limit: TERM every 2 s (the stand-in's limit), checkpoint, requeue, resume. At most
-# one requeue first: the task stops at its second limit, its checkpoint kept, the merge says so.
-sed 's/= \[12, 14, 16\]/= [12]/' "$tmp/long.toml" > "$tmp/one.toml"
-limit=(STANDIN_TERM_JOB=hopper-runs STANDIN_TERM_AFTER_S=2)
+# 4c. The time limit: TERM every second (the stand-in's limit), checkpoint, requeue, resume. At
+# most one requeue first: the task stops at its second limit, its checkpoint kept, the merge says
+# so. The run needs more than 3 limits at any speed seen (0.63 s simulated, 1.2e8 particle-steps:
+# 4 s at 3e7 particle-steps/s; 0.33 s finished within 2 limits of 2 s on a quiet machine).
+sed -e 's/= \[12, 14, 16\]/= [12]/' -e 's/"run.duration_s" = 0.3/"run.duration_s" = 0.6/' "$tmp/long.toml" > "$tmp/one.toml"
+"$hopper" sweep "$tmp/one.toml" --out "$tmp/s4" --quiet > /dev/null 2>&1 && ok || bad "uninterrupted one.toml sweep failed"
+limit=(STANDIN_TERM_JOB=hopper-runs STANDIN_TERM_AFTER_S=1)
 "$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=1 > /dev/null 2>&1 && ok || bad "emit one.toml"
 standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run.log" 2>&1
 [ "$(grep -c "^hopper-runs .* start" "$tmp/standin/starts")" = 2 ] && ok || bad "not 2 starts: $(cat "$tmp/standin/starts")"
@@ -122,7 +138,7 @@ standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run2.log" 2>&1 && ok || bad "second s
 [ "$(grep -c "interrupted at t = .*checkpoint written" "$tmp/tl/outlet_mm-12/log.txt")" -ge 3 ] && ok ||
   bad "fewer than 3 checkpoints at the limit: $(cat "$tmp/tl/outlet_mm-12/log.txt")"
 rows_ok "$tmp/tl/table.json" 1 && ok || bad "table after requeues"
-$py tests/sweep/same_results.py "$tmp/s3/outlet_mm-12/results.json" "$tmp/tl/outlet_mm-12/results.json" && ok ||
+$py tests/sweep/same_results.py "$tmp/s4/outlet_mm-12/results.json" "$tmp/tl/outlet_mm-12/results.json" && ok ||
   bad "a run requeued at its time limit differs from the uninterrupted one"
 
 # 5. Bad sweep files: exit 2, the file and the key named, nothing written.
