@@ -112,36 +112,57 @@ void DemEngine::rebuild_lists(bool sort) {
   need_build_ = false;
 }
 
+// Runs range(k0, k1) over [0, n) split into one contiguous range per thread, and returns
+// the largest value a range returned. On one thread a plain call: even a one-thread
+// OpenMP region costs libgomp a team allocated and freed and a futex call, about 1.4 us per
+// region here; with two a step that was 60 % of a step at 104 grains and 19 % at 408
+// (bench/REPORT.md, "Small scenes"). Each grain's result depends on nothing the split
+// changes, and max is exact: the same bits.
+template <class Range>
+double DemEngine::over_grains(std::size_t n, Range range) const {
+  const int nt = team();
+  if (nt == 1) return range(std::size_t(0), n);
+  double m = 0;
+#pragma omp parallel num_threads(nt) reduction(max : m)
+  {
+    const std::size_t t = std::size_t(omp_get_thread_num()), nth = std::size_t(omp_get_num_threads());
+    const std::size_t per = (n + nth - 1) / nth;
+    const std::size_t k0 = std::min(n, t * per), k1 = std::min(n, k0 + per);
+    m = std::max(m, range(k0, k1));
+  }
+  return m;
+}
+
 // Velocity Verlet, first half: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt.
 void DemEngine::drift_and_kick() {
-  const std::size_t n = g_.size();
-  const double h = 0.5 * dt_, dt = dt_;
-  double md2 = 0;
-  double* __restrict x = g_.x.data();
-  double* __restrict y = g_.y.data();
-  double* __restrict vx = g_.vx.data();
-  double* __restrict vy = g_.vy.data();
-  double* __restrict om = g_.omega.data();
-  const double* __restrict fx = g_.fx.data();
-  const double* __restrict fy = g_.fy.data();
-  const double* __restrict tq = g_.torque.data();
-  const double* __restrict im = g_.inv_mass.data();
-  const double* __restrict ii = g_.inv_inertia.data();
-  const double* __restrict xb = g_.x_built.data();
-  const double* __restrict yb = g_.y_built.data();
-  const std::uint8_t* __restrict act = g_.active.data();
-#pragma omp parallel for num_threads(team()) schedule(static) reduction(max : md2)
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!act[k]) continue;
-    vx[k] += h * fx[k] * im[k];
-    vy[k] += h * fy[k] * im[k];
-    om[k] += h * tq[k] * ii[k];
-    x[k] += dt * vx[k];
-    y[k] += dt * vy[k];
-    const double dx = x[k] - xb[k], dy = y[k] - yb[k];
-    md2 = std::max(md2, dx * dx + dy * dy);
-  }
-  max_disp2_ = md2;
+  max_disp2_ = over_grains(g_.size(), [this](std::size_t k0, std::size_t k1) {
+    const double h = 0.5 * dt_, dt = dt_;
+    double md2 = 0;
+    double* __restrict x = g_.x.data();
+    double* __restrict y = g_.y.data();
+    double* __restrict vx = g_.vx.data();
+    double* __restrict vy = g_.vy.data();
+    double* __restrict om = g_.omega.data();
+    const double* __restrict fx = g_.fx.data();
+    const double* __restrict fy = g_.fy.data();
+    const double* __restrict tq = g_.torque.data();
+    const double* __restrict im = g_.inv_mass.data();
+    const double* __restrict ii = g_.inv_inertia.data();
+    const double* __restrict xb = g_.x_built.data();
+    const double* __restrict yb = g_.y_built.data();
+    const std::uint8_t* __restrict act = g_.active.data();
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (!act[k]) continue;
+      vx[k] += h * fx[k] * im[k];
+      vy[k] += h * fy[k] * im[k];
+      om[k] += h * tq[k] * ii[k];
+      x[k] += dt * vx[k];
+      y[k] += dt * vy[k];
+      const double dx = x[k] - xb[k], dy = y[k] - yb[k];
+      md2 = std::max(md2, dx * dx + dy * dy);
+    }
+    return md2;
+  });
 }
 
 // The pair pass (pair_kernel.hpp: SIMD on this CPU's widest target): each pair writes only
@@ -173,73 +194,74 @@ void DemEngine::pair_forces() {
 // then (with `kick`) the second half of velocity Verlet: v(t + dt) = v(t + dt/2) + a dt/2.
 template <bool Friction>
 void DemEngine::gather_and_kick(bool kick) {
-  const std::size_t n = g_.size();
-  const double h = 0.5 * dt_, dt = dt_, gs = g_star_;
-  const PairMaterial mat = gw_;
-  const Segment* walls = walls_.data();
-  double* __restrict fxo = g_.fx.data();
-  double* __restrict fyo = g_.fy.data();
-  double* __restrict tqo = g_.torque.data();
-  const double* __restrict x = g_.x.data();
-  const double* __restrict y = g_.y.data();
-  double* __restrict vx = g_.vx.data();
-  double* __restrict vy = g_.vy.data();
-  double* __restrict om = g_.omega.data();
-  const double* __restrict r = g_.radius.data();
-  const double* __restrict im = g_.inv_mass.data();
-  const double* __restrict ii = g_.inv_inertia.data();
-  const std::uint8_t* __restrict act = g_.active.data();
-  const std::uint32_t* __restrict gs0 = pairs_.gather_start.data();
-  const std::uint32_t* __restrict ge = pairs_.gather_entry.data();
-  const double* __restrict pfx = pairs_.fx.data();
-  const double* __restrict pfy = pairs_.fy.data();
-  const double* __restrict pft = pairs_.ft.data();
-  const std::uint32_t* __restrict ws = walls_list_.start.data();
-  const std::uint32_t* __restrict ww = walls_list_.wall.data();
-  double* __restrict wxi = walls_list_.xi.data();
-  double* __restrict wfx = walls_list_.fx.data();
-  double* __restrict wfy = walls_list_.fy.data();
-#pragma omp parallel for num_threads(team()) schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    if (!act[a]) {
-      fxo[a] = fyo[a] = tqo[a] = 0;
-      continue;
-    }
-    double fx = 0, fy = 0, ft = 0;
-    for (std::uint32_t e = gs0[a]; e < gs0[a + 1]; ++e) {
-      const std::uint32_t code = ge[e], k = code >> 1;
-      const double s = (code & 1u) ? -1.0 : 1.0;  // the pair's j receives minus the force
-      fx += s * pfx[k];
-      fy += s * pfy[k];
-      ft += pft[k];  // torque R f_t on both grains (see contact_law.hpp frame)
-    }
-    for (std::uint32_t e = ws[a]; e < ws[a + 1]; ++e) {
-      const Point q = closest_point(walls[ww[e]], x[a], y[a]);
-      const double dx = x[a] - q.x, dy = y[a] - q.y, d2 = dx * dx + dy * dy;
-      if (d2 >= r[a] * r[a]) {
-        wxi[e] = 0, wfx[e] = 0, wfy[e] = 0;
+  over_grains(g_.size(), [this, kick](std::size_t a0, std::size_t a1) {
+    const double h = 0.5 * dt_, dt = dt_, gs = g_star_;
+    const PairMaterial mat = gw_;
+    const Segment* walls = walls_.data();
+    double* __restrict fxo = g_.fx.data();
+    double* __restrict fyo = g_.fy.data();
+    double* __restrict tqo = g_.torque.data();
+    const double* __restrict x = g_.x.data();
+    const double* __restrict y = g_.y.data();
+    double* __restrict vx = g_.vx.data();
+    double* __restrict vy = g_.vy.data();
+    double* __restrict om = g_.omega.data();
+    const double* __restrict r = g_.radius.data();
+    const double* __restrict im = g_.inv_mass.data();
+    const double* __restrict ii = g_.inv_inertia.data();
+    const std::uint8_t* __restrict act = g_.active.data();
+    const std::uint32_t* __restrict gs0 = pairs_.gather_start.data();
+    const std::uint32_t* __restrict ge = pairs_.gather_entry.data();
+    const double* __restrict pfx = pairs_.fx.data();
+    const double* __restrict pfy = pairs_.fy.data();
+    const double* __restrict pft = pairs_.ft.data();
+    const std::uint32_t* __restrict ws = walls_list_.start.data();
+    const std::uint32_t* __restrict ww = walls_list_.wall.data();
+    double* __restrict wxi = walls_list_.xi.data();
+    double* __restrict wfx = walls_list_.fx.data();
+    double* __restrict wfy = walls_list_.fy.data();
+    for (std::size_t a = a0; a < a1; ++a) {
+      if (!act[a]) {
+        fxo[a] = fyo[a] = tqo[a] = 0;
         continue;
       }
-      const double d = std::sqrt(d2), nx = dx / d, ny = dy / d;  // wall is an infinite-mass, flat "grain"
-      const ContactInput c =
-          contact_input<Friction>(r[a] - d, nx, ny, vx[a], vy[a], om[a] * r[a], 0.0, r[a], 1.0 / im[a]);
-      double unused = 0;
-      const ContactForce f = hertz_mindlin(c, mat, dt, Friction ? wxi[e] : unused);
-      const double ftw = Friction ? f.f_t : 0.0;
-      force_xy(f.f_n, ftw, nx, ny, wfx[e], wfy[e]);
-      fx += wfx[e];
-      fy += wfy[e];
-      ft += ftw;
+      double fx = 0, fy = 0, ft = 0;
+      for (std::uint32_t e = gs0[a]; e < gs0[a + 1]; ++e) {
+        const std::uint32_t code = ge[e], k = code >> 1;
+        const double s = (code & 1u) ? -1.0 : 1.0;  // the pair's j receives minus the force
+        fx += s * pfx[k];
+        fy += s * pfy[k];
+        ft += pft[k];  // torque R f_t on both grains (see contact_law.hpp frame)
+      }
+      for (std::uint32_t e = ws[a]; e < ws[a + 1]; ++e) {
+        const Point q = closest_point(walls[ww[e]], x[a], y[a]);
+        const double dx = x[a] - q.x, dy = y[a] - q.y, d2 = dx * dx + dy * dy;
+        if (d2 >= r[a] * r[a]) {
+          wxi[e] = 0, wfx[e] = 0, wfy[e] = 0;
+          continue;
+        }
+        const double d = std::sqrt(d2), nx = dx / d, ny = dy / d;  // wall is an infinite-mass, flat "grain"
+        const ContactInput c =
+            contact_input<Friction>(r[a] - d, nx, ny, vx[a], vy[a], om[a] * r[a], 0.0, r[a], 1.0 / im[a]);
+        double unused = 0;
+        const ContactForce f = hertz_mindlin(c, mat, dt, Friction ? wxi[e] : unused);
+        const double ftw = Friction ? f.f_t : 0.0;
+        force_xy(f.f_n, ftw, nx, ny, wfx[e], wfy[e]);
+        fx += wfx[e];
+        fy += wfy[e];
+        ft += ftw;
+      }
+      fy -= gs / im[a];
+      fxo[a] = fx, fyo[a] = fy;
+      tqo[a] = Friction ? ft * r[a] : 0.0;
+      if (kick) {
+        vx[a] += h * fx * im[a];
+        vy[a] += h * fy * im[a];
+        om[a] += h * tqo[a] * ii[a];
+      }
     }
-    fy -= gs / im[a];
-    fxo[a] = fx, fyo[a] = fy;
-    tqo[a] = Friction ? ft * r[a] : 0.0;
-    if (kick) {
-      vx[a] += h * fx * im[a];
-      vy[a] += h * fy * im[a];
-      om[a] += h * tqo[a] * ii[a];
-    }
-  }
+    return 0.0;
+  });
 }
 
 void DemEngine::compute_forces() {

@@ -56,11 +56,14 @@ class DemEngine final : public Simulator {
   void set_parallel_min_grains(std::size_t n) { parallel_min_grains_ = n; }  // tests, benchmarks
 
  private:
-  void drift_and_kick();
+  // Out of line, as when it held an OpenMP region: a profile names it (bench/small_scenes.sh).
+  [[gnu::noinline]] void drift_and_kick();
   template <bool Friction>
   void pair_forces();
   template <bool Friction>
   void gather_and_kick(bool kick);
+  template <class Range>
+  double over_grains(std::size_t n, Range range) const;
   void recycle();
   void check_sanity() const;
   [[noreturn]] void blow_up(const std::string& what, const std::string& cause) const;
