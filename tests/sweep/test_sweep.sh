@@ -119,9 +119,10 @@ HOPPER=/nonexistent/hopper bash "$tmp/sl/submit.sh" > "$tmp/nohopper.log" 2>&1
 [ $? = 2 ] && grep -q "no hopper binary at /nonexistent/hopper: set HOPPER" "$tmp/nohopper.log" && ok || bad "HOPPER not checked"
 # 4c. The time limit: TERM every second (the stand-in's limit), checkpoint, requeue, resume. At
 # most one requeue first: the task stops at its second limit, its checkpoint kept, the merge says
-# so. The run needs more than 3 limits at any speed seen (0.63 s simulated, 1.2e8 particle-steps:
-# 4 s at 3e7 particle-steps/s; 0.33 s finished within 2 limits of 2 s on a quiet machine).
-sed -e 's/= \[12, 14, 16\]/= [12]/' -e 's/"run.duration_s" = 0.3/"run.duration_s" = 0.6/' "$tmp/long.toml" > "$tmp/one.toml"
+# so. The run needs more than 5 limits at any speed seen: 1.53 s simulated, 2.9e8 particle-steps,
+# 6 s at the 5e7 particle-steps/s of this scene on one quiet core (0.33 s ended within two 2 s
+# limits there); room for 200 requeues when loaded.
+sed -e 's/= \[12, 14, 16\]/= [12]/' -e 's/"run.duration_s" = 0.3/"run.duration_s" = 1.5/' "$tmp/long.toml" > "$tmp/one.toml"
 "$hopper" sweep "$tmp/one.toml" --out "$tmp/s4" --quiet > /dev/null 2>&1 && ok || bad "uninterrupted one.toml sweep failed"
 limit=(STANDIN_TERM_JOB=hopper-runs STANDIN_TERM_AFTER_S=1)
 "$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=1 > /dev/null 2>&1 && ok || bad "emit one.toml"
@@ -133,7 +134,7 @@ grep -q "requeued (1 of at most 1), it resumes" "$tmp"/tl/slurm-runs-*.out && gr
 $py -c "import json, sys; assert json.load(open(sys.argv[1]))[0]['error'] == 'interrupted (checkpoint)'" "$tmp/tl/table.json" &&
   ok || bad "merge does not list the capped run"
 # Submitted again with room to requeue: it resumes until done, the same bits as the uninterrupted run.
-"$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=50 > /dev/null 2>&1 && ok || bad "re-emit"
+"$hopper" sweep "$tmp/one.toml" --out "$tmp/tl" --emit slurm --slurm-max-requeues=200 > /dev/null 2>&1 && ok || bad "re-emit"
 standin "$tmp/tl" "${limit[@]}" > "$tmp/tl_run2.log" 2>&1 && ok || bad "second submission"
 [ "$(grep -c "interrupted at t = .*checkpoint written" "$tmp/tl/outlet_mm-12/log.txt")" -ge 3 ] && ok ||
   bad "fewer than 3 checkpoints at the limit: $(cat "$tmp/tl/outlet_mm-12/log.txt")"
