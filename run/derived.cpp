@@ -66,9 +66,9 @@ std::vector<Derived> derived_quantities(const Scene& s) {
   return d;
 }
 
-CostEstimate estimated_cost(const Scene& s) {
+CostEstimate estimated_cost(const Scene& s, std::string_view engine) {
   CostEstimate c;
-  c.dt_s = s.time.dt_s;
+  c.dt_s = engine == "box2d" ? s.box2d.dt_s / double(std::max<std::int64_t>(1, s.box2d.substeps)) : s.time.dt_s;
   c.grains = double(s.grains_init.size());
   if (s.kind != SceneKind::hopper) {
     c.sim_s_cap = c.sim_s_expected = s.run.duration_s;

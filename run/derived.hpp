@@ -2,6 +2,7 @@
 #pragma once
 #include <cmath>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/scene.hpp"
@@ -41,7 +42,9 @@ ExpectedStop expected_stop(const Scene& s);
 // its fill (pour + settle, estimated) and what follows it (transient + measured), split so
 // that a run started from a shared pile costs only the second part. Measured: to the
 // expected adaptive stop where expected_stop has one, else to the cap run.duration_s.
-// Clogging's avalanche-count stop has no model here: its runs count at the cap.
+// Clogging's avalanche-count stop has no model here: its runs count at the cap. For the
+// Box2D engine the steps are its own (box2d.dt_s, times its substeps): a step of either
+// engine is counted alike, an estimate only good for ordering runs of one engine.
 struct CostEstimate {
   double grains = 0;
   double fill_s = 0;          // simulated seconds of pour + settle (0 for a free scene)
@@ -52,6 +55,6 @@ struct CostEstimate {
   double after_fill_particle_steps() const { return grains * (sim_s_expected - fill_s) / dt_s; }
   double particle_steps() const { return grains * sim_s_expected / dt_s; }
 };
-CostEstimate estimated_cost(const Scene& s);
+CostEstimate estimated_cost(const Scene& s, std::string_view engine = "dem");
 
 }  // namespace hopper

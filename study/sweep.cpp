@@ -175,7 +175,7 @@ SweepPlan plan_sweep(const SweepOptions& o, const std::vector<SweepRow>& rows) {
     auto ov = o.base;
     ov.insert(ov.end(), rows[k].overrides.begin(), rows[k].overrides.end());
     const Scene s = read_scene(o.scene_path, ov);  // every row is valid before anything runs
-    const CostEstimate cost = estimated_cost(s);
+    const CostEstimate cost = estimated_cost(s, rows[k].engine);
     SweepRun& r = plan.runs[k];
     r.row = rows[k];
     r.dir = o.out_dir + "/" + rows[k].name;

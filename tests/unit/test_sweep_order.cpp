@@ -132,3 +132,11 @@ TEST(SweepOrder, PlanOrdersRunsByTheCheckEstimate) {
   EXPECT_DOUBLE_EQ(plan.piles[0].cost, c.fill_particle_steps());
   EXPECT_NEAR(c.fill_particle_steps() + c.after_fill_particle_steps(), c.particle_steps(), 1e-9 * c.particle_steps());
 }
+
+// A Box2D row counts Box2D's steps (box2d.dt_s / substeps), not the DEM's.
+TEST(SweepOrder, Box2dRowsCountTheirOwnSteps) {
+  const Scene s = read_scene(std::string(HOPPER_SOURCE_DIR) + "/tests/scenes/small_hopper.toml");
+  const CostEstimate dem = estimated_cost(s), box2d = estimated_cost(s, "box2d");
+  EXPECT_DOUBLE_EQ(box2d.dt_s, s.box2d.dt_s / double(std::max<std::int64_t>(1, s.box2d.substeps)));
+  EXPECT_DOUBLE_EQ(box2d.particle_steps() * box2d.dt_s, dem.particle_steps() * dem.dt_s);
+}
