@@ -560,7 +560,7 @@ TEST(CompareVerdicts, ProvenanceDifferencesNameEveryKey) {
   Results a = hand_made(), b = hand_made();
   a.scene.resolved_toml = "[material]\nfriction = 0.5\nyoungs_modulus_pa = 1e9\n[hopper]\noutlet_mm = 12\n";
   b.scene.resolved_toml = "[material]\nfriction = 0.495\nyoungs_modulus_pa = 1e9\n[hopper]\noutlet_mm = 16\nx = \"y\"\n";
-  b.engine = "box2d", b.seed = 2, b.threads = 4, b.build = "clang";
+  b.engine = "box2d", b.seed = 2, b.threads = b.threads_used = 4, b.build = "clang";
   const auto d = provenance_differences(a, b);
   const std::vector<std::string> want = {"hopper.outlet_mm: 12 vs 16", "hopper.x: (absent) vs \"y\"",
                                          "material.friction: 0.5 vs 0.495", "engine: dem vs box2d", "seed: 1 vs 2",
