@@ -13,7 +13,7 @@ std::string threads_text(const Results& r) {
 std::vector<std::string> provenance_differences(const Results& a, const Results& b) {
   std::vector<std::string> lines;
   bool scene_has_seed = false;  // then a differing seed is a scene key, listed with the others
-  for (const auto& [key, value] : flatten_scene(a.scene.resolved_toml)) scene_has_seed |= key == "seed";
+  for (const auto& [key, value] : flatten_scene(a.scene.resolved_toml)) scene_has_seed |= key == "scene.seed";
   for (const auto& d : scene_differences(a.scene.resolved_toml, b.scene.resolved_toml))
     lines.push_back(fmt::format("{}: {} vs {}", d.key, d.a.empty() ? "(absent)" : d.a, d.b.empty() ? "(absent)" : d.b));
   auto line = [&](const char* what, const std::string& va, const std::string& vb) {

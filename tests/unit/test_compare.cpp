@@ -1,6 +1,7 @@
 // `hopper compare` below the command line: metrics found in hand-made results with known
 // differences (so z, chi^2, RMS and relative differences have exact answers), the glob
 // and tolerance-file rules, verdicts, sweeps, the report files and the exit codes.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include "core/input_error.hpp"
 #include "io/beverloo_io.hpp"
 #include "io/results_json.hpp"
+#include "io/sweep_table_io.hpp"
 
 namespace hopper {
 namespace {
@@ -451,12 +453,62 @@ TEST(CompareSweeps, RowsMatchedByNameAndBeverloo) {
   EXPECT_NEAR(find(c, "beverloo.C").z, 0.06 / std::sqrt(0.0008), 1e-9);
   EXPECT_EQ(find(c, "beverloo.C").row, "beverloo dem X_B 0 gamma 1.2 d 2 mm");
   EXPECT_EQ(find(c, "beverloo.k").difference, 0.0);
-  ASSERT_EQ(c.notes.size(), 1u);
+  ASSERT_EQ(c.notes.size(), 2u);
   EXPECT_NE(c.notes[0].find("row D20: in B"), std::string::npos);
+  EXPECT_NE(c.notes[1].find("sweeps of one pile per point: Q compared with each run's block error"), std::string::npos);
   // A sweep against a single run is refused, naming the sweep.
   const std::string err =
       input_error([&] { compare_paths((t.path / "A").string(), (t.path / "A" / "D10").string()); });
   EXPECT_NE(err.find("cannot be compared with the single run"), std::string::npos) << err;
+}
+
+// Sweeps with replicas: each point's pooled Q is compared with its pooled error (not the
+// runs' block errors), and the test line says which error each side used.
+TEST(CompareSweeps, ReplicaPointsUseThePooledError) {
+  TempDir t;
+  for (const char* side : {"A", "B"}) {
+    const fs::path s = t.path / side;
+    const bool a = side == std::string("A");
+    std::vector<SweepTableRow> rows;
+    for (int r = 0; r < 3; ++r) {
+      SweepTableRow w;
+      w.name = fmt::format("D14_r{}", r), w.dir = w.name, w.results = w.name + "/results.json";
+      w.ok = w.steady = true, w.engine = "dem", w.point = "D14", w.replica = r;
+      w.flow = (a ? 500 : 560) + 10.0 * (r - 1), w.flow_err = 2;
+      w.point_flow.replicas = 3, w.point_flow.mean = a ? 500 : 560, w.point_flow.err = a ? 10 : 20;
+      w.point_flow.se_between = w.point_flow.err, w.point_flow.block_err = 2;
+      w.point_flow.error_used = kErrorBetween;
+      w.point_key_area_flow = w.point_flow;
+      if (!a) w.point_key_area_flow.err = 0.5, w.point_key_area_flow.error_used = kErrorBlockFloor;
+      rows.push_back(w);
+      write_run(s / w.name, hand_made(w.flow));
+    }
+    std::ofstream(s / "table.json") << sweep_table_json(rows);
+    BeverlooFitRecord fit;
+    fit.engine = "dem", fit.x_b = 0, fit.size_ratio = 1.2, fit.d_mm = 2;
+    fit.c = 0.58, fit.c_err = 0.02, fit.k = 1.5, fit.k_err = 0.1;
+    fit.error_used = a ? "between_replicas x 4" : "block_one_pile x 4";
+    write_beverloo((s / "beverloo.json").string(), {fit});
+  }
+  const Comparison c = compare_paths((t.path / "A").string(), (t.path / "B").string());
+  const Metric& q = find(c, "point.flow_rate");
+  EXPECT_EQ(q.row, "point D14");
+  EXPECT_DOUBLE_EQ(q.err_a, 10);  // the pooled error, not the block error 2
+  EXPECT_DOUBLE_EQ(q.err_b, 20);
+  EXPECT_NEAR(q.z, 60 / std::sqrt(500.0), 1e-9);
+  EXPECT_NE(q.test.find("pooled errors: A between_replicas (3 piles), B between_replicas (3 piles)"),
+            std::string::npos) << q.test;
+  const Metric& k = find(c, "point.key_area_flow_rate");
+  EXPECT_NE(k.test.find("B block_floor (3 piles)"), std::string::npos) << k.test;
+  EXPECT_TRUE(std::any_of(c.notes.begin(), c.notes.end(), [](const std::string& n) {
+    return n.find("1 sweep points: pooled Q compared with each point's pooled error (docs/physics.md §6.11); "
+                  "A: between_replicas x 1; B: between_replicas x 1") != std::string::npos;
+  }));
+  EXPECT_NE(find(c, "beverloo.k").test.find("fit weights: A between_replicas x 4, B block_one_pile x 4"),
+            std::string::npos) << find(c, "beverloo.k").test;
+  int runs = 0;  // the replicas themselves, replica r against replica r
+  for (const auto& m : c.metrics) runs += m.name == "outlet_flow.flow_rate";
+  EXPECT_EQ(runs, 3);
 }
 
 TEST(CompareReport, TableMarkdownAndVerdictFiles) {
@@ -571,10 +623,12 @@ TEST(CompareVerdicts, ProvenanceDifferencesNameEveryKey) {
   Comparison c;
   compare_runs({a, "."}, {b, "."}, "", c);
   EXPECT_EQ(c.differences, want);
-  // A seed that is a scene key is listed once, with the scene's keys.
-  a.scene.resolved_toml = "seed = 1\n" + a.scene.resolved_toml, b.scene.resolved_toml = "seed = 2\n" + b.scene.resolved_toml;
+  // A seed that is a scene key (results.json's resolved scene has [scene] seed) is listed once.
+  a.scene.resolved_toml = "[scene]\nseed = 1\n" + a.scene.resolved_toml;
+  b.scene.resolved_toml = "[scene]\nseed = 2\n" + b.scene.resolved_toml;
   const auto s = provenance_differences(a, b);
-  EXPECT_EQ(std::count_if(s.begin(), s.end(), [](const std::string& l) { return l.rfind("seed: ", 0) == 0; }), 1);
+  EXPECT_EQ(std::count_if(s.begin(), s.end(), [](const std::string& l) { return l.find("seed: ") != std::string::npos; }), 1);
+  EXPECT_NE(std::find(s.begin(), s.end(), "scene.seed: 1 vs 2"), s.end());
 }
 
 // Settings and numbers derived from tested statistics are never judged by a `*` rule;
