@@ -22,22 +22,14 @@
 #include "io/beverloo_io.hpp"
 #include "io/results_json.hpp"
 #include "io/sweep_table_io.hpp"
+#include "tests/temp_dir.hpp"
 
 namespace hopper {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    path = fs::temp_directory_path() /
-           (std::string("hopper_cmp_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+using test::TempDir;
 
 Estimate estimate(double mean, double se, int blocks = 11) {
   Estimate e;

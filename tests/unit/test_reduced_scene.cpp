@@ -15,26 +15,14 @@
 #include "run/reduction_note.hpp"
 #include "run/run.hpp"
 #include "study/sweep_file.hpp"
+#include "tests/temp_dir.hpp"
 
 using namespace hopper;
 
 namespace {
 const std::string kSrc = HOPPER_SOURCE_DIR;
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    path = std::filesystem::temp_directory_path() / (std::string("hopper_") + info->name() + "_" +
-                                                     std::to_string(::getpid()));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return (path / name).string();
-  }
-};
+using test::TempDir;
 
 std::string read_error(const std::string& path, const std::vector<std::string>& ov = {}) {
   try {

@@ -9,6 +9,7 @@
 #include "core/scene_reader.hpp"
 #include "run/engines.hpp"
 #include "run/state_files.hpp"
+#include "tests/temp_dir.hpp"
 
 using namespace hopper;
 
@@ -22,21 +23,7 @@ std::string error_of(const std::string& toml, const std::vector<std::string>& ov
   return "";
 }
 
-// A fresh folder per test for scene files that refer to each other by relative path.
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    path = std::filesystem::temp_directory_path() / (std::string("hopper_") + info->name() + "_" +
-                                                     std::to_string(::getpid()));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return (path / name).string();
-  }
-};
+using test::TempDir;
 
 std::string read_error(const std::string& path) {
   try {
