@@ -42,7 +42,7 @@ class Skip(Exception):
 class Options:
     dpi: int = 150
     force_levels: tuple[float, ...] = (10.0, 35.0, 50.0)  # m_S g* (physics.md §6.4: arch 35, 50; flat line 10)
-    speed_levels: tuple[float, ...] = (0.015, 0.06)  # m/s (paper: stagnant zone, key area)
+    speed_levels: tuple[float, ...] = (0.015, 0.03, 0.045, 0.06)  # m/s: Fig. 5's labels (stagnant, far field, key area)
     map_top_mm: float | None = None  # top of the maps; None: Hb + 1.2 W
 
 

@@ -2,7 +2,7 @@
 
 Usage (also `hopper plot ...`):
     PYTHONPATH=scripts python3 -m hopperplot.plot RESULTS... [--out DIR] [--only NAME]
-        [--dpi N] [--force-levels 10,35,50] [--speed-levels 0.015,0.06] [--map-top-mm Y]
+        [--dpi N] [--force-levels 10,35,50] [--speed-levels 0.015,0.03,0.045,0.06] [--map-top-mm Y]
 
 RESULTS: results.json files, run directories, or sweep folders (a table.json of `hopper
 sweep`: its finished runs, paths resolved by readers.read_sweep_table). One run: its figures (figures.py:
@@ -57,7 +57,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, Options]:
     p.add_argument("--only", action="append", default=[], metavar="NAME", help="draw only these figures")
     p.add_argument("--dpi", default="150", help="dots per inch (default 150)")
     p.add_argument("--force-levels", default="10,35,50", help="force contour levels, m_S g* (default 10,35,50)")
-    p.add_argument("--speed-levels", default="0.015,0.06", help="speed contour levels, m/s (default 0.015,0.06)")
+    p.add_argument("--speed-levels", default="0.015,0.03,0.045,0.06", help="speed contour levels, m/s (default: the paper's Fig. 5 labels 0.015,0.03,0.045,0.06)")
     p.add_argument("--map-top-mm", default=None, help="top of the maps, mm (default Hb + 1.2 W)")
     a = p.parse_args(argv)
     try:
