@@ -67,6 +67,9 @@ struct Scene {
   } neighbor;
   struct Fill {
     double fill_height_m, fill_packing_estimate, pour_packing_fraction, pour_interval_s, max_time_s;
+    // The rain (rain_band_m > 0): thin bands released at drop_height_m above the pile's
+    // surface instead of the batches that fill the free space (run/pour.cpp).
+    double rain_band_m = 0, drop_height_m = 0;
     std::int64_t grain_count;  // 0: derived from fill_height_m
   } fill;
   struct Settle {

@@ -95,6 +95,10 @@ const std::array kParams = {
     REAL("fill", "pour_interval_s", fill.pour_interval_s, 0.02, 1e-5, 100, 1.0,
          "time between pour batches (the pour rate)"),
     REAL("fill", "max_time_s", fill.max_time_s, 10, 1e-4, 1e4, 1.0, "give up pouring after this simulated time"),
+    added_later(REAL("fill", "rain_band_mm", fill.rain_band_m, 0, 0, 1e5, mm,
+         "a rain instead of batches: each pour is a band this thick (0: batches filling the free space above the pile)")),
+    added_later(REAL("fill", "drop_height_mm", fill.drop_height_m, 0, 0, 1e5, mm,
+         "the rain's release height: each band's bottom this far above the top of the grains at rest (capped by the hopper top)")),
 
     REAL("settle", "ke_threshold", settle.ke_threshold, 1e-3, 1e-12, 1e6, 1.0,
          "settled when kinetic energy per grain < this, in units of m_S g* d_S"),

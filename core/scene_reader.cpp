@@ -454,6 +454,13 @@ void validate_scene(const Scene& s) {
                                                    s.fill.fill_height_m * 1e3, (h.baffle_height_m + dmax) * 1e3,
                                                    top * 1e3));
     }
+    if (s.fill.drop_height_m > 0 && !(s.fill.rain_band_m > 0))
+      fail(f, "fill.drop_height_mm", fmt::format("{:g} applies to the rain only: set fill.rain_band_mm > 0 (the batches "
+                                                 "start just above the pile)", s.fill.drop_height_m * 1e3));
+    if (s.fill.rain_band_m > 0 && (s.fill.rain_band_m < 2 * dmax || s.fill.rain_band_m > h.height_m - h.baffle_height_m))
+      fail(f, "fill.rain_band_mm", fmt::format("{:g} must lie in [{:g}, {:g}]: at least one largest grain across and "
+                                               "within the hopper above the baffles", s.fill.rain_band_m * 1e3,
+                                               2 * dmax * 1e3, (h.height_m - h.baffle_height_m) * 1e3));
     if (!s.grains_init.empty())
       fail(f, "grain", "explicit grains belong to scene.kind = \"free\"; a hopper scene pours its own");
     // A grain falling from Hb to 0 must be seen below Hb by at least one sample, or the

@@ -25,6 +25,7 @@ void pour(const Scene& s, Simulator& sim, Rng& rng, Progress& pr, FillInfo& f) {
   const double Hp = s.fill.fill_height_m, phi = s.fill.fill_packing_estimate;
   const double dmax = s.max_diameter(), gap = 0.05 * s.grains.small_diameter_m;
   const bool by_count = s.fill.grain_count > 0;
+  const bool rain = s.fill.rain_band_m > 0;
   const double t0 = sim.time();
   pr.phase("pour", t0, 0, sim.step());
   // Grain area to pour: the estimate for the fill height, corrected once the pile has landed
@@ -33,6 +34,19 @@ void pour(const Scene& s, Simulator& sim, Rng& rng, Progress& pr, FillInfo& f) {
   std::size_t next = 0;
   double last_space = -1;
   int corrections = 0;
+  // One batch: random sequential addition into [lo, hi] across the hopper, at rest.
+  auto release = [&](double lo, double hi, double rest) {
+    const std::size_t first = next;
+    auto batch = pour_batch(plan, next, gap, lo, W - gap, hi, s.fill.pour_packing_fraction, rest, rng);
+    for (std::size_t k = first; k < next; ++k) poured_area += M_PI * plan.radius[k] * plan.radius[k];
+    sim.add_grains(batch);
+    last_space = -1;
+  };
+  auto hopper_full = [&](double top) {
+    throw SimulationError(fmt::format("{}: fill.fill_height_mm: the hopper is full ({} grains, pile top {:.1f} mm) "
+                                      "before the pour ended; lower fill.fill_height_mm or fill.grain_count",
+                                      s.source, next, top * 1e3));
+  };
   while (true) {
     double top = sim.max_grain_top();
     if (!std::isfinite(top)) top = Hb;
@@ -51,21 +65,38 @@ void pour(const Scene& s, Simulator& sim, Rng& rng, Progress& pr, FillInfo& f) {
       ++corrections;
       continue;
     }
-    if (more) {
+    if (more && rain) {
+      // The rain: a band of fill.rain_band_mm released at rest fill.drop_height_mm above the
+      // top of the pile (the hopper top caps it), once every grain in flight is below that
+      // height; it falls the drop height onto the pile (impact speed about sqrt(2 g* drop)).
+      // The pile's top is that of the grains at rest (slower than 0.25 sqrt(g* d_S): a released
+      // band passes that speed within 7 ms of its fall), not of those in flight.
+      const double rest = std::min(target_area - poured_area, 1e3 * W * H);
+      Snapshot snap;
+      sim.snapshot(snap);
+      const double v_rest2 = 0.0625 * s.gravity.effective() * s.grains.small_diameter_m;
+      double pile_top = Hb;
+      for (std::size_t k = 0; k < snap.size(); ++k)
+        if (snap.active[k] && snap.vx[k] * snap.vx[k] + snap.vy[k] * snap.vy[k] <= v_rest2)
+          pile_top = std::max(pile_top, snap.y[k] + snap.radius[k]);
+      const double band = s.fill.rain_band_m;
+      const double yb = std::min(pile_top + gap + s.fill.drop_height_m, y1 - band);
+      if (yb >= y0) {
+        release(yb, yb + band, rest);
+      } else if (landed && space < 1.2 * dmax) {
+        hopper_full(top);
+      } else if (landed && yb == y1 - band) {  // the pile within a band of the top: the last band thinner
+        release(y0, y1, rest);
+      }
+    } else if (more) {
       // Pour when a band of 40 % of the hopper (or all the rest needs) is free above the pile,
       // or when the pile has stopped sinking and at least one layer of grains fits.
       const double rest = std::min(target_area - poured_area, 1e3 * W * H);
       const double need = std::min(0.4 * (H - Hb), rest / (s.fill.pour_packing_fraction * W) + 2 * dmax);
       if ((space >= 4 * dmax && space >= need) || (landed && space >= 1.2 * dmax)) {
-        const std::size_t first = next;
-        auto batch = pour_batch(plan, next, gap, y0, W - gap, y1, s.fill.pour_packing_fraction, rest, rng);
-        for (std::size_t k = first; k < next; ++k) poured_area += M_PI * plan.radius[k] * plan.radius[k];
-        sim.add_grains(batch);
-        last_space = -1;
+        release(y0, y1, rest);
       } else if (landed && space < 1.2 * dmax) {
-        throw SimulationError(fmt::format("{}: fill.fill_height_mm: the hopper is full ({} grains, pile top {:.1f} mm) "
-                                          "before the pour ended; lower fill.fill_height_mm or fill.grain_count",
-                                          s.source, next, top * 1e3));
+        hopper_full(top);
       }
     }
     sim.advance(s.fill.pour_interval_s);

@@ -29,6 +29,9 @@ expect 2 "exceeds the stability limit" -- "$hopper" check "$tmp/dt.toml"
 expect 2 "exceeds the stability limit" -- "$hopper" run "$tmp/dt.toml" --out "$tmp/dt"
 [ ! -e "$tmp/dt/results.json" ] && ok || bad "a refused run wrote results"
 expect 2 "unknown key" -- "$hopper" check data/scenes/default.toml --set hopper.nope=1
+# The rain's keys (run/pour.cpp): a drop height without a rain, a band thinner than a grain.
+expect 2 "fill.drop_height_mm: 20 applies to the rain only: set fill.rain_band_mm > 0" -- "$hopper" check data/scenes/default.toml --set fill.drop_height_mm=20
+expect 2 "fill.rain_band_mm: 1 must lie in [" -- "$hopper" check data/scenes/default.toml --set fill.rain_band_mm=1
 expect 0 "2 grains" -- "$hopper" run data/scenes/two_grains.toml --out "$tmp/two" --quiet
 [ -s "$tmp/two/results.json" ] && ok || bad "no results.json"
 ls "$tmp/two/snapshots/"*.vtp >/dev/null 2>&1 && ok || bad "no .vtp snapshots"
