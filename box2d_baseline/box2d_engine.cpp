@@ -330,7 +330,8 @@ void Box2dEngine::snapshot(Snapshot& out) const {
     out.omega[i] = g.body->GetAngularVelocity() * sqrt_s_;
     out.radius[i] = g.radius;
     out.mass[i] = g.mass;
-    out.fx[i] = out.fy[i] = out.f_sum[i] = 0;
+    out.fx[i] = out.fy[i] = out.f_sum[i] = out.f_grain_sum[i] = 0;
+    out.n_grain_contacts[i] = 0;
   }
   // Contact forces of the last world step: the accumulated normal and friction
   // impulses over that (sub)step's duration. Box2D applies P = Jn n + Jt t to body B
@@ -352,6 +353,8 @@ void Box2dEngine::snapshot(Snapshot& out) const {
     const std::uintptr_t a = c->GetFixtureA()->GetUserData().pointer, b = c->GetFixtureB()->GetUserData().pointer;
     if (b != kWallTag) out.fx[b - 1] += fx, out.fy[b - 1] += fy, out.f_sum[b - 1] += f;
     if (a != kWallTag) out.fx[a - 1] -= fx, out.fy[a - 1] -= fy, out.f_sum[a - 1] += f;
+    if (a != kWallTag && b != kWallTag)  // a grain-grain contact (the force map's default scalar)
+      out.f_grain_sum[a - 1] += f, out.f_grain_sum[b - 1] += f, ++out.n_grain_contacts[a - 1], ++out.n_grain_contacts[b - 1];
   }
 }
 

@@ -398,10 +398,24 @@ void compare_runs(const RunData& a, const RunData& b, const std::string& row, Co
         continue;
       }
       const FieldSet fa = read_field_set(ma, a.dir), fb = read_field_set(mb, b.dir);
+      // Two force maps of different per-grain scalars (measure/fields.hpp) are not one quantity.
+      const std::string scalar_a = field_force_scalar(ma), scalar_b = field_force_scalar(mb);
+      if (scalar_a != scalar_b)
+        out.notes.push_back(fmt::format("{}fields.force_mS_gstar not compared: A's force map is {}, B's {} "
+                                        "(fields.extra.force_scalar; absent: sum_all_contacts, results before "
+                                        "issue 18)",
+                                        row.empty() ? "" : row + ": ", scalar_a, scalar_b));
       for (std::size_t i = 0; i < fa.names.size(); ++i) {
         const auto j = std::find(fb.names.begin(), fb.names.end(), fa.names[i]);
         if (j == fb.names.end()) continue;
         const std::size_t ib = std::size_t(j - fb.names.begin());
+        if (fa.names[i] == "force_mS_gstar" && scalar_a != scalar_b) {
+          Metric m;
+          m.name = "fields." + fa.names[i], m.kind = MetricKind::field;
+          m.not_compared = fmt::format("different force scalars ({} against {})", scalar_a, scalar_b);
+          push(std::move(m));
+          continue;
+        }
         Metric m = compare_field("fields." + fa.names[i], fa, fb, i, ib);
         if (m.not_compared.empty())
           out.fields.push_back({row, m.name, fa.nx, fa.ny, fa.x0_mm, fa.y0_mm, fa.cell_mm, fa.arrays[i], fb.arrays[ib]});

@@ -13,6 +13,9 @@ namespace hopper {
 
 enum class TangentialStiffness { mindlin, paper };  // physics.md §3: S_t = 8 G* sqrt(R* dn) | 8 E* sqrt(R* dn)
 enum class SceneKind { hopper, free };
+// The force map's per-grain scalar (measure/fields.hpp, physics.md §6.4): the mean magnitude of
+// the grain's grain-grain contact forces (the paper's, default) | the sum over all its contacts.
+enum class ForceScalar { mean_grain_contact, sum_all_contacts };
 // The quantities an adaptive run can aim at (run.target_quantity, in the order of its
 // choices in core/scene_params.cpp): a series an observer keeps (Observer::series_data).
 enum class TargetQuantity { outlet_flow_rate, key_area_flow_rate, key_area_packing_fraction, key_area_normal_velocity };
@@ -130,6 +133,7 @@ struct Scene {
     std::int64_t key_area_sectors;   // N angular sectors over [0, pi]
     bool fields;
     double field_cell_m;
+    ForceScalar force_scalar;        // the force map's per-grain scalar
     bool columns;
     double column_width_m, column_height_m, column_cell_m;
     double column_centre_m[5];       // A..E, distance of each column's centre from the hopper axis

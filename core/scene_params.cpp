@@ -188,6 +188,14 @@ const std::array kParams = {
     after_fill(BOOL("measure", "fields", measure.fields, 1,
          "time-averaged grids of packing, velocity and contact force over the hopper (RUN_DIR/fields.bin)")),
     after_fill(REAL("measure", "field_cell_mm", measure.field_cell_m, 2.0, 0.05, 1000, mm, "side of the square grid cells")),
+    added_later(after_fill(ParamSpec{"measure", "force_scalar", ParamKind::choice, 0, 0, 1, 1.0,
+              "mean_grain_contact|sum_all_contacts",
+              "the force map's per-grain scalar, / (m_S g*): mean_grain_contact (the paper's: the mean magnitude of "
+              "the grain's grain-grain contact forces, walls left out, 0 without one), sum_all_contacts (the sum of "
+              "all its contact-force magnitudes, walls included; before issue 18)",
+              nullptr, nullptr, nullptr,
+              [](Scene& s, int v) { s.measure.force_scalar = static_cast<ForceScalar>(v); },
+              [](const Scene& s) { return static_cast<int>(s.measure.force_scalar); }})),
     after_fill(BOOL("measure", "columns", measure.columns, 1,
          "vertical-velocity profiles in the columns A..E above the baffles and the critical height H_c (paper Fig. 8)")),
     after_fill(REAL("measure", "column_width_mm", measure.column_width_m, 5, 0.1, 1000, mm, "width of each column")),

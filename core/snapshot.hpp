@@ -19,14 +19,20 @@ struct Snapshot {
   std::vector<double> radius;             // m
   std::vector<double> mass;               // kg
   std::vector<double> fx, fy;             // net contact force (no gravity), N
-  std::vector<double> f_sum;              // sum of contact force magnitudes, N (force maps)
+  std::vector<double> f_sum;              // sum of contact force magnitudes, grains and walls, N
+  // Grain-grain contacts only (walls left out), for the force map's default scalar
+  // (measure/fields.hpp): the sum of their force magnitudes, N, and their number. A contact
+  // is an overlapping pair (DEM: a listed pair with a non-zero force; Box2D: a touching
+  // contact). Replayed dumps carry no per-contact forces: NaN and 0.
+  std::vector<double> f_grain_sum;
+  std::vector<std::uint32_t> n_grain_contacts;
   std::vector<std::uint8_t> active;       // 0 while waiting in the recycling queue
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n) {
-    for (auto* v : {&id, &generation}) v->resize(n);
+    for (auto* v : {&id, &generation, &n_grain_contacts}) v->resize(n);
     for (auto* v : {&species, &active}) v->resize(n);
-    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &mass, &fx, &fy, &f_sum}) v->resize(n);
+    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &mass, &fx, &fy, &f_sum, &f_grain_sum}) v->resize(n);
   }
 };
 

@@ -303,17 +303,21 @@ void DemEngine::snapshot(Snapshot& s) const {
     s.active[o] = g_.active[k];
     s.x[o] = g_.x[k], s.y[o] = g_.y[k], s.vx[o] = g_.vx[k], s.vy[o] = g_.vy[k], s.omega[o] = g_.omega[k];
     s.radius[o] = g_.radius[k], s.mass[o] = 1.0 / g_.inv_mass[k];
-    double fx = 0, fy = 0, fs = 0;
+    double fx = 0, fy = 0, fs = 0, fg = 0;
+    std::uint32_t ng = 0;
     if (!need_build_ && k + 1 < pairs_.gather_start.size()) {
       for (std::uint32_t e = pairs_.gather_start[k]; e < pairs_.gather_start[k + 1]; ++e) {
         const std::uint32_t code = pairs_.gather_entry[e], p = code >> 1;
         const double sg = (code & 1u) ? -1.0 : 1.0;
-        fx += sg * pairs_.fx[p], fy += sg * pairs_.fy[p], fs += std::sqrt(pairs_.fx[p] * pairs_.fx[p] + pairs_.fy[p] * pairs_.fy[p]);  // not hypot: 5x slower
+        const double f = std::sqrt(pairs_.fx[p] * pairs_.fx[p] + pairs_.fy[p] * pairs_.fy[p]);  // not hypot: 5x slower
+        fx += sg * pairs_.fx[p], fy += sg * pairs_.fy[p], fs += f;
+        // A listed pair apart has exactly zero force (pair_force.hpp): one that overlaps is a contact.
+        if (pairs_.fx[p] != 0.0 || pairs_.fy[p] != 0.0) fg += f, ++ng;
       }
       for (std::uint32_t e = walls_list_.start[k]; e < walls_list_.start[k + 1]; ++e)
         fx += walls_list_.fx[e], fy += walls_list_.fy[e], fs += std::sqrt(walls_list_.fx[e] * walls_list_.fx[e] + walls_list_.fy[e] * walls_list_.fy[e]);
     }
-    s.fx[o] = fx, s.fy[o] = fy, s.f_sum[o] = fs;
+    s.fx[o] = fx, s.fy[o] = fy, s.f_sum[o] = fs, s.f_grain_sum[o] = fg, s.n_grain_contacts[o] = ng;
   }
 }
 

@@ -132,6 +132,7 @@ Snapshot snapshot_from_dump(const Scene& s, const LammpsDumpFrame& f, const Snap
     out.radius[k] = r;
     out.mass[k] = disk_mass(s, r);
     out.active[k] = 1;
+    out.f_grain_sum[k] = NAN, out.n_grain_contacts[k] = 0;  // a dump has no per-contact forces
     if (f.fx.empty()) {
       out.fx[k] = out.fy[k] = out.f_sum[k] = NAN;
     } else {  // LAMMPS's f holds gravity too (fix gravity adds m g to it)

@@ -28,6 +28,12 @@ std::filesystem::path fields_file(const Measurement& fields, const std::filesyst
   return dir / e["file"].get<std::string>();
 }
 
+std::string field_force_scalar(const Measurement& fields) {
+  const auto& e = fields.extra;
+  if (e.contains("force_scalar") && e["force_scalar"].is_string()) return e["force_scalar"].get<std::string>();
+  return "sum_all_contacts";
+}
+
 FieldSet read_field_set(const Measurement& fields, const std::filesystem::path& dir) {
   const auto& e = fields.extra;
   const std::string where = (dir / "results.json").string();

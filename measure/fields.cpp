@@ -9,12 +9,24 @@
 
 namespace hopper {
 
+double grain_force_scalar(const Snapshot& g, std::size_t i, ForceScalar scalar) {
+  if (scalar == ForceScalar::sum_all_contacts) return g.f_sum[i];
+  const std::uint32_t n = g.n_grain_contacts[i];
+  if (!std::isfinite(g.f_grain_sum[i])) return NAN;  // a replayed dump: no per-contact forces
+  return n > 0 ? g.f_grain_sum[i] / double(n) : 0.0;
+}
+
+const char* force_scalar_name(ForceScalar scalar) {
+  return scalar == ForceScalar::sum_all_contacts ? "sum_all_contacts" : "mean_grain_contact";
+}
+
 Fields::Fields(const Scene& s, std::string out_dir)
     : out_dir_(std::move(out_dir)),
       width_(s.hopper.width_m),
       height_(s.hopper.height_m),
       cell_(s.measure.field_cell_m),
       force_unit_(s.small_mass() * s.gravity.effective()),
+      force_scalar_(s.measure.force_scalar),
       nx_(std::max(1, int(std::ceil(s.hopper.width_m / s.measure.field_cell_m - 1e-9)))),
       ny_(std::max(1, int(std::ceil(s.hopper.height_m / s.measure.field_cell_m - 1e-9)))),
       blocks_(int(s.run.block_count)),
@@ -43,7 +55,7 @@ void Fields::observe(const Sample& s, Actions&) {
     const double x = g.x[i], y = g.y[i], r = g.radius[i];
     const int ix0 = std::max(0, int(std::floor((x - r) / cell_))), ix1 = std::min(nx_ - 1, int(std::floor((x + r) / cell_)));
     const int iy0 = std::max(0, int(std::floor((y - r) / cell_))), iy1 = std::min(ny_ - 1, int(std::floor((y + r) / cell_)));
-    const double f = g.f_sum[i] * fnorm;
+    const double f = grain_force_scalar(g, i, force_scalar_) * fnorm;
     for (int iy = iy0; iy <= iy1; ++iy)
       for (int ix = ix0; ix <= ix1; ++ix) {
         const double x0 = ix * cell_, y0 = iy * cell_;
@@ -117,9 +129,14 @@ void Fields::write(Measurement& m) const {
   m.extra["arrays"] = {"packing_fraction", "vx_m_s", "vy_m_s", "force_mS_gstar", "packing_fraction_stderr",
                        "vy_m_s_stderr"};
   m.extra["samples"] = samples_;
+  m.extra["force_scalar"] = force_scalar_name(force_scalar_);
   m.extra["force_definition"] =
-      "area-weighted time average over the grains covering the cell of each grain's f_sum (sum of the magnitudes "
-      "of its grain and wall contact forces) / (m_S g*)";
+      force_scalar_ == ForceScalar::sum_all_contacts
+          ? "area-weighted time average over the grains covering the cell of each grain's f_sum (sum of the "
+            "magnitudes of its grain and wall contact forces) / (m_S g*)"
+          : "area-weighted time average over the grains covering the cell of each grain's mean grain-grain contact "
+            "force magnitude (f_grain_sum / n_grain_contacts, walls left out; 0 for a grain without grain-grain "
+            "contacts) / (m_S g*)";
 }
 
 }  // namespace hopper

@@ -5,8 +5,14 @@
 // grain's bounding box touches):
 //   packing fraction  = time mean of sum_i a_ic / (cell area);
 //   velocity          = sum_{t,i} a_ic v_i / sum_{t,i} a_ic (area-weighted over grains and time);
-//   force             = sum_{t,i} a_ic F_i / sum_{t,i} a_ic, F_i = f_sum_i / (m_S g*): the
-//                       area-weighted mean of each grain's sum of contact-force magnitudes.
+//   force             = sum_{t,i} a_ic F_i / sum_{t,i} a_ic (area-weighted over grains and time),
+//                       F_i by measure.force_scalar, in units of m_S g* (force_unit):
+//     mean_grain_contact (default, the paper's "contact force between grains"): the mean
+//                       magnitude of grain i's grain-grain contact forces, f_grain_sum_i /
+//                       n_grain_contacts_i; walls left out; 0 for a grain with no grain-grain
+//                       contact (it keeps its area weight, as in the packing and velocity maps);
+//     sum_all_contacts: f_sum_i, the sum of all its contact-force magnitudes, walls included.
+//                       A replayed dump has no per-contact forces: NaN in the default.
 // Cells no grain ever covered have NaN velocity and force. Errors of packing and v_y per cell:
 // the standard error over run.block_count blocks of consecutive samples (block b holds the
 // samples k with k B / N_planned = b, N_planned = run.duration_s / run.sample_interval_s;
@@ -29,6 +35,12 @@ struct FieldArrays {
   std::vector<double> packing, vx_m_s, vy_m_s, force_mS_gstar, packing_stderr, vy_stderr_m_s;
 };
 
+// F_i of one grain of a snapshot, in N (divide by m_S g* for the map's unit).
+double grain_force_scalar(const Snapshot& g, std::size_t i, ForceScalar scalar);
+// "mean_grain_contact" | "sum_all_contacts" (results' fields.extra.force_scalar); a fields
+// measurement without that key was written before issue 18: "sum_all_contacts".
+const char* force_scalar_name(ForceScalar scalar);
+
 class Fields final : public Observer {
  public:
   // out_dir "": no sidecar file (tests read arrays()).
@@ -47,6 +59,7 @@ class Fields final : public Observer {
   double cell_area(int ix, int iy) const;
   std::string out_dir_;
   double width_, height_, cell_, force_unit_;
+  ForceScalar force_scalar_;
   int nx_, ny_, blocks_;
   std::int64_t planned_;  // measured samples the scene plans (for the block of a sample)
   std::uint64_t samples_ = 0;

@@ -151,6 +151,13 @@ def _norm_from(values: np.ndarray, lo_pct: float | None, hi_pct: float, floor: f
     return Normalize(lo, hi if hi > lo else lo + 1.0)
 
 
+# The force map's per-grain scalars (measure/fields.hpp, physics.md §6.4): title and colour-bar words.
+FORCE_SCALAR_TEXT = {
+    "mean_grain_contact": ("mean grain-grain contact force per grain", "mean grain-grain contact force"),
+    "sum_all_contacts": ("sum of all contact forces per grain, walls incl.", "sum of contact forces"),
+}
+
+
 # --- paper Fig. 2: contact-force map with the arch contours ---------------------------
 def prepare_force_map(rf, opt: Options, cache: dict) -> dict:
     f = _fields(rf, "force_mS_gstar", cache)
@@ -167,14 +174,17 @@ def draw_force_map(d: dict, opt: Options):
         norm.vmax = max(norm.vmax, 1.15 * max(near))
     fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
     ax = axes[0, 0]
-    _draw_map(fig, ax, rf, f, force, window, style.FORCE_CMAP, norm, "max", "contact force / ($m_S\\,g^*$)")
+    title_word, cb_word = FORCE_SCALAR_TEXT.get(f.force_scalar, (f.force_scalar, f.force_scalar))
+    _draw_map(fig, ax, rf, f, force, window, style.FORCE_CMAP, norm, "max",
+              f"{cb_word} [$m_S\\,g^*$]")
     xc, yc = f.centres_mm()
     levels = sorted(opt.force_levels)
     colors = [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(len(levels))]
     cs = _contour(ax, xc, yc, force, levels, colors, 1.6)
     _label_contours(ax, cs, "%g")
-    ax.set_title(f"{_run_title(rf)}\ncontours {', '.join(f'{v:g}' for v in levels)} $m_S\\,g^*$; "
-                 f"{f.samples} samples", fontsize=style.FONT_SIZE)
+    ax.set_title(f"{_run_title(rf)}\n{title_word} / $m_S\\,g^*$\n"
+                 f"contours {', '.join(f'{v:g}' for v in levels)} $m_S\\,g^*$; {f.samples} samples",
+                 fontsize=style.FONT_SIZE)
     return fig
 
 

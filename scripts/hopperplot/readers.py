@@ -400,6 +400,9 @@ class Fields:
     cell_mm: float
     samples: int
     arrays: dict  # name -> np.ndarray (ny, nx)
+    # The per-grain scalar force_mS_gstar averages (extra.force_scalar): "mean_grain_contact"
+    # or "sum_all_contacts"; results before issue 18 name none and summed every contact.
+    force_scalar: str = "sum_all_contacts"
 
     @property
     def extent_mm(self) -> tuple[float, float, float, float]:
@@ -446,7 +449,8 @@ def read_fields(results: "ResultsFile | str | Path") -> tuple[Fields | None, str
                              f"float64 values are {want} bytes")
     data = np.frombuffer(raw, dtype="<f8").reshape(len(names), ny, nx)
     return Fields(nx=nx, ny=ny, x0_mm=x0, y0_mm=y0, cell_mm=cell, samples=int(ex.get("samples", 0) or 0),
-                  arrays={n: data[k] for k, n in enumerate(names)}), ""
+                  arrays={n: data[k] for k, n in enumerate(names)},
+                  force_scalar=str(ex.get("force_scalar") or "sum_all_contacts")), ""
 
 
 def read_run(path: str | Path) -> Run:

@@ -123,6 +123,7 @@ cli_error "--emit: 'pbs' is not one of slurm, parallel" -- "$hopper" sweep tests
 nothing_at "$tmp/os" "sweep --emit pbs"
 expect_nothing "$tmp/oq" "--set: run.target_quantity: 'flow' is not one of outlet_flow.flow_rate|key_area.flow_rate|key_area.packing_fraction|key_area.normal_velocity" -- "$hopper" run $d --set run.target_quantity=flow --out "$tmp/oq"
 expect_nothing "$tmp/ou" "clog.unclog: 'shake' is not one of none|remove_arch|kick" -- "$hopper" clog $d --avalanches 2 --set clog.unclog=shake --out "$tmp/ou"
+expect_nothing "$tmp/of" "--set: measure.force_scalar: 'median' is not one of mean_grain_contact|sum_all_contacts" -- "$hopper" run $d --set measure.force_scalar=median --out "$tmp/of"
 expect_nothing "$tmp/o4" "--pile $tmp/nopile.bin: no such file" -- "$hopper" run $d --pile "$tmp/nopile.bin" --out "$tmp/o4"
 expect_nothing "$tmp/o5" "--pile $tmp/scenedir: is a directory, not a pile file" -- "$hopper" run $d --pile "$tmp/scenedir" --out "$tmp/o5"
 echo "not a pile" > "$tmp/garbage.bin"

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/dem_engine.hpp"
+#include "io/fields_io.hpp"
 #include "io/results_json.hpp"
 #include "measure/bulk_packing.hpp"
 #include "measure/columns.hpp"
@@ -167,6 +168,7 @@ TEST(KeyArea, OnlyMeasuredSamplesEnterTheSeries) {
 TEST(Fields, SingleDiskInsideOneCell) {
   Scene s = paper_scene();
   s.measure.field_cell_m = 0.002;
+  s.measure.force_scalar = ForceScalar::sum_all_contacts;  // f_sum as given
   Fields f(s, "");
   const double r = 0.8e-3, fs = 3.5 * s.small_mass() * s.gravity.effective();
   const Snapshot snap = snapshot_of(s, {{0.011, 0.031, 0.02, -0.03, r, fs}});  // cell (5, 15), centred
@@ -185,6 +187,80 @@ TEST(Fields, SingleDiskInsideOneCell) {
   double total = 0;
   for (double p : a.packing) total += p;
   EXPECT_NEAR(total, pi * r * r / (0.002 * 0.002), 1e-12);
+}
+
+// The force map's per-grain scalar (issue 18) on a real DEM contact set: a grain pressed by
+// three grains with overlaps of 1, 2 and 3 um and by a wall (4 um), all at rest, so every force
+// is the elastic Hertz force (4/3) E* sqrt(R*) dn^{3/2}, computed here from the formula. By
+// default the map holds the mean of the three grain forces / (m_S g*) (the wall left out),
+// with measure.force_scalar = "sum_all_contacts" the sum of all four.
+TEST(Fields, ForceScalarIsTheMeanGrainContactForceByDefaultAndTheSumAsOption) {
+  const double r = 1e-3, x = 0.051, y = 0.101;  // centre of the 2 mm cell (25, 50)
+  const double d1 = 1e-6, d2 = 2e-6, d3 = 3e-6, dw = 4e-6;
+  const std::vector<GrainInit> grains = {{x, y, 0, 0, 0, 2 * r},
+                                         {x, y + 2 * r - d1, 0, 0, 0, 2 * r},    // above
+                                         {x - (2 * r - d2), y, 0, 0, 0, 2 * r},  // left
+                                         {x, y - (2 * r - d3), 0, 0, 0, 2 * r}};  // below
+  const std::vector<Segment> walls = {{x + r - dw, y - 0.5e-3, x + r - dw, y + 0.5e-3}};  // right
+  Scene s = test::free_scene(grains, walls, 9.81);
+  DemEngine e(s, 1);
+  e.compute_forces();
+  Snapshot snap;
+  e.snapshot(snap);
+  const auto& m = s.material;
+  const double e_star = m.youngs_modulus_pa / (2 * (1 - m.poisson_ratio * m.poisson_ratio));
+  const double e_star_w = 1 / ((1 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus_pa +
+                               (1 - m.wall_poisson_ratio * m.wall_poisson_ratio) / m.wall_youngs_modulus_pa);
+  auto hertz = [](double es, double r_eff, double dn) { return 4.0 / 3.0 * es * std::sqrt(r_eff) * std::pow(dn, 1.5); };
+  const double f1 = hertz(e_star, r / 2, d1), f2 = hertz(e_star, r / 2, d2), f3 = hertz(e_star, r / 2, d3);
+  const double fw = hertz(e_star_w, r, dw);  // a wall contact: R* = R
+  ASSERT_EQ(snap.n_grain_contacts[0], 3u);
+  EXPECT_NEAR(snap.f_grain_sum[0], f1 + f2 + f3, 1e-8 * (f1 + f2 + f3));
+  EXPECT_NEAR(snap.f_sum[0], f1 + f2 + f3 + fw, 1e-8 * (f1 + f2 + f3 + fw));
+  for (std::size_t k = 1; k < 4; ++k) EXPECT_EQ(snap.n_grain_contacts[k], 1u) << k;
+  EXPECT_NEAR(snap.f_grain_sum[3], f3, 1e-8 * f3);
+
+  const double unit = s.small_mass() * s.gravity.effective();
+  const double mean = (f1 + f2 + f3) / 3 / unit, sum = (f1 + f2 + f3 + fw) / unit;
+  EXPECT_GT(sum, 1.5 * mean);  // the two scalars are far apart here
+  for (std::size_t k = 1; k < 4; ++k) snap.active[k] = 0;  // the cell holds the pressed grain only
+  for (ForceScalar fsc : {ForceScalar::mean_grain_contact, ForceScalar::sum_all_contacts}) {
+    s.measure.force_scalar = fsc;
+    Fields f(s, "");
+    feed(f, snap);
+    const double got = f.arrays().force_mS_gstar[50 * 50 + 25];
+    const double want = fsc == ForceScalar::mean_grain_contact ? mean : sum;
+    EXPECT_NEAR(got, want, 1e-8 * want) << force_scalar_name(fsc);
+    Measurement out;
+    f.write(out);
+    EXPECT_EQ(out.extra.at("force_scalar").get<std::string>(), force_scalar_name(fsc));
+    EXPECT_EQ(field_force_scalar(out), force_scalar_name(fsc));
+  }
+  EXPECT_EQ(default_scene().measure.force_scalar, ForceScalar::mean_grain_contact);
+  // Results before issue 18 name no scalar: they summed every contact.
+  EXPECT_EQ(field_force_scalar(Measurement{}), "sum_all_contacts");
+}
+
+// A grain touching only a wall carries no grain-grain force: 0 in the default scalar (it keeps
+// its area weight, as in the packing and velocity maps), its wall force in the sum. A grain of
+// a replayed dump (no per-contact forces: f_grain_sum NaN) gives NaN, not a made-up 0.
+TEST(Fields, GrainWithoutGrainContactsCountsAsZero) {
+  Scene s = paper_scene();
+  const double unit = s.small_mass() * s.gravity.effective();
+  Snapshot snap = snapshot_of(s, {{0.011, 0.031, 0, 0, 0.8e-3, 7 * unit}, {0.015, 0.031, 0, 0, 0.8e-3, 9 * unit}});
+  snap.f_grain_sum[1] = 6 * unit, snap.n_grain_contacts[1] = 2;
+  Fields mean(s, "");
+  feed(mean, snap);
+  EXPECT_EQ(mean.arrays().force_mS_gstar[15 * 50 + 5], 0.0);
+  EXPECT_NEAR(mean.arrays().force_mS_gstar[15 * 50 + 7], 3.0, 1e-12);
+  s.measure.force_scalar = ForceScalar::sum_all_contacts;
+  Fields sum(s, "");
+  feed(sum, snap);
+  EXPECT_NEAR(sum.arrays().force_mS_gstar[15 * 50 + 5], 7.0, 1e-12);
+  EXPECT_NEAR(sum.arrays().force_mS_gstar[15 * 50 + 7], 9.0, 1e-12);
+  snap.f_grain_sum[0] = NAN;
+  EXPECT_TRUE(std::isnan(grain_force_scalar(snap, 0, ForceScalar::mean_grain_contact)));
+  EXPECT_NEAR(grain_force_scalar(snap, 0, ForceScalar::sum_all_contacts), 7 * unit, 1e-15);
 }
 
 TEST(Fields, DiskAcrossCellsSharesItsAreaExactly) {

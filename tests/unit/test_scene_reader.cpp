@@ -74,6 +74,9 @@ TEST(SceneReader, ErrorsNameFileKeyAndLimit) {
   EXPECT_NE(range.find("material.poisson_ratio: 0.7 is out of range: allowed range [0, 0.49]"), std::string::npos)
       << range;
   EXPECT_NE(error_of("[contact]\ntangential_stiffness = \"hooke\"\n").find("one of mindlin|paper"), std::string::npos);
+  EXPECT_NE(error_of("[measure]\nforce_scalar = \"median\"\n")
+                .find("x.toml: measure.force_scalar: 'median' is not one of mean_grain_contact|sum_all_contacts"),
+            std::string::npos);
   EXPECT_NE(error_of("[hopper]\nwidth_mm = 50\noutlet_mm = 60\n").find("hopper.outlet_mm: 60 must be smaller"),
             std::string::npos);
   EXPECT_NE(error_of("[fill]\nfill_height_mm = 449\n").find("fill.fill_height_mm"), std::string::npos);
