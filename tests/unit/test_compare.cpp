@@ -217,6 +217,33 @@ TEST(CompareMetrics, FieldsFromTheSidecarFile) {
   EXPECT_EQ(find(c3, "outlet_flow.flow_rate").difference, 0.0);  // the rest compared
 }
 
+// Force maps of two per-grain scalars (measure/fields.hpp, issue 18) are not one quantity: not
+// compared, with a note; results before issue 18 name no scalar and summed every contact.
+TEST(CompareMetrics, ForceMapsOfDifferentScalarsAreNotCompared) {
+  TempDir t;
+  fs::create_directories(t.path / "a"), fs::create_directories(t.path / "b");
+  Results a = hand_made(), b = hand_made();
+  const std::vector<std::vector<double>> maps = {{0.8, 0.8}, {0.1, 0.1}, {12, 30}};
+  for (auto* r : {&a, &b}) {
+    write_fields(t.path / (r == &a ? "a" : "b"), *r, maps, 2, 1);
+    r->measurements["fields"].extra["arrays"] = {"packing_fraction", "packing_fraction_stderr", "force_mS_gstar"};
+  }
+  a.measurements["fields"].extra["force_scalar"] = "mean_grain_contact";  // B: an older file, no key
+  Comparison c;
+  compare_runs({a, t.path / "a"}, {b, t.path / "b"}, "", c);
+  EXPECT_EQ(find(c, "fields.force_mS_gstar").not_compared,
+            "different force scalars (mean_grain_contact against sum_all_contacts)");
+  EXPECT_TRUE(find(c, "fields.packing_fraction").not_compared.empty());  // the rest compared
+  ASSERT_EQ(c.notes.size(), 1u);
+  EXPECT_NE(c.notes[0].find("A's force map is mean_grain_contact, B's sum_all_contacts"), std::string::npos)
+      << c.notes[0];
+  b.measurements["fields"].extra["force_scalar"] = "mean_grain_contact";
+  Comparison same;
+  compare_runs({a, t.path / "a"}, {b, t.path / "b"}, "", same);
+  EXPECT_TRUE(find(same, "fields.force_mS_gstar").not_compared.empty());
+  EXPECT_TRUE(same.notes.empty());
+}
+
 TEST(CompareMetrics, AvalancheSizesKsAndMeans) {
   Results a = hand_made(), b = hand_made(), c_ = hand_made();
   const nlohmann::json small = {3, 5, 2, 8, 4, 6, 3, 5, 7, 4, 2, 6};
