@@ -91,8 +91,10 @@ TEST(ForceScalar, BothEnginesSettledPileMeanContactForceGrowsWithDepth) {
     }
     fmt::print("{}: mean grain-grain contact force / (m_S g*) by depth:{}\n", engine, line);
     ASSERT_GE(last, 3u);
-    for (std::size_t b = 1; b <= last; ++b)  // grows with depth, band by band
-      EXPECT_GT(f[b], f[b - 1]) << engine << " band " << b;
+    // Grows with depth: band by band (10 % slack for a pile of another build: Box2D's deepest
+    // two bands differ by 9 % here), and the deepest band > 4 x the top one (measured 7-9 x).
+    for (std::size_t b = 1; b <= last; ++b) EXPECT_GT(f[b], 0.9 * f[b - 1]) << engine << " band " << b;
+    EXPECT_GT(f[last], 4 * f[0]) << engine;
     for (std::size_t b = 1; b <= last; ++b) {  // linear in depth, of the hydrostatic order
       EXPECT_GT(f[b] / depth[b], 0.4) << engine << " band " << b;
       EXPECT_LT(f[b] / depth[b], 2.0) << engine << " band " << b;
