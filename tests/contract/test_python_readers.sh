@@ -93,6 +93,16 @@ check(list(f.arrays) == ex["arrays"] and all(np.array_equal(f.arrays[n], raw[k],
 phi = f.arrays["packing_fraction"]
 check(np.nanmax(phi) <= 1 and np.nanmax(phi) > 0.5, f"packing fraction in (0.5, 1]: max {np.nanmax(phi):.3f}")
 check(readers.read_fields(run)[0].nx == f.nx, "read_fields(run dir) reads the same")
+check(f.force_scalar == ex["force_scalar"] == "mean_grain_contact",
+      f"force map's scalar: {f.force_scalar} (the default, issue 18)")
+old_ex = dict(ex)
+old_ex.pop("force_scalar")  # results before issue 18 name none: they summed every contact
+oldrun = tmp / "old_fields"
+shutil.copytree(run, oldrun)
+jo = json.loads((oldrun / "results.json").read_text())
+jo["measurements"]["fields"]["extra"] = old_ex
+(oldrun / "results.json").write_text(json.dumps(jo))
+check(readers.read_fields(oldrun)[0].force_scalar == "sum_all_contacts", "older fields: sum_all_contacts")
 nobin = tmp / "nobin"
 shutil.copytree(run, nobin)
 (nobin / ex["file"]).unlink()
