@@ -80,6 +80,10 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
   world_->SetContinuousPhysics(true);  // time of impact against the static walls: no tunnelling
   world_->SetContactListener(listener_.get());
   build_walls();
+  if (scene_.plate.on()) {
+    b2BodyDef ground;  // static, at the origin, no fixtures: only the grains' friction joints
+    plate_ = world_->CreateBody(&ground);
+  }
 
   recycle_every_ = steps_per(scene_.recycle.check_interval_s, dt_);
   sanity_every_ = steps_per(scene_.safety.check_interval_s, dt_);
@@ -148,6 +152,18 @@ b2Body* Box2dEngine::create_body(double x, double y, double angle, double vx, do
   fd.restitutionThreshold = restitution_threshold_b2_;
   fd.userData.pointer = id + 1;
   body->CreateFixture(&fd);
+  if (plate_) {  // Coulomb friction on the plate: accelerations are the same in Box2D units
+    const double gn = scene_.gravity.normal(), m_b2 = mass * mass_k_;
+    b2FrictionJointDef jd;
+    jd.bodyA = plate_;
+    jd.bodyB = body;
+    jd.localAnchorA.SetZero();  // the ground is static: only the anchor on the grain counts
+    jd.localAnchorB.SetZero();  // at the centre: the force acts on the centre's velocity only
+    jd.collideConnected = false;
+    jd.maxForce = float(scene_.plate.friction * m_b2 * gn);
+    jd.maxTorque = float(2.0 / 3.0 * scene_.plate.spin() * m_b2 * gn * radius * s_);
+    world_->CreateJoint(&jd);
+  }
   return body;
 }
 

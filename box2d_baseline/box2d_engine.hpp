@@ -29,6 +29,13 @@
 // statically admissible force distributions of a pile, after a finite number of
 // iterations, so force chains are not comparable; Box2D's state is single precision.
 //
+// Plate friction (plate.friction, plate.spin_friction; physics.md §3.1), the usual way a
+// top-down Box2D scene gets floor friction: a b2FrictionJoint from each grain to one static
+// ground body, anchored at the grain's centre, maxForce = mu_p m g cos(tilt) and maxTorque =
+// (2/3) mu_s m g cos(tilt) r in Box2D units (k m, s r: forces x k, torques x k s). Created
+// with the grain's body, destroyed with it; a disabled (queued) grain's joint is inactive.
+// Off (no ground body, no joints) when both coefficients are 0.
+//
 // Recycling as in the DEM engine: every recycle.check_interval_s a grain with y < 0
 // is moved to y + H (x and velocity kept, free_spot_x moves it sideways); if no spot
 // is free its body is disabled (active = 0, frozen below the hopper) and it waits in
@@ -125,6 +132,7 @@ class Box2dEngine final : public Simulator {
   std::unique_ptr<b2ContactListener> listener_;
   std::unique_ptr<b2World> world_;
   b2Body* walls_ = nullptr;
+  b2Body* plate_ = nullptr;       // plate friction on (physics.md §3.1): the ground of every grain's friction joint
   bool outlet_open_ = false;
   std::vector<Grain> grains_;     // index = id
   std::deque<std::uint32_t> queue_;  // ids waiting to re-enter at the top (FIFO)

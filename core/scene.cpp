@@ -8,6 +8,8 @@ namespace hopper {
 
 double Scene::Gravity::effective() const { return g_m_s2 * std::sin(tilt_deg * std::numbers::pi / 180.0); }
 
+double Scene::Gravity::normal() const { return g_m_s2 * std::cos(tilt_deg * std::numbers::pi / 180.0); }
+
 double Scene::small_mass() const {
   const double r = small_radius();
   return grains.density_kg_m3 * std::numbers::pi * r * r * hopper.thickness_m;

@@ -56,7 +56,15 @@ struct Scene {
   struct Gravity {
     double g_m_s2, tilt_deg;
     double effective() const;  // g* = g sin(tilt)
+    double normal() const;     // g cos(tilt): a grain's load on the cell's plate per unit mass (physics.md §3.1)
   } gravity;
+  // Friction of each grain against the plate of the tilted cell (physics.md §3.1); 0: off.
+  struct Plate {
+    double friction;       // mu_p: sliding, F = mu_p m g cos(tilt) against the velocity
+    double spin_friction;  // mu for the spin torque M = (2/3) mu m g cos(tilt) r; < 0: plate.friction
+    double spin() const { return spin_friction < 0 ? friction : spin_friction; }
+    bool on() const { return friction > 0 || spin() > 0; }
+  } plate;
   struct Time {
     double dt_s, max_dt_fraction_rayleigh, min_steps_per_contact, impact_speed_m_s;
     bool allow_unstable;

@@ -71,6 +71,14 @@ const std::array kParams = {
     REAL("gravity", "g_m_s2", gravity.g_m_s2, 9.81, 0, 1000, 1.0, "g"),
     REAL("gravity", "tilt_deg", gravity.tilt_deg, 18, 0, 90, 1.0, "tilt of the hopper plane: g* = g sin(tilt)"),
 
+    // Off (0) by default and not written then: scene hashes of files without them stay.
+    added_later(REAL("plate", "friction", plate.friction, 0, 0, 2, 1.0,
+         "mu_p: Coulomb friction of every grain on the plate of the tilted cell, F = mu_p m g cos(tilt) against "
+         "its velocity (0: off; physics.md §3.1)")),
+    added_later(REAL("plate", "spin_friction", plate.spin_friction, -1, -1, 2, 1.0,
+         "mu of the plate's torque against a grain's spin, M = (2/3) mu m g cos(tilt) r (a flat disk on the plate; "
+         "-1: plate.friction; 0: no spin friction)")),
+
     REAL("time", "dt_s", time.dt_s, 1e-6, 1e-12, 1e-2, 1.0, "time step"),
     REAL("time", "max_dt_fraction_rayleigh", time.max_dt_fraction_rayleigh, 0.2, 0.001, 1.0, 1.0,
          "stability limit: dt may not exceed this fraction of the Rayleigh time"),

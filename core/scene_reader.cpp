@@ -428,6 +428,8 @@ void validate_scene(const Scene& s) {
   const std::string& f = s.source;
   const auto& h = s.hopper;
   const double dmax = s.max_diameter();
+  if (s.plate.spin_friction < 0 && s.plate.spin_friction != -1)
+    fail(f, "plate.spin_friction", fmt::format("{:g} must be -1 (plate.friction) or in [0, 2]", s.plate.spin_friction));
   if (s.kind == SceneKind::hopper) {
     // g* = g sin(tilt) drives the pour, the settle test (units of m_S g* d_S) and the flow:
     // at g* = 0 nothing falls, the pile never settles and every measurement is void.
@@ -520,12 +522,12 @@ std::string canonical_toml(const Scene& s) {
   std::string out;
   std::string_view section;
   for (const auto& p : scene_params()) {
-    if (p.section != section) {
+    const double v = param_value(p, s);
+    if (!p.written_at_default && v == p.def) continue;
+    if (p.section != section) {  // a section's header only with a key written (all at default: no header)
       section = p.section;
       out += fmt::format("{}[{}]\n", out.empty() ? "" : "\n", section);
     }
-    const double v = param_value(p, s);
-    if (!p.written_at_default && v == p.def) continue;
     switch (p.kind) {
       case ParamKind::boolean: out += fmt::format("{} = {}\n", p.key, v != 0 ? "true" : "false"); break;
       case ParamKind::integer: out += fmt::format("{} = {}\n", p.key, static_cast<int64_t>(v)); break;

@@ -30,6 +30,9 @@ DemEngine::DemEngine(const Scene& scene, int threads)
   gg_ = grain_grain_material(scene);
   gw_ = grain_wall_material(scene);
   friction_ = scene.material.friction > 0 || scene.material.wall_friction > 0;
+  plate_ = scene.plate.on();
+  plate_dv_ = 0.5 * dt_ * scene.plate.friction * scene.gravity.normal();
+  plate_dw_r_ = 0.5 * dt_ * (4.0 / 3.0) * scene.plate.spin() * scene.gravity.normal();
   skin_ = scene.neighbor.skin_fraction * scene.grains.small_diameter_m;
   if (scene.kind == SceneKind::free && !scene.grains_init.empty()) {
     double dmin = 1e300;
@@ -112,10 +115,30 @@ void DemEngine::rebuild_lists(bool sort) {
   need_build_ = false;
 }
 
+namespace {
+// The plate's friction over a half step (physics.md §3.1): an impulse against the velocity
+// that takes at most dv of the speed and dw of the spin, and stops the grain exactly rather
+// than reverse it (capped Coulomb friction: never adds energy, no jitter at rest).
+inline void plate_kick(double& vx, double& vy, double& om, double dv, double dw) {
+  const double v2 = vx * vx + vy * vy;
+  if (v2 <= dv * dv) {
+    vx = vy = 0;
+  } else {
+    const double f = 1.0 - dv / std::sqrt(v2);
+    vx *= f, vy *= f;
+  }
+  om = std::abs(om) <= dw ? 0.0 : om - std::copysign(dw, om);
+}
+}  // namespace
+
 // Velocity Verlet, first half: v(t + dt/2) = v(t) + a(t) dt/2; x(t + dt) = x(t) + v(t + dt/2) dt.
+// With Plate, the plate's friction acts after the half kick (plate_kick).
+template <bool Plate>
 void DemEngine::drift_and_kick() {
   const std::size_t n = g_.size();
   const double h = 0.5 * dt_, dt = dt_;
+  [[maybe_unused]] const double pdv = plate_dv_, pdw = plate_dw_r_;
+  [[maybe_unused]] const double* __restrict r = g_.radius.data();
   double md2 = 0;
   double* __restrict x = g_.x.data();
   double* __restrict y = g_.y.data();
@@ -136,6 +159,7 @@ void DemEngine::drift_and_kick() {
     vx[k] += h * fx[k] * im[k];
     vy[k] += h * fy[k] * im[k];
     om[k] += h * tq[k] * ii[k];
+    if constexpr (Plate) plate_kick(vx[k], vy[k], om[k], pdv, pdw / r[k]);
     x[k] += dt * vx[k];
     y[k] += dt * vy[k];
     const double dx = x[k] - xb[k], dy = y[k] - yb[k];
@@ -171,10 +195,11 @@ void DemEngine::pair_forces() {
 
 // Sums each grain's pair forces in a fixed order, adds its wall contacts and gravity,
 // then (with `kick`) the second half of velocity Verlet: v(t + dt) = v(t + dt/2) + a dt/2.
-template <bool Friction>
+template <bool Friction, bool Plate>
 void DemEngine::gather_and_kick(bool kick) {
   const std::size_t n = g_.size();
   const double h = 0.5 * dt_, dt = dt_, gs = g_star_;
+  [[maybe_unused]] const double pdv = plate_dv_, pdw = plate_dw_r_;
   const PairMaterial mat = gw_;
   const Segment* walls = walls_.data();
   double* __restrict fxo = g_.fx.data();
@@ -238,6 +263,7 @@ void DemEngine::gather_and_kick(bool kick) {
       vx[a] += h * fx * im[a];
       vy[a] += h * fy * im[a];
       om[a] += h * tqo[a] * ii[a];
+      if constexpr (Plate) plate_kick(vx[a], vy[a], om[a], pdv, pdw / r[a]);
     }
   }
 }
@@ -246,15 +272,26 @@ void DemEngine::compute_forces() {
   if (need_build_) rebuild_lists(false);
   if (friction_) {
     pair_forces<true>();
-    gather_and_kick<true>(false);
+    gather_and_kick<true, false>(false);  // no kick: the plate does not act
   } else {
     pair_forces<false>();
-    gather_and_kick<false>(false);
+    gather_and_kick<false, false>(false);
   }
 }
 
 void DemEngine::step_once() {
-  drift_and_kick();
+  if (plate_)
+    step_passes<true>();
+  else
+    step_passes<false>();  // the build without plate friction, instruction for instruction
+  ++step_;
+  if (scene_.kind == SceneKind::hopper && std::int64_t(step_ % std::uint64_t(recycle_every_)) == 0) recycle();
+  if (std::int64_t(step_ % std::uint64_t(sanity_every_)) == 0) check_sanity();
+}
+
+template <bool Plate>
+void DemEngine::step_passes() {
+  drift_and_kick<Plate>();
   const double half_skin = 0.5 * skin_;
   if (need_build_ || max_disp2_ > half_skin * half_skin) {
     const bool sort = scene_.neighbor.sort_interval_builds > 0 &&
@@ -264,14 +301,11 @@ void DemEngine::step_once() {
   }
   if (friction_) {
     pair_forces<true>();
-    gather_and_kick<true>(true);
+    gather_and_kick<true, Plate>(true);
   } else {
     pair_forces<false>();
-    gather_and_kick<false>(true);
+    gather_and_kick<false, Plate>(true);
   }
-  ++step_;
-  if (scene_.kind == SceneKind::hopper && std::int64_t(step_ % std::uint64_t(recycle_every_)) == 0) recycle();
-  if (std::int64_t(step_ % std::uint64_t(sanity_every_)) == 0) check_sanity();
 }
 
 void DemEngine::advance(double duration_s) {

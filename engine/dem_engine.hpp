@@ -54,13 +54,17 @@ class DemEngine final : public Simulator {
   void compute_forces();  // one force evaluation at the current state (advances the springs)
   double max_overlap_fraction() const;
   void set_parallel_min_grains(std::size_t n) { parallel_min_grains_ = n; }  // tests, benchmarks
+  bool plate_friction_on() const { return plate_; }  // false: the step is the one without plate friction
 
  private:
+  template <bool Plate>
   void drift_and_kick();
   template <bool Friction>
   void pair_forces();
-  template <bool Friction>
+  template <bool Friction, bool Plate>
   void gather_and_kick(bool kick);
+  template <bool Plate>
+  void step_passes();
   void recycle();
   void check_sanity() const;
   [[noreturn]] void blow_up(const std::string& what, const std::string& cause) const;
@@ -71,6 +75,10 @@ class DemEngine final : public Simulator {
   int team() const { return g_.size() >= parallel_min_grains_ ? threads_ : 1; }  // threads of a pass
   double dt_, g_star_, skin_;
   bool friction_;  // mu > 0 anywhere: tangential springs and rotation are modelled
+  // Plate friction (physics.md §3.1), per half kick: the speed it may take, h mu_p g cos(tilt),
+  // and the spin it may take times r, h (4/3) mu_s g cos(tilt). plate_ false: none of it runs.
+  bool plate_ = false;
+  double plate_dv_ = 0, plate_dw_r_ = 0;
   PairMaterial gg_, gw_;
   std::vector<Segment> walls_;
   std::vector<std::uint8_t> wall_on_;

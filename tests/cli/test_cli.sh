@@ -24,6 +24,11 @@ expect 0 "valid (hopper scene)" -- "$hopper" check data/scenes/default.toml
 expect 0 "rayleigh_time" -- "$hopper" check data/scenes/paper.toml
 printf '[hopper]\nwidth_mm = 100\noutlet_mm = 120\n' > "$tmp/bad.toml"
 expect 2 "hopper.outlet_mm: 120 must be smaller than hopper.width_mm" -- "$hopper" check "$tmp/bad.toml"
+# Plate friction (physics.md §3.1): mu_p in [0, 2]; spin_friction -1 or in [0, 2]
+printf '[plate]\nfriction = 2.5\n' > "$tmp/plate.toml"
+expect 2 "plate.toml: plate.friction: 2.5 is out of range: allowed range [0, 2]" -- "$hopper" check "$tmp/plate.toml"
+expect 2 "plate.spin_friction: -0.5 must be -1 (plate.friction) or in [0, 2]" -- "$hopper" check data/scenes/default.toml --set plate.spin_friction=-0.5
+expect 0 "" -- "$hopper" check data/scenes/default.toml --set plate.friction=0.3 --set plate.spin_friction=0
 printf '[time]\ndt_s = 1e-5\n' > "$tmp/dt.toml"
 expect 2 "exceeds the stability limit" -- "$hopper" check "$tmp/dt.toml"
 expect 2 "exceeds the stability limit" -- "$hopper" run "$tmp/dt.toml" --out "$tmp/dt"
