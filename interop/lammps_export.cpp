@@ -68,6 +68,9 @@ void require_lammps_translatable(const Scene& s, const std::string& who) {
   if (!s.walls.empty()) throw InputError(who + ": explicit [[wall]] segments are not translated to LAMMPS");
   if (s.grains.polydispersity > 0)
     throw InputError(who + ": masses are set per LAMMPS type; grains.polydispersity must be 0");
+  if (s.plate.on())
+    throw InputError(who + ": friction against the plate (plate.friction, plate.spin_friction; physics.md §3.1) is "
+                           "not translated to LAMMPS; both must be 0");
 }
 
 void write_lammps_data(const std::string& path, const Scene& s, std::span<const GrainSpec> grains,

@@ -39,6 +39,7 @@ grep -q "^dump snap all custom 50 dump/dump.\*.txt id type x y vx vy radius omeg
 expect 0 "40 grains; wrote" -- "$hopper" export lammps "$tmp/tiny.toml" --pile "$tmp/exp/pile.bin" --out "$tmp/exp2" --quiet
 cmp -s <(tail -n +2 "$tmp/exp/data.hopper") <(tail -n +2 "$tmp/exp2/data.hopper") && ok || bad "--pile: another data file than the fill's"
 expect 2 "needs a hopper scene" -- "$hopper" export lammps data/scenes/two_grains.toml --out "$tmp/free"
+expect 2 "is not translated to LAMMPS; both must be 0" -- "$hopper" export lammps data/scenes/default.toml --set plate.friction=0.2 --out "$tmp/plate"
 [ ! -e "$tmp/free" ] && ok || bad "refused export left $tmp/free"
 expect 2 "export --help" -- "$hopper" export vasp "$tmp/tiny.toml" --out "$tmp/x"
 
