@@ -34,6 +34,19 @@ inline Scene free_scene(std::vector<GrainInit> grains, std::vector<Segment> wall
   return s;
 }
 
+// One disk of radius r on the plate of a cell tilted at tilt_deg (g* = g sin(tilt) in the
+// plane), moving at (vx, vy) and spinning at omega, with plate friction mu (spin: mu_spin,
+// -1 = mu): the plate-friction tests of both engines (physics.md §3.1).
+inline Scene plate_scene(double tilt_deg, double mu, double vx, double vy, double omega, double mu_spin, double g,
+                         double r) {
+  Scene s = free_scene({{0, 0, vx, vy, omega, 2 * r}}, {}, g);
+  s.gravity.tilt_deg = tilt_deg;
+  s.plate.friction = mu;
+  s.plate.spin_friction = mu_spin;
+  validate_scene(s);
+  return s;
+}
+
 // tests/scenes/<name>.toml with `overrides` ("section.key=value", as the CLI's --set).
 inline Scene read_test_scene(const std::string& name, const std::vector<std::string>& overrides = {}) {
   return read_scene(std::string(HOPPER_SOURCE_DIR) + "/tests/scenes/" + name + ".toml", overrides);

@@ -19,12 +19,7 @@ namespace {
 constexpr double kG = 9.81, kR = 1e-3;
 
 Scene plate_scene(double tilt_deg, double mu, double vx, double vy, double omega, double mu_spin = -1) {
-  Scene s = test::free_scene({{0, 0, vx, vy, omega, 2 * kR}}, {}, kG);
-  s.gravity.tilt_deg = tilt_deg;
-  s.plate.friction = mu;
-  s.plate.spin_friction = mu_spin;
-  validate_scene(s);
-  return s;
+  return test::plate_scene(tilt_deg, mu, vx, vy, omega, mu_spin, kG, kR);
 }
 
 double rad(double deg) { return deg * std::numbers::pi / 180; }
