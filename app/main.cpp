@@ -15,7 +15,7 @@
 using namespace hopper;
 
 int main(int argc, char** argv) {
-  exec_with_passive_omp_wait(argv);  // sleeping OpenMP waits (core/cpu_budget.hpp); returns when already set
+  exec_with_bounded_omp_spin(argv);  // brief OpenMP spins, then sleep (core/cpu_budget.hpp); returns when already set
   CLI::App app{"hopper: DEM of bidisperse granular flow through a 2D hopper"};
   app.set_version_flag("--version", fmt::format("hopper {} ({})", kVersion, kGitDescribe));
   app.require_subcommand(1);

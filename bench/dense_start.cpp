@@ -37,7 +37,7 @@ std::size_t count_contacts(const DemEngine& e) {  // grain-grain pairs that carr
 }  // namespace
 
 int main(int argc, char** argv) {
-  exec_with_passive_omp_wait(argv);  // as `hopper` (core/cpu_budget.hpp); GOMP_SPINCOUNT=... keeps spinning
+  exec_with_bounded_omp_spin(argv);  // as `hopper` (core/cpu_budget.hpp); a GOMP_SPINCOUNT or OMP_WAIT_POLICY of your own stands
   std::string scene_path = "data/scenes/paper.toml", lammps_dir;
   std::vector<std::string> sets;
   long steps = 20000;

@@ -8,7 +8,7 @@
 #
 #   bench/threads_crossover.sh            BENCH_GRAINS="64 128 ..." REPS=2 PS=1.2e7
 #   NICE=-20 (root): a CFS weight that gets these short runs near-quiet cores on a busy
-#   machine (default 5). OMP_WAIT_POLICY / GOMP_SPINCOUNT: unset, the runs wait passively as `hopper` does.
+#   machine (default 5). OMP_WAIT_POLICY / GOMP_SPINCOUNT: unset, the runs wait as `hopper` does (GOMP_SPINCOUNT=300).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${BENCH_BIN:-build/bench/hopper_bench_run}
@@ -16,7 +16,7 @@ bin=${BENCH_BIN:-build/bench/hopper_bench_run}
 grains=${BENCH_GRAINS:-64 128 256 512 1024 2048 4096}
 reps=${REPS:-2}
 ps=${PS:-1.2e7}
-echo "# load before: $(cut -d' ' -f1-3 /proc/loadavg); wait policy: ${OMP_WAIT_POLICY:-passive (hopper default)}${GOMP_SPINCOUNT:+, GOMP_SPINCOUNT=$GOMP_SPINCOUNT}"
+echo "# load before: $(cut -d' ' -f1-3 /proc/loadavg); wait policy: ${OMP_WAIT_POLICY:-hopper default (GOMP_SPINCOUNT=300 unless set)}${GOMP_SPINCOUNT:+, GOMP_SPINCOUNT=$GOMP_SPINCOUNT}"
 echo "grains steps t1_s t2_s t1/t2"
 for n in $grains; do
   steps=$(python3 -c "print(max(200, int($ps / $n)))")

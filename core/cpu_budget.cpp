@@ -151,11 +151,11 @@ int threads_per_job(int jobs, int threads, const CpuBudget& budget, std::string*
   return fit;
 }
 
-void exec_with_passive_omp_wait(char** argv) {
+void exec_with_bounded_omp_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;  // the user's choice stands
-  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  if (setenv("GOMP_SPINCOUNT", kOmpSpinCount, 1) != 0) return;
   execv("/proc/self/exe", argv);
-  unsetenv("OMP_WAIT_POLICY");  // no /proc: run on with libgomp's default, as before
+  unsetenv("GOMP_SPINCOUNT");  // no /proc: run on with libgomp's default
 }
 
 }  // namespace hopper

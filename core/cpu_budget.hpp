@@ -41,11 +41,16 @@ int usable_threads(int requested, const CpuBudget& budget, std::string* note = n
 // count stands, but more of them than CPUs buys nothing).
 int threads_per_job(int jobs, int threads, const CpuBudget& budget, std::string* note = nullptr);
 
-// OpenMP threads that wait at a barrier should sleep, not spin, on a machine shared with
-// other work. libgomp reads OMP_WAIT_POLICY / GOMP_SPINCOUNT once, in a constructor that
-// runs before main(), so setenv() in main is too late: when the user has set neither,
-// this sets OMP_WAIT_POLICY=passive and re-executes the program (/proc/self/exe, same
-// pid, argv and other environment). Returns only if it did not re-execute.
-void exec_with_passive_omp_wait(char** argv);
+// OpenMP threads that wait at a barrier spin only briefly, then sleep: libgomp's default
+// (300,000 spins) loses 400-650 us per region when another process holds the partner's core,
+// a sleep at once (passive) costs 17 % of the 2-thread rate on a quiet machine, 300 spins
+// keep 2 threads at 1.41x one thread quiet and cost 0-8 % against passive with busy
+// processes beside (bench/REPORT.md, "Waiting between regions"). libgomp reads
+// GOMP_SPINCOUNT / OMP_WAIT_POLICY once, in a constructor that runs before main(), so
+// setenv() in main is too late: when the user has set neither, this sets GOMP_SPINCOUNT=300
+// and re-executes the program (/proc/self/exe, same pid, argv and other environment).
+// Returns only if it did not re-execute.
+inline constexpr const char* kOmpSpinCount = "300";
+void exec_with_bounded_omp_spin(char** argv);
 
 }  // namespace hopper

@@ -21,7 +21,9 @@ namespace hopper {
 // and step on one thread (data/bench/cpp-2core.csv) and a 1.9x speed-up of the work at
 // best: 2 threads win only from 3 x 9.3 us / (38 ns x (1 - 1/1.9)) = 1,550 grains. On
 // fewer they only cost (issue 22: 90 grains ran 2.3x slower on 2 threads). bench/REPORT.md,
-// "Threads", has the measurement.
+// "Threads", has the measurement. The brief spins of today's waits (GOMP_SPINCOUNT=300)
+// make a region cheaper on a quiet machine; the threshold keeps the sleeping waits' cost,
+// which is what a region costs when the partner's core is busy.
 const std::size_t DemEngine::kParallelMinGrains = 1500;
 
 DemEngine::DemEngine(const Scene& scene, int threads)

@@ -3,7 +3,7 @@
 # OUT is refused (exit 2) naming the holder's pid and writes nothing; the kernel drops the
 # lock of a run killed with -9, so the next run goes ahead; the lock file is not taken for
 # results. And the thread budget: --threads beyond the usable CPUs is lowered with a note,
-# giving the bits of --threads 1; a run's OpenMP threads wait passively.
+# giving the bits of --threads 1; a run's OpenMP threads spin briefly (GOMP_SPINCOUNT=300), then sleep.
 set -u
 hopper="$1"
 cd "$(dirname "$0")/../.."
@@ -19,8 +19,8 @@ for _ in $(seq 200); do grep -qs "^pid $first " "$dir/.hopper.lock" && break; sl
 grep -qs "^pid $first on host $(hostname) since .*: .*hopper run $scene" "$dir/.hopper.lock" && ok ||
   bad "the lock file does not name the holder: $(cat "$dir/.hopper.lock" 2>&1)"
 if [ -z "${OMP_WAIT_POLICY:-}${GOMP_SPINCOUNT:-}" ]; then
-  tr '\0' '\n' <"/proc/$first/environ" | grep -qx "OMP_WAIT_POLICY=passive" && ok ||
-    bad "the run did not re-execute itself with OMP_WAIT_POLICY=passive"
+  tr '\0' '\n' <"/proc/$first/environ" | grep -qx "GOMP_SPINCOUNT=300" && ok ||
+    bad "the run did not re-execute itself with GOMP_SPINCOUNT=300"
 fi
 
 expect 2 "in use by another hopper command (pid $first on host" -- "$hopper" run "$scene" "${tiny[@]}" --out "$dir"
