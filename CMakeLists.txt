@@ -112,10 +112,10 @@ add_library(hopper_run STATIC ${RUN_SRC})
 target_link_libraries(hopper_run PUBLIC hopper_measure hopper_engine hopper_box2d)
 
 # study/: many runs: the sweep runner, sweep files, tables and fits, Slurm and GNU
-# parallel output, the clogging study, the trade study.
+# parallel output, the clogging study, the trade study and its clogging counterpart.
 file(GLOB STUDY_SRC CONFIGURE_DEPENDS study/*.cpp)
 add_library(hopper_study STATIC ${STUDY_SRC})
-target_link_libraries(hopper_study PUBLIC hopper_run)
+target_link_libraries(hopper_study PUBLIC hopper_run hopper_compare)  # compare/stats: Welch and KS of the clogging trade study
 
 # interop/: another code (LAMMPS): the deck export, the dump reader, the replay of dumps.
 file(GLOB INTEROP_SRC CONFIGURE_DEPENDS interop/*.cpp)

@@ -1,4 +1,4 @@
-// `hopper clog-study` and `hopper tradeoff`: studies of one scene over many runs.
+// `hopper clog-study`, `clog-tradeoff` and `tradeoff`: studies of one scene over many runs.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -7,8 +7,10 @@
 #include "app/cli_errors.hpp"
 #include "app/commands.hpp"
 #include "app/input_checks.hpp"
+#include "core/input_error.hpp"
 #include "core/scene_reader.hpp"
 #include "study/clog_study.hpp"
+#include "study/clog_tradeoff.hpp"
 #include "study/sweep.hpp"
 #include "study/tradeoff.hpp"
 
@@ -40,7 +42,64 @@ int cmd_tradeoff(const TradeArgs& c) {
   return 0;
 }
 
+struct ClogTradeArgs : SceneArgs {
+  ClogStudy study = [] {
+    ClogStudy s;
+    s.ratios = {3, 3.5}, s.mixtures = {0}, s.avalanches = 100, s.cap_s = 150;
+    return s;
+  }();
+  std::vector<std::string> youngs;  // as typed: each names its folder
+  bool box2d = false, recompute = false;
+  int jobs = 1;
+};
+
+int cmd_clog_tradeoff(const ClogTradeArgs& c) {
+  SweepOptions so{c.scene_path, overrides(c), c.out.empty() ? "out/clog_tradeoff" : c.out, c.jobs, c.threads,
+                  !c.quiet, ""};
+  // Every setting checked (and, with --recompute, the study found) before OUT is touched.
+  const auto ladder = clog_trade_ladder(c.scene_path, so.base, c.youngs, c.box2d);
+  check_clog_tradeoff(ladder, c.study, so);
+  if (c.recompute && !has_clog_tradeoff(ladder, so.out_dir))
+    throw InputError(fmt::format("--recompute: {0} holds no clogging trade study of these settings "
+                                 "(no {0}/{1}/clogging_study.json)",
+                                 so.out_dir, ladder.front().name));
+  const OutputFolder folder(so.out_dir);
+  so.stop = stop_on_signals(false);
+  // Each setting's folder held as `hopper clog-study` holds it: a study run into it by hand would clash.
+  const auto points =
+      c.recompute ? summarize_clog_tradeoff(ladder, c.study, so)
+                  : run_clog_tradeoff(ladder, c.study, so, [](const ClogStudy& st, const SweepOptions& o) {
+                      const OutputFolder setting(o.out_dir);
+                      run_clog_study(st, o);
+                    });
+  write_clog_tradeoff(so.out_dir, points);
+  fmt::print("{}", clog_tradeoff_markdown(points));
+  fmt::print("written: {}/clog_tradeoff.{{md,csv,json}}\n", so.out_dir);
+  return 0;
+}
+
 }  // namespace
+
+void add_clog_tradeoff(CLI::App& app, Commands& out) {
+  auto c = std::make_shared<ClogTradeArgs>();
+  auto* sub = app.add_subcommand("clog-tradeoff",
+                                 "mean avalanche size against a softened Young's modulus (and Box2D): which keep <s> "
+                                 "within its error, at what cost");
+  add_scene_options(sub, *c, true);
+  sub->remove_option(sub->get_option("--engine"));  // the settings name their engines
+  sub->add_option("--youngs", c->youngs, "Young's moduli E (Pa), the first the reference; each runs into OUT/dem_E<E> "
+                                         "(default: the scene's E and E/3.33, /10, /33.3)");
+  sub->add_flag("--box2d", c->box2d, "add a Box2D setting (OUT/box2d)");
+  sub->add_option("--ratios", c->study.ratios, "outlet sizes D/d (default 3 3.5)")->check(cli::positive_number());
+  sub->add_option("--mixtures", c->study.mixtures, "big-grain mass fractions X_B (default 0)");
+  sub->add_option("--avalanches", c->study.avalanches, "completed avalanches per run (default 100)")
+      ->check(cli::integer_in(2, 1000000));
+  sub->add_option("--cap-s", c->study.cap_s, "simulated seconds per run at most (default 150)")
+      ->check(cli::positive_number());
+  sub->add_option("--jobs", c->jobs, "runs at once (processes) within a setting")->check(cli::integer_in(1, 1024));
+  sub->add_flag("--recompute", c->recompute, "rebuild the summary from OUT's setting folders without running");
+  out.push_back({sub, [c] { return cmd_clog_tradeoff(*c); }});
+}
 
 void add_clog_study(CLI::App& app, Commands& out) {
   auto c = std::make_shared<SceneArgs>();

@@ -54,6 +54,7 @@ void add_fill(CLI::App& app, Commands& out);        // cmd_run.cpp
 void add_check(CLI::App& app, Commands& out);       // cmd_run.cpp
 void add_clog_study(CLI::App& app, Commands& out);  // cmd_study.cpp
 void add_tradeoff(CLI::App& app, Commands& out);    // cmd_study.cpp
+void add_clog_tradeoff(CLI::App& app, Commands& out);  // cmd_study.cpp
 void add_sweep(CLI::App& app, Commands& out);       // cmd_sweep.cpp
 void add_export(CLI::App& app, Commands& out);      // cmd_lammps.cpp
 void add_import(CLI::App& app, Commands& out);      // cmd_lammps.cpp

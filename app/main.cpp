@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", fmt::format("hopper {} ({})", kVersion, kGitDescribe));
   app.require_subcommand(1);
   Commands commands;
-  for (auto add : {add_run, add_clog, add_clog_study, add_fill, add_check, add_tradeoff, add_sweep, add_export,
-                   add_import, add_params, add_movie, add_plot, add_compare, add_paths})
+  for (auto add : {add_run, add_clog, add_clog_study, add_fill, add_check, add_tradeoff, add_clog_tradeoff, add_sweep,
+                   add_export, add_import, add_params, add_movie, add_plot, add_compare, add_paths})
     add(app, commands);
   try {
     app.parse(argc, argv);

@@ -19,6 +19,7 @@ add_test(NAME movie COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_movie.sh 
 add_test(NAME cli_corrupt_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_corrupt_files.sh $<TARGET_FILE:hopper>)
 add_test(NAME cli_lammps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_lammps.sh $<TARGET_FILE:hopper>)
 add_test(NAME cli_out_lock COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_out_lock.sh $<TARGET_FILE:hopper>)
+add_test(NAME cli_clog_tradeoff COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_clog_tradeoff.sh $<TARGET_FILE:hopper>)
 add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_plot.sh $<TARGET_FILE:hopper>)
 add_test(NAME contract_python_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract/test_python_readers.sh $<TARGET_FILE:hopper>)
 add_test(NAME contract_snapshot_pvd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract/test_snapshot_pvd.sh $<TARGET_FILE:hopper>)

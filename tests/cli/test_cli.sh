@@ -60,7 +60,7 @@ cli_error "scene: missing (the scene file (TOML) to check)" -- "$hopper" check
 cli_error "scene: missing" -- "$hopper" run --out "$tmp/o"
 cli_error "--seed: needs a value" -- "$hopper" check $d --seed
 cli_error "a command is required" -- "$hopper"
-cli_error "'frobnicate' is not a command (one of run, clog, clog-study, fill, check, tradeoff, sweep, export, import, params, movie, plot, compare, paths)" -- "$hopper" frobnicate
+cli_error "'frobnicate' is not a command (one of run, clog, clog-study, fill, check, tradeoff, clog-tradeoff, sweep, export, import, params, movie, plot, compare, paths)" -- "$hopper" frobnicate
 cli_error "--markdwn: unknown option" -- "$hopper" params --markdwn
 cli_error "--bogus: unknown option (the command comes first" -- "$hopper" --bogus
 cli_error "'extra': unexpected argument" -- "$hopper" run $two extra
