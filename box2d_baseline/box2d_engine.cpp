@@ -28,11 +28,11 @@ constexpr std::uintptr_t kWallTag = 0;  // fixture user data: 0 = wall, id + 1 =
 class FrictionListener final : public b2ContactListener {
  public:
   FrictionListener(float mu, float mu_wall) : mu_(mu), mu_wall_(mu_wall) {}
-  void BeginContact(b2Contact* c) override {
-    const bool wall = c->GetFixtureA()->GetUserData().pointer == kWallTag ||
-                      c->GetFixtureB()->GetUserData().pointer == kWallTag;
-    c->SetFriction(wall ? mu_wall_ : mu_);
+  void set(float mu, float mu_wall) { mu_ = mu, mu_wall_ = mu_wall; }
+  static bool wall(b2Contact* c) {
+    return c->GetFixtureA()->GetUserData().pointer == kWallTag || c->GetFixtureB()->GetUserData().pointer == kWallTag;
   }
+  void BeginContact(b2Contact* c) override { c->SetFriction(wall(c) ? mu_wall_ : mu_); }
 
  private:
   float mu_, mu_wall_;
@@ -106,6 +106,36 @@ Box2dEngine::Box2dEngine(const Scene& scene) : scene_(scene) {
 }
 
 Box2dEngine::~Box2dEngine() = default;
+
+void Box2dEngine::set_contact_material(double friction, double wall_friction, double restitution) {
+  // New bodies (recycled, loaded) and rebuilt walls read scene_.material; the fixtures and
+  // contacts that exist now are set here. Box2D copies a contact's friction and restitution
+  // into its solver at every step, so a live contact takes the new values at the next one.
+  scene_.material.friction = friction;
+  scene_.material.wall_friction = wall_friction;
+  scene_.material.restitution = restitution;
+  const float mu = float(friction), mu_w = float(wall_friction), e = float(restitution);
+  static_cast<FrictionListener*>(listener_.get())->set(mu, mu_w);
+  for (b2Body* b = world_->GetBodyList(); b; b = b->GetNext())
+    for (b2Fixture* f = b->GetFixtureList(); f; f = f->GetNext()) {
+      f->SetFriction(f->GetUserData().pointer == kWallTag ? mu_w : mu);
+      f->SetRestitution(e);
+    }
+  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
+    c->SetFriction(FrictionListener::wall(c) ? mu_w : mu);  // not the mix sqrt(mu_a mu_b): see FrictionListener
+    c->ResetRestitution();  // max(e_a, e_b) = e
+  }
+}
+
+std::vector<Box2dEngine::MaterialInUse> Box2dEngine::materials_in_use() const {
+  std::vector<MaterialInUse> out;
+  for (b2Body* b = world_->GetBodyList(); b; b = b->GetNext())  // unique_ptr: the world is not const here
+    for (b2Fixture* f = b->GetFixtureList(); f; f = f->GetNext())
+      out.push_back({f->GetUserData().pointer == kWallTag, false, f->GetFriction(), f->GetRestitution()});
+  for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext())
+    out.push_back({FrictionListener::wall(c), true, c->GetFriction(), c->GetRestitution()});
+  return out;
+}
 
 void Box2dEngine::build_walls() {
   if (walls_) world_->DestroyBody(walls_);

@@ -88,6 +88,8 @@ class Box2dEngine final : public Simulator {
   void remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) override;
   void kick_grains(std::span<const GrainKick> kicks) override;
   void set_outlet_open(bool open) override;
+  // Every fixture (grains, walls) and every live contact, from the next step on.
+  void set_contact_material(double friction, double wall_friction, double restitution) override;
   void advance(double duration_s) override;
   void snapshot(Snapshot& out) const override;
   double time() const override { return double(step_) * dt_; }
@@ -104,6 +106,11 @@ class Box2dEngine final : public Simulator {
   // For tests and benchmarks.
   std::size_t queued() const { return queue_.size(); }
   std::uint64_t recycled_total() const { return recycled_total_; }
+  struct MaterialInUse {  // one fixture's or live contact's
+    bool wall, contact;
+    float friction, restitution;
+  };
+  std::vector<MaterialInUse> materials_in_use() const;
 
  private:
   struct Grain {

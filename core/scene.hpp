@@ -81,6 +81,11 @@ struct Scene {
     // The rain (rain_band_m > 0): thin bands released at drop_height_m above the pile's
     // surface instead of the batches that fill the free space (run/pour.cpp).
     double rain_band_m = 0, drop_height_m = 0;
+    // Contact properties during the pour and the settle (physics.md §5); < 0 (-1): the material's.
+    // The run switches to the material's values before the outlet opens (run/fill_material.hpp).
+    double friction = -1, restitution = -1;
+    bool friction_set() const { return friction >= 0; }
+    bool restitution_set() const { return restitution >= 0; }
     std::int64_t grain_count;  // 0: derived from fill_height_m
   } fill;
   struct Settle {

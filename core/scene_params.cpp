@@ -107,6 +107,13 @@ const std::array kParams = {
          "a rain instead of batches: each pour is a band this thick (0: batches filling the free space above the pile)")),
     added_later(REAL("fill", "drop_height_mm", fill.drop_height_m, 0, 0, 1e5, mm,
          "the rain's release height: each band's bottom this far above the top of the grains at rest (capped by the hopper top)")),
+    // -1 (unset, the default, not written): the scene's material; fill hashes of older piles stay.
+    added_later(REAL("fill", "friction", fill.friction, -1, -1, 2, 1.0,
+         "grain-grain and grain-wall sliding friction during the pour and the settle (-1: material.friction and "
+         "material.wall_friction; else in [0, 2], both); the run switches to the material's before the outlet opens")),
+    added_later(REAL("fill", "restitution", fill.restitution, -1, -1, 1, 1.0,
+         "normal restitution during the pour and the settle (-1: material.restitution; else in [0, 1]); the run "
+         "switches to the material's before the outlet opens")),
 
     REAL("settle", "ke_threshold", settle.ke_threshold, 1e-3, 1e-12, 1e6, 1.0,
          "settled when kinetic energy per grain < this, in units of m_S g* d_S"),

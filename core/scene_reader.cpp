@@ -428,6 +428,12 @@ void validate_scene(const Scene& s) {
   const std::string& f = s.source;
   const auto& h = s.hopper;
   const double dmax = s.max_diameter();
+  if (s.fill.friction < 0 && s.fill.friction != -1)
+    fail(f, "fill.friction", fmt::format("{:g} must be -1 (material.friction, material.wall_friction) or in [0, 2]",
+                                         s.fill.friction));
+  if (s.fill.restitution < 0 && s.fill.restitution != -1)
+    fail(f, "fill.restitution", fmt::format("{:g} must be -1 (material.restitution) or in [0, 1]",
+                                            s.fill.restitution));
   if (s.plate.spin_friction < 0 && s.plate.spin_friction != -1)
     fail(f, "plate.spin_friction", fmt::format("{:g} must be -1 (plate.friction) or in [0, 2]", s.plate.spin_friction));
   if (s.kind == SceneKind::hopper) {

@@ -46,6 +46,10 @@ class Simulator {
   virtual void kick_grains(std::span<const GrainKick> kicks) = 0;
   // Hopper scenes: closed = the baffles span the whole width.
   virtual void set_outlet_open(bool open) = 0;
+  // The contact material from now on: grain-grain and grain-wall sliding friction, normal
+  // restitution (physics.md §5: the fill's properties, then the scene's before the outlet
+  // opens; run/fill_material.hpp). Every other material constant stays the scene's.
+  virtual void set_contact_material(double friction, double wall_friction, double restitution) = 0;
   // Advances by whole steps until time() has grown by `duration_s` (rounded to steps).
   // Hopper scenes recycle grains that leave through y < 0. Throws SimulationError.
   // Returns early, between two steps, once the stop flag is set (stop_requested()).

@@ -27,9 +27,7 @@ const std::size_t DemEngine::kParallelMinGrains = 1500;
 DemEngine::DemEngine(const Scene& scene, int threads)
     : scene_(scene), threads_(std::max(threads, 1)), dt_(scene.time.dt_s), g_star_(scene.gravity.effective()) {
   select_simd_target_from_env();  // HOPPER_SIMD (pair_kernel.hpp)
-  gg_ = grain_grain_material(scene);
-  gw_ = grain_wall_material(scene);
-  friction_ = scene.material.friction > 0 || scene.material.wall_friction > 0;
+  use_material();
   plate_ = scene.plate.on();
   plate_dv_ = 0.5 * dt_ * scene.plate.friction * scene.gravity.normal();
   plate_dw_r_ = 0.5 * dt_ * (4.0 / 3.0) * scene.plate.spin() * scene.gravity.normal();
@@ -93,6 +91,24 @@ void DemEngine::add_grains(std::span<const GrainSpec> add) {
   for (std::size_t a = n0; a < n; ++a) index_of_id_[a] = std::uint32_t(a);  // edits before the next build
   queue_.reserve(n), near_.reserve(n);  // recycling never allocates later
   need_build_ = true;
+}
+
+void DemEngine::use_material() {
+  gg_ = grain_grain_material(scene_);
+  gw_ = grain_wall_material(scene_);
+  friction_ = scene_.material.friction > 0 || scene_.material.wall_friction > 0;
+}
+
+void DemEngine::set_contact_material(double friction, double wall_friction, double restitution) {
+  // Without friction a spring is not advanced (pair_forces<false>) or is held at the cap 0
+  // (mu = 0 beside a wall friction): either way no history of a frictional contact.
+  const bool gg_was_off = !friction_ || gg_.mu == 0, gw_was_off = !friction_ || gw_.mu == 0;
+  scene_.material.friction = friction;
+  scene_.material.wall_friction = wall_friction;
+  scene_.material.restitution = restitution;
+  use_material();
+  if (gg_was_off && gg_.mu > 0) std::fill(pairs_.xi.begin(), pairs_.xi.end(), 0.0);
+  if (gw_was_off && gw_.mu > 0) std::fill(walls_list_.xi.begin(), walls_list_.xi.end(), 0.0);
 }
 
 void DemEngine::set_outlet_open(bool open) {

@@ -33,6 +33,10 @@ class DemEngine final : public Simulator {
   void remove_grains(std::span<const std::uint32_t> ids, RemoveMode mode) override;
   void kick_grains(std::span<const GrainKick> kicks) override;
   void set_outlet_open(bool open) override;
+  // Recomputes gg_, gw_ and friction_ as construction does (use_material()). A spring whose
+  // friction goes from 0 to > 0 starts at 0; one above a lower new Coulomb cap is capped by
+  // the law at the next step (contact_law.hpp).
+  void set_contact_material(double friction, double wall_friction, double restitution) override;
   void advance(double duration_s) override;
   void snapshot(Snapshot& out) const override;
   double time() const override { return double(step_) * dt_; }
@@ -55,6 +59,9 @@ class DemEngine final : public Simulator {
   double max_overlap_fraction() const;
   void set_parallel_min_grains(std::size_t n) { parallel_min_grains_ = n; }  // tests, benchmarks
   bool plate_friction_on() const { return plate_; }  // false: the step is the one without plate friction
+  const PairMaterial& grain_grain() const { return gg_; }
+  const PairMaterial& grain_wall() const { return gw_; }
+  bool friction_on() const { return friction_; }  // false: no tangential springs, no rotation
 
  private:
   // Out of line, as when it held an OpenMP region: a profile names it (bench/small_scenes.sh).
@@ -68,6 +75,7 @@ class DemEngine final : public Simulator {
   void step_passes();
   template <class Range>
   double over_grains(std::size_t n, Range range) const;
+  void use_material();  // gg_, gw_, friction_ from scene_.material: construction and set_contact_material
   void recycle();
   void check_sanity() const;
   [[noreturn]] void blow_up(const std::string& what, const std::string& cause) const;

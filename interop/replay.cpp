@@ -55,6 +55,7 @@ class ReplayedRun final : public Simulator {
   void remove_grains(std::span<const std::uint32_t>, RemoveMode) override { refuse("remove grains"); }
   void kick_grains(std::span<const GrainKick>) override { refuse("kick grains"); }
   void set_outlet_open(bool) override {}
+  void set_contact_material(double, double, double) override {}  // recorded: the dumps are what they are
   void advance(double dt) override {
     if (auto next = next_dump(std::llround(dt / s_.time.dt_s))) snap_ = std::move(*next);
   }

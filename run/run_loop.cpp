@@ -13,6 +13,7 @@
 #include "run/derived.hpp"
 #include "io/sha256.hpp"
 #include "measure/observers.hpp"
+#include "run/fill_material.hpp"
 #include "run/pour.hpp"
 #include "run/progress.hpp"
 #include "run/reduction_note.hpp"
@@ -64,6 +65,10 @@ class Loop {
     for (; cur.phase < st_.phases.size() && !ended_; ++cur.phase, cur.k = 0, started = false) {
       const Phase p = st_.phases[cur.phase];  // a copy: observers may insert phases
       if (!started) {
+        // physics.md §5: the fill's contact material for the pour and the settle, the scene's from
+        // the outlet's opening on (after a fill just made or a pile loaded: run/fill_material.hpp).
+        if (p.kind == PhaseKind::pour && fill_material_differs(s_)) use_material(sim_, fill_material(s_));
+        if (p.kind == PhaseKind::open) use_material(sim_, scene_material(s_));
         if (p.kind == PhaseKind::open) sim_.set_outlet_open(true), next_ckpt_ = sim_.time() + every_;
         sim_.snapshot(snap_);
         for (auto& o : obs_) o->begin_phase(p.kind, snap_);

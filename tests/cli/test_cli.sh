@@ -37,6 +37,15 @@ expect 2 "unknown key" -- "$hopper" check data/scenes/default.toml --set hopper.
 # The rain's keys (run/pour.cpp): a drop height without a rain, a band thinner than a grain.
 expect 2 "fill.drop_height_mm: 20 applies to the rain only: set fill.rain_band_mm > 0" -- "$hopper" check data/scenes/default.toml --set fill.drop_height_mm=20
 expect 2 "fill.rain_band_mm: 1 must lie in [" -- "$hopper" check data/scenes/default.toml --set fill.rain_band_mm=1
+# The fill's material (physics.md §5): -1 (the material's) or in [0, 2] / [0, 1].
+expect 2 "fill.friction: 3 is out of range: allowed range [-1, 2]" -- "$hopper" check data/scenes/default.toml --set fill.friction=3
+expect 2 "fill.friction: -0.5 must be -1 (material.friction, material.wall_friction) or in [0, 2]" -- "$hopper" check data/scenes/default.toml --set fill.friction=-0.5
+expect 2 "fill.restitution: -0.5 must be -1 (material.restitution) or in [0, 1]" -- "$hopper" check data/scenes/default.toml --set fill.restitution=-0.5
+expect 2 "fill.restitution: 1.5 is out of range: allowed range [-1, 1]" -- "$hopper" check data/scenes/default.toml --set fill.restitution=1.5
+printf '[fill]\nfriction = "none"\n' > "$tmp/fillmat.toml"
+expect 2 "fill.friction: expected a number" -- "$hopper" check "$tmp/fillmat.toml"
+expect 2 "fill.restitution: expected a number" -- "$hopper" check data/scenes/default.toml --set fill.restitution=abc
+expect 0 "" -- "$hopper" check data/scenes/default.toml --set fill.friction=0 --set fill.restitution=0.9
 expect 0 "2 grains" -- "$hopper" run data/scenes/two_grains.toml --out "$tmp/two" --quiet
 [ -s "$tmp/two/results.json" ] && ok || bad "no results.json"
 ls "$tmp/two/snapshots/"*.vtp >/dev/null 2>&1 && ok || bad "no .vtp snapshots"

@@ -169,6 +169,7 @@ class StopAt final : public Simulator {
   void remove_grains(std::span<const std::uint32_t> ids, RemoveMode m) override { e_.remove_grains(ids, m); }
   void kick_grains(std::span<const GrainKick> k) override { e_.kick_grains(k); }
   void set_outlet_open(bool o) override { e_.set_outlet_open(o); }
+  void set_contact_material(double mu, double mu_w, double e) override { e_.set_contact_material(mu, mu_w, e); }
   void advance(double d) override {
     for (double t : at_)
       if (time() < t && time() + d > t) {
