@@ -207,3 +207,23 @@ TEST(FillMaterial, UnsetKeysLeaveTheFillHashAndThePileAsBefore) {
     EXPECT_EQ(pa, bytes(b + "/pile.bin"));
   }
 }
+
+TEST(FillMaterial, ARunFromThePileEqualsTheRunThatMadeItInTheDemEngine) {
+  // One process pours with the fill's material, switches at the opening and runs; another
+  // loads the pile it would have saved, switches and runs: the same bits (the switch is
+  // the same in both, and a frictionless fill leaves no spring history behind).
+  const Scene s = test::small_hopper({"fill.friction=0", "fill.restitution=0.9", "run.transient_s=0.02",
+                                      "run.duration_s=0.02", "measure.fields=false"});
+  const test::TempDir t;
+  RunOptions whole_opt;
+  whole_opt.out_dir = t.path.string();
+  whole_opt.write_snapshots = false;
+  DemEngine whole(s);
+  run_scene(s, whole, whole_opt);
+  RunOptions o;
+  o.pile_in = (t.path / "pile.bin").string();
+  DemEngine from_pile(s);
+  run_scene(s, from_pile, o);
+  EXPECT_EQ(test::state_bytes(from_pile), test::state_bytes(whole));
+  expect_same_bits(from_pile.grain_grain(), whole.grain_grain());
+}
