@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -12,6 +13,8 @@
 #include "core/cpu_budget.hpp"
 #include "core/input_error.hpp"
 #include "io/results_json.hpp"
+#include "io/sweep_table_io.hpp"
+#include "study/adaptive_sweep.hpp"
 #include "study/sweep_emit.hpp"
 #include "study/sweep_file.hpp"
 #include "study/sweep_table.hpp"
@@ -29,6 +32,8 @@ struct SweepArgs {
   std::vector<std::string> sets;
   int jobs = 0, threads = 0;  // 0: the sweep file's (or its default)
   int replicas = -1;          // -1: the sweep file's (or 1)
+  double replicas_target = NAN;  // NaN: the sweep file's replicas_target (or none)
+  int replicas_max = -1;         // -1: the sweep file's replicas_max
   bool merge = false, quiet = false;
   // --slurm-*: over the sweep file's [slurm]; "" and -1: not given.
   std::string slurm_time, slurm_pile_time, slurm_mem, slurm_partition, slurm_account;
@@ -56,8 +61,14 @@ SlurmSettings slurm_settings(const SweepArgs& a, SlurmSettings s, const std::str
 
 // Exit code: 0 every run done, 1 some failed or are not done (listed), 2 bad input.
 int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
-  SweepFile f = read_sweep_file(a.file, a.sets, a.replicas);
+  SweepFile f = read_sweep_file(a.file, a.sets, a.replicas, a.replicas_target, a.replicas_max);
   f.slurm = slurm_settings(a, f.slurm, a.file);
+  if (f.adaptive() && a.emit != Emit::none)
+    throw InputError(fmt::format(
+        "{}: replicas_target (or --replicas-target): adaptive replicas cannot be emitted (--emit {}): which piles a "
+        "point needs is known only as its runs finish; run the sweep locally, or emit it with fixed replicas = N "
+        "(without replicas_target)",
+        a.file, a.emit == Emit::slurm ? "slurm" : "parallel"));
   SweepOptions o;
   o.scene_path = f.scene_path, o.base = f.base;
   o.out_dir = a.out.empty() ? "out/" + std::filesystem::path(a.file).stem().string() : a.out;
@@ -72,10 +83,9 @@ int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
   const OutputFolder folder(o.out_dir);  // last: every refusal above leaves no folder behind
   if (a.emit == Emit::parallel) return fmt::print("{}", emit_parallel(f, o)), 0;
   if (a.emit == Emit::slurm) return fmt::print("{}", emit_slurm(f, o)), 0;
-  SweepPlan plan = plan_sweep(o, f.rows);
-  std::vector<SweepRun> runs;
-  if (a.merge) {
-    runs = plan.runs;
+  // --merge: the runs that exist, read; else run (finished runs are read, not rerun).
+  const auto read_existing = [&](const std::vector<SweepRow>& rows) {
+    std::vector<SweepRun> runs = plan_sweep(o, rows).runs;
     for (auto& r : runs) {
       if (!std::filesystem::exists(r.dir + "/results.json")) {
         r.error = std::filesystem::exists(r.dir + "/checkpoint.bin") ? "interrupted (checkpoint)" : "not run";
@@ -87,18 +97,28 @@ int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
         r.error = e.what();
       }
     }
-  } else {
-    if (!a.quiet)
+    return runs;
+  };
+  const auto run_rows = [&](const std::vector<SweepRow>& rows) {
+    if (!a.quiet) {
+      const SweepPlan plan = plan_sweep(o, rows);
       fmt::print(stderr, "sweep {}: {} runs, {} piles, {} at once, {} thread(s) each, into {}\n", a.file,
                  plan.commands.size(), plan.piles.size(), o.jobs, o.threads, o.out_dir);
-    runs = run_sweep(o, f.rows);
-  }
+    }
+    return run_sweep(o, rows);
+  };
+  std::vector<SweepRun> runs;
+  if (f.adaptive())
+    runs = a.merge ? run_adaptive_sweep(f, o, read_existing) : run_adaptive_sweep(f, o, run_rows);
+  else
+    runs = a.merge ? read_existing(f.rows) : run_rows(f.rows);
   fmt::print("{}", merge_sweep(f, o.out_dir, runs));
   int failed = 0;
   for (const auto& r : runs)
     if (!r.ok) ++failed, fmt::print(stderr, "not done: {} ({}): {}\n", r.row.name, r.dir, r.error);
   fmt::print("written: {0}/table.{{json,csv,md}}{1}\n", o.out_dir,
              std::filesystem::exists(o.out_dir + "/beverloo.json") ? fmt::format(", {}/beverloo.json", o.out_dir) : "");
+  if (f.adaptive()) fmt::print("{}\n", adaptive_summary(read_sweep_table(o.out_dir + "/table.json")));
   return failed ? 1 : 0;
 }
 
@@ -114,6 +134,11 @@ void add_sweep(CLI::App& app, Commands& out) {
       ->check(cli::integer_in(1, 1024));
   sweep->add_option("--replicas", sw->replicas,
                     "independent piles per point, in [1, 64] (default: the sweep file's `replicas`, else 1)");
+  sweep->add_option("--replicas-target", sw->replicas_target,
+                    "adaptive replicas: add piles per point until the pooled relative error of replicas_quantity is "
+                    "at most this, in (0, 1] (over the sweep file's replicas_target; needs a cap)");
+  sweep->add_option("--replicas-max", sw->replicas_max,
+                    "adaptive replicas: the most runs per point, in [replicas, 64] (over the sweep file's replicas_max)");
   sweep->add_option("--threads", sw->threads, "threads per run (default: the sweep file's, else 1)")
       ->check(cli::integer_in(1, 256));
   std::vector<std::string> emits;

@@ -68,6 +68,10 @@ struct Metric {
   std::string not_compared;
   bool mismatch = false;
   bool setting = false;  // an input or bookkeeping count: listed apart, never judged
+  // A replica run of a sweep point with N >= 2 piles (compare/sweep_tables.hpp): the point
+  // this run is a pile of. Information only: the tolerance rule is applied and its verdict
+  // shown in the reason, but the point's pooled metrics ("point.*" of row "point NAME") judge.
+  std::string replica_of;
   // Filled by apply_tolerances (compare/tolerances.hpp).
   Verdict verdict = Verdict::info;
   std::string rule, reason;

@@ -147,6 +147,13 @@ bool is_sweep_dir(const std::string& path) {
 
 void compare_sweeps(const std::string& dir_a, const std::string& dir_b, Comparison& out) {
   const auto rows_a = read_rows(dir_a), rows_b = read_rows(dir_b);
+  // Replica runs (a point of N >= 2 piles, in either table: its rows are named POINT_rK, not
+  // the point): their metrics are information, the point's pooled ones judge.
+  std::map<std::string, std::string> replica_of;
+  for (const auto* t : {&dir_a, &dir_b})
+    for (const auto& r : table_rows(*t))
+      if (r.point != r.name) replica_of.emplace(r.name, r.point);
+  int replica_runs = 0;
   std::map<std::string, fs::path> by_name_b;
   for (const auto& r : rows_b) by_name_b[r.name] = r.results;
   std::set<std::string> in_a;
@@ -160,8 +167,18 @@ void compare_sweeps(const std::string& dir_a, const std::string& dir_b, Comparis
     RunData a{read_results(ra.results.string()), ra.results.parent_path()};
     RunData b{read_results(it->second.string()), it->second.parent_path()};
     if (out.engine_a.empty()) out.engine_a = a.results.engine, out.engine_b = b.results.engine;
+    const std::size_t first = out.metrics.size();
     compare_runs(a, b, ra.name, out);
+    if (const auto rep = replica_of.find(ra.name); rep != replica_of.end()) {
+      for (std::size_t k = first; k < out.metrics.size(); ++k) out.metrics[k].replica_of = rep->second;
+      ++replica_runs;
+    }
   }
+  if (replica_runs > 0)
+    out.notes.push_back(fmt::format("{} replica runs: their metrics (each with its own block error) are information "
+                                    "only; each point's pooled Q and key-area Q (rows \"point NAME\") judge "
+                                    "(docs/physics.md §6.11)",
+                                    replica_runs));
   for (const auto& rb : rows_b)
     if (!in_a.contains(rb.name)) out.notes.push_back(fmt::format("row {}: in B ({}) only", rb.name, dir_b));
   compare_points(table_rows(dir_a), table_rows(dir_b), out);

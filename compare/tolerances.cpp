@@ -309,7 +309,16 @@ void judge(Metric& m, const ToleranceSet& set) {
 }
 
 void apply_tolerances(std::vector<Metric>& metrics, const ToleranceSet& set) {
-  for (auto& m : metrics) judge(m, set);
+  for (auto& m : metrics) {
+    judge(m, set);
+    if (m.replica_of.empty() || m.setting) continue;
+    // A replica run: information; what the rule alone would say stays in the reason.
+    const std::string alone = m.verdict == Verdict::info ? std::string("info")
+                                                         : fmt::format("{}", verdict_name(m.verdict));
+    m.reason = fmt::format("replica of point {}, the point's pooled metrics judge: alone {}{}", m.replica_of, alone,
+                           m.reason.empty() ? "" : " (" + m.reason + ")");
+    m.verdict = Verdict::info;
+  }
 }
 
 }  // namespace hopper

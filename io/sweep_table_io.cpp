@@ -36,7 +36,7 @@ ReplicaPool read_pool(const json& j) {
 }
 
 json row_json(const SweepTableRow& r) {
-  return {{"name", r.name},
+  json j = {{"name", r.name},
           {"engine", r.engine},
           {"dir", r.dir},
           {"results", r.results},
@@ -65,6 +65,16 @@ json row_json(const SweepTableRow& r) {
           {"replica", r.replica},
           {"point_flow", pool_json(r.point_flow)},
           {"point_key_area_flow", pool_json(r.point_key_area_flow)}};
+  if (!r.adaptive_stop.empty())
+    j["adaptive"] = {{"quantity", r.adaptive_quantity}, {"target", r.adaptive_target},
+                     {"max", r.adaptive_max},           {"runs", r.adaptive_runs},
+                     {"replicas", r.adaptive_replicas}, {"rel_err", json_number(r.adaptive_rel_err)},
+                     {"stopped", r.adaptive_stop}};
+  return j;
+}
+
+bool any_adaptive(const std::vector<SweepTableRow>& rows) {
+  return std::any_of(rows.begin(), rows.end(), [](const auto& r) { return !r.adaptive_stop.empty(); });
 }
 
 // A CSV cell: empty for an absent number (its reason is in the `missing` column).
@@ -127,6 +137,26 @@ std::string md_pool(const ReplicaPool& p) {
 
 std::string md_num(double v, const char* f) { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : "-"; }
 
+bool any_adaptive(const std::vector<SweepTableRow>& rows);
+
+// Adaptive replicas: each point's piles, its relative error and why it stopped; the last line
+// how many met the target.
+std::string md_adaptive(const std::vector<SweepTableRow>& rows) {
+  const SweepTableRow& f = *std::find_if(rows.begin(), rows.end(), [](const auto& r) { return !r.adaptive_stop.empty(); });
+  std::string md = fmt::format(
+      "\nAdaptive replicas: piles added one at a time until the pooled relative error of {} is at most {:g} "
+      "(with at least 3 replicas), or {} runs per point (clogged or unsteady runs count toward the cap, not toward "
+      "N).\n\n| point | replicas used | runs | rel. error | stopped |\n| --- | --- | --- | --- | --- |\n",
+      f.adaptive_quantity, f.adaptive_target, f.adaptive_max);
+  std::set<std::string> seen;
+  for (const auto& r : rows) {
+    if (r.adaptive_stop.empty() || !seen.insert(r.point).second) continue;
+    md += fmt::format("| {} | {} | {} | {} | {} |\n", r.point, r.adaptive_replicas, r.adaptive_runs,
+                      md_num(r.adaptive_rel_err, "{:.4f}"), r.adaptive_stop);
+  }
+  return md + "\n" + adaptive_summary(rows) + "\n";
+}
+
 // The points of a sweep with replicas, once each (their first row), in the rows' order.
 std::string md_points(const std::vector<SweepTableRow>& rows) {
   std::string md =
@@ -169,8 +199,12 @@ std::string sweep_table_csv(const std::vector<SweepTableRow>& rows) {
       "name,engine,ok,outlet_mm,big_mass_fraction,size_ratio,seed,flow_mS_per_s,flow_err,steady,clogged,"
       "key_area_flow_mS_per_s,key_area_flow_err,key_area_packing,key_area_vn_m_s,critical_height_mm,"
       "critical_height_err_mm,critical_height_kind,bulk_packing,wall_s,point,replica," +
-      csv_pool_head("point_flow") + csv_pool_head("point_key_area_flow") + "missing,dir\n";
-  for (const auto& r : rows)
+      csv_pool_head("point_flow") + csv_pool_head("point_key_area_flow") + "missing,dir";
+  const bool adaptive = any_adaptive(rows);  // its columns last, and only then: fixed-N tables as before
+  csv += adaptive ? ",adaptive_quantity,adaptive_target,adaptive_max,adaptive_runs,adaptive_replicas,"
+                    "adaptive_rel_err,adaptive_stop\n"
+                  : "\n";
+  for (const auto& r : rows) {
     csv += fmt::format("{},{},{},{:g},{:g},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                        csv_text(r.name),
                        r.engine, r.ok, r.outlet_mm, r.big_mass_fraction, r.size_ratio, r.seed, csv_num(r.flow),
@@ -179,6 +213,11 @@ std::string sweep_table_csv(const std::vector<SweepTableRow>& rows) {
                        csv_num(r.critical_height_err_mm), r.critical_height_kind, csv_num(r.bulk_packing),
                        csv_num(r.wall_s), csv_text(r.point), r.replica, csv_pool(r.point_flow),
                        csv_pool(r.point_key_area_flow), csv_text(missing_text(r)), csv_text(r.dir));
+    if (adaptive)
+      csv.insert(csv.size() - 1, fmt::format(",{},{},{},{},{},{},{}", r.adaptive_quantity, csv_num(r.adaptive_target),
+                                             r.adaptive_max, r.adaptive_runs, r.adaptive_replicas,
+                                             csv_num(r.adaptive_rel_err), r.adaptive_stop));
+  }
   return csv;
 }
 
@@ -196,8 +235,9 @@ std::string sweep_table_markdown(const std::vector<SweepTableRow>& rows, const s
                : fmt::format("| {} | {} | {:g} | {:g} | {:g} | not done: {} | | | | |\n", r.name, r.engine,
                              r.outlet_mm, r.big_mass_fraction, r.size_ratio,
                              r.error.empty() ? "no results" : r.error.substr(0, 80));
-  const bool replicas = std::any_of(rows.begin(), rows.end(), [](const auto& r) { return r.replica > 0; });
-  md += replicas ? md_points(rows)
+  const bool replicas =
+      any_adaptive(rows) || std::any_of(rows.begin(), rows.end(), [](const auto& r) { return r.replica > 0; });
+  md += replicas ? md_points(rows) + (any_adaptive(rows) ? md_adaptive(rows) : "")
                  : "\nErrors: one pile per point, so every error bar is a run's block error, which misses the "
                    "pile-to-pile scatter (`replicas = N` in the sweep file measures it).\n";
   const bool fitted = std::any_of(fits.begin(), fits.end(), [](const auto& l) { return l.failed.empty(); });
@@ -239,6 +279,22 @@ std::string write_sweep_table(const std::string& dir, const std::vector<SweepTab
   const std::string md = sweep_table_markdown(rows, fits);
   write_atomic_text(dir + "/table.md", md);
   return md;
+}
+
+std::string adaptive_summary(const std::vector<SweepTableRow>& rows) {
+  std::set<std::string> seen;
+  int points = 0, met = 0, cap = 0;
+  const SweepTableRow* first = nullptr;
+  for (const auto& r : rows) {
+    if (r.adaptive_stop.empty() || !seen.insert(r.point).second) continue;
+    if (!first) first = &r;
+    ++points, met += r.adaptive_stop == "target", cap += r.adaptive_stop == "cap";
+  }
+  if (!first) return "";
+  return fmt::format("adaptive replicas: {} of {} points met the target {:g} (relative pooled error of {}); {} "
+                     "stopped at the cap of {} runs{}",
+                     met, points, first->adaptive_target, first->adaptive_quantity, cap, first->adaptive_max,
+                     met + cap < points ? fmt::format(", {} not finished", points - met - cap) : "");
 }
 
 ReplicaPool one_pile_pool(double value, double block_err) {
@@ -323,6 +379,13 @@ std::vector<SweepTableRow> read_sweep_table(const std::string& path) {
       w.point_key_area_flow = r.contains("point_key_area_flow") ? read_pool(r["point_key_area_flow"])
                               : usable ? one_pile_pool(w.key_area_flow, w.key_area_flow_err)
                                        : ReplicaPool{};
+      if (r.contains("adaptive") && r["adaptive"].is_object()) {
+        const json& a = r["adaptive"];
+        w.adaptive_stop = a.value("stopped", ""), w.adaptive_quantity = a.value("quantity", "");
+        w.adaptive_target = num_at(a, "target"), w.adaptive_rel_err = num_at(a, "rel_err");
+        w.adaptive_runs = a.value("runs", 0), w.adaptive_replicas = a.value("replicas", 0);
+        w.adaptive_max = a.value("max", 0);
+      }
     } catch (const json::exception& e) {
       throw InputError(fmt::format("{}: row {} ({}): {}", file.string(), i, w.name, e.what()));
     }

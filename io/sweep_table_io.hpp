@@ -54,7 +54,18 @@ struct SweepTableRow {
   std::string point;
   int replica = 0;
   ReplicaPool point_flow, point_key_area_flow;
+  // Adaptive replicas (a sweep with replicas_target, physics.md §6.11): the point's outcome,
+  // the same on each of its rows; adaptive_stop "" in a sweep of fixed N (nothing written).
+  // Stops: "target" (>= 3 replicas pooled to rel_err <= target), "cap" (max runs made),
+  // "not_done" (a run did not finish), "more" (a merge before the sweep ended).
+  std::string adaptive_stop, adaptive_quantity;
+  double adaptive_target = NAN, adaptive_rel_err = NAN;
+  int adaptive_runs = 0, adaptive_replicas = 0, adaptive_max = 0;
 };
+
+// Adaptive replicas: "adaptive replicas: M of P points met the target T (...); C stopped at the
+// cap of X runs"; "" for a sweep of fixed N.
+std::string adaptive_summary(const std::vector<SweepTableRow>& rows);
 
 // The pool of a single run (a table written before replicas): its value and block error.
 ReplicaPool one_pile_pool(double value, double block_err);

@@ -50,4 +50,24 @@ ReplicaPool pool_replicas(std::span<const double> values, std::span<const double
   return p;
 }
 
+ReplicaDecision decide_replicas(std::span<const ReplicaRunValue> runs, double target, int max_runs) {
+  ReplicaDecision d;
+  std::vector<double> x, e;
+  bool all_done = true;
+  for (const auto& r : runs) {
+    all_done = all_done && r.done;
+    if (r.counts) x.push_back(r.value), e.push_back(r.block_err);
+  }
+  d.runs = int(runs.size());
+  d.pool = pool_replicas(x, e);
+  d.replicas = d.pool.replicas;
+  if (std::isfinite(d.pool.err) && std::isfinite(d.pool.mean) && d.pool.mean != 0)
+    d.rel_err = d.pool.err / std::abs(d.pool.mean);
+  if (!all_done) d.stop = kStopNotDone;
+  else if (d.replicas >= kMinReplicasOnTarget && d.rel_err <= target) d.stop = kStopTarget;
+  else if (d.runs >= max_runs) d.stop = kStopCap;
+  else d.stop = kStopMore;
+  return d;
+}
+
 }  // namespace hopper

@@ -27,4 +27,33 @@ namespace hopper {
 
 ReplicaPool pool_replicas(std::span<const double> values, std::span<const double> block_errs);
 
+// Adaptive replicas (physics.md §6.11): whether a point that has made these runs needs one
+// more pile. A run `counts` when it finished steady and unclogged (what the pool admits);
+// one that clogged or was unsteady is not a replica of N but is a run of the cap. The point
+// stops on "target" when at least kMinReplicasOnTarget replicas pool to a relative error
+// err / |mean| <= target; else on "cap" when it has made `max_runs` runs; else it needs
+// "more". Never on the target with 2 replicas: s from 2 piles has one degree of freedom and
+// is below 0.1 sigma once in 12, so a lucky pair would stop a point far short of its error.
+inline constexpr int kMinReplicasOnTarget = 3;
+inline constexpr const char* kStopTarget = "target";
+inline constexpr const char* kStopCap = "cap";
+inline constexpr const char* kStopMore = "more";          // not stopped: one more replica
+inline constexpr const char* kStopNotDone = "not_done";   // a run did not finish: rerun the sweep
+
+struct ReplicaRunValue {
+  double value = NAN, block_err = NAN;
+  bool counts = false;  // finished, steady, unclogged
+  bool done = true;     // finished (results written); false: failed or not run
+};
+
+struct ReplicaDecision {
+  const char* stop = kStopMore;
+  int runs = 0;          // runs made (the cap counts these)
+  int replicas = 0;      // replicas pooled (N)
+  double rel_err = NAN;  // pooled err / |mean|
+  ReplicaPool pool;
+};
+
+ReplicaDecision decide_replicas(std::span<const ReplicaRunValue> runs, double target, int max_runs);
+
 }  // namespace hopper

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -210,32 +212,75 @@ SlurmSettings read_slurm(const toml::node* n, const std::string& path) {
   return s;
 }
 
-// N >= 2 replicas: each row becomes N runs of the point, replica r with its own seed
-// (study/replica_seeds.hpp), derived from the seed the point's scene has.
-void expand_replicas(SweepFile& f) {
+// The points and their seeds (the seed each point's scene has); the names replicas take
+// (up to the most a point can have) must not be a run's.
+void read_points(SweepFile& f) {
   for (auto& r : f.rows) r.point = r.name;
-  if (f.replicas < 2) return;
-  std::vector<SweepRow> out;
+  f.points = f.rows;
   std::set<std::string> names;
   for (const auto& r : f.rows) names.insert(r.name);
-  for (const auto& r : f.rows) {
+  const int most = std::max(f.replicas, f.replicas_max);
+  for (const auto& r : f.points) {
     auto ov = f.base;
     ov.insert(ov.end(), r.overrides.begin(), r.overrides.end());
-    std::uint64_t seed = 0;
     try {
-      seed = read_scene(f.scene_path, ov).seed;
+      f.point_seeds.push_back(read_scene(f.scene_path, ov).seed);
     } catch (const InputError& e) {
       throw InputError(fmt::format("{}: run '{}': {}", f.path, r.name, e.what()));
     }
-    for (int k = 0; k < f.replicas; ++k) {
-      SweepRow c = r;
-      c.name = fmt::format("{}_r{}", r.name, k), c.replica = k;
-      if (names.count(c.name)) fail(f.path, "replicas", fmt::format("replica '{}' has the name of a run", c.name));
-      c.overrides.push_back(fmt::format("scene.seed={}", replica_seed(seed, k)));  // last: over the point's
-      out.push_back(std::move(c));
-    }
+    if (f.replicas < 2 && !f.adaptive()) continue;
+    for (int k = 0; k < most; ++k)
+      if (names.count(fmt::format("{}_r{}", r.name, k)))
+        fail(f.path, "replicas", fmt::format("replica '{}_r{}' has the name of a run", r.name, k));
   }
-  f.rows.swap(out);
+}
+
+// The adaptive keys, checked (nothing runs or is written before): a target in (0, 1], a cap in
+// [replicas, kMaxReplicas], a quantity the table pools.
+void read_adaptive(SweepFile& f, const toml::table& t, double cli_target, int cli_max) {
+  const std::string& path = f.path;
+  if (const auto* v = t.get("replicas_target")) {
+    const auto d = v->value<double>();
+    if (!(v->is_floating_point() || v->is_integer()) || !d || !std::isfinite(*d) || *d <= 0 || *d > 1)
+      fail(path, "replicas_target", "must be a number in (0, 1]: the pooled relative error to reach, e.g. 0.01");
+    f.replicas_target = *d;
+  }
+  if (!std::isnan(cli_target)) {
+    if (!std::isfinite(cli_target) || cli_target <= 0 || cli_target > 1)
+      throw InputError("--replicas-target: must be a number in (0, 1]: the pooled relative error to reach, e.g. 0.01");
+    f.replicas_target = cli_target;
+  }
+  const char* max_what = "must be an integer in [replicas, {}]: the most piles (runs) a point may take";
+  if (const auto* v = t.get("replicas_max")) {
+    const auto i = v->value<std::int64_t>();
+    if (!v->is_integer() || !i || *i < 1 || *i > kMaxReplicas)
+      fail(path, "replicas_max", fmt::format(fmt::runtime(max_what), kMaxReplicas));
+    f.replicas_max = int(*i);
+  }
+  if (cli_max != -1) {
+    if (cli_max < 1 || cli_max > kMaxReplicas)
+      throw InputError(fmt::format("--replicas-max: must be an integer in [1, {}]", kMaxReplicas));
+    f.replicas_max = cli_max;
+  }
+  if (const auto* v = t.get("replicas_quantity")) {
+    const auto q = v->value<std::string>();
+    const bool known = v->is_string() && std::any_of(std::begin(kReplicaQuantities), std::end(kReplicaQuantities),
+                                                     [&](const char* k) { return *q == k; });
+    if (!known) fail(path, "replicas_quantity", "must be \"outlet_flow\" or \"key_area_flow\" (the quantities the table pools)");
+    f.replicas_quantity = *q;
+  }
+  const bool has_max = t.contains("replicas_max") || cli_max != -1;
+  if (!f.adaptive()) {
+    if (has_max) fail(path, "replicas_max", "needs replicas_target (or --replicas-target): the cap of adaptive replicas");
+    if (t.contains("replicas_quantity")) fail(path, "replicas_quantity", "needs replicas_target (or --replicas-target)");
+    return;
+  }
+  if (!has_max)
+    fail(path, "replicas_max", fmt::format("missing: replicas_target needs a cap, an integer in [replicas = {}, {}]",
+                                           f.replicas, kMaxReplicas));
+  if (f.replicas_max < f.replicas)
+    fail(path, "replicas_max", fmt::format("{} is below replicas = {}: must be an integer in [{}, {}]", f.replicas_max,
+                                           f.replicas, f.replicas, kMaxReplicas));
 }
 
 // Every run's scene is valid before anything runs (the message names the key).
@@ -253,17 +298,34 @@ void check_rows(const SweepFile& f) {
 
 }  // namespace
 
-SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base, int cli_replicas) {
+std::vector<SweepRow> replica_rows(const SweepFile& f, const std::vector<int>& n) {
+  if (n.size() != f.points.size()) throw std::logic_error("replica_rows: one count per point");
+  if (f.replicas < 2 && !f.adaptive()) return f.points;  // one pile per point: the runs are the points
+  std::vector<SweepRow> out;
+  for (std::size_t p = 0; p < f.points.size(); ++p)
+    for (int k = 0; k < n[p]; ++k) {
+      SweepRow c = f.points[p];
+      c.name = fmt::format("{}_r{}", c.name, k), c.replica = k;
+      c.overrides.push_back(fmt::format("scene.seed={}", replica_seed(f.point_seeds[p], k)));  // last: over the point's
+      out.push_back(std::move(c));
+    }
+  return out;
+}
+
+SweepFile read_sweep_file(const std::string& path, const std::vector<std::string>& extra_base, int cli_replicas,
+                          double cli_target, int cli_max) {
   namespace fs = std::filesystem;
   const toml::table t = parse_toml(path);
   SweepFile f;
   f.path = path;
-  static const std::set<std::string> known = {"scene", "engines", "jobs", "threads", "replicas",
+  static const std::set<std::string> known = {"scene", "engines", "jobs",           "threads",
+                                              "replicas", "replicas_target", "replicas_max", "replicas_quantity",
                                               "set",   "axes",    "row",  "slurm"};
   for (const auto& [k, v] : t)
     if (!known.count(std::string(k.str())))
       fail(path, std::string(k.str()),
-           "unknown key (one of scene, engines, jobs, threads, replicas, set, axes, row, slurm)");
+           "unknown key (one of scene, engines, jobs, threads, replicas, replicas_target, replicas_max, "
+           "replicas_quantity, set, axes, row, slurm)");
   const auto scene = t["scene"].value<std::string>();
   if (!scene) fail(path, "scene", "missing: the base scene file (a string, relative to the sweep file)");
   f.scene_path = (fs::path(path).parent_path() / *scene).lexically_normal().string();
@@ -277,6 +339,7 @@ SweepFile read_sweep_file(const std::string& path, const std::vector<std::string
       throw InputError(fmt::format("--replicas: must be an integer in [1, {}]", kMaxReplicas));
     f.replicas = cli_replicas;
   }
+  read_adaptive(f, t, cli_target, cli_max);
   f.slurm = read_slurm(t.get("slurm"), path);
   f.base = read_sets(t.get("set"), path, "set");
   f.base.insert(f.base.end(), extra_base.begin(), extra_base.end());
@@ -284,7 +347,8 @@ SweepFile read_sweep_file(const std::string& path, const std::vector<std::string
   add_axis_rows(axis_combinations(t, path), rows);
   add_listed_rows(t, path, rows);
   if (f.rows.empty()) fail(path, "axes", "the sweep has no runs: give [axes] or [[row]]");
-  expand_replicas(f);
+  read_points(f);
+  f.rows = replica_rows(f, std::vector<int>(f.points.size(), f.replicas));
   check_rows(f);
   return f;
 }

@@ -203,18 +203,52 @@ BeverlooTableLine fit_group(const std::vector<std::pair<const SweepTableRow*, co
   return l;
 }
 
-}  // namespace
-
-std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const std::vector<SweepRun>& runs) {
-  std::vector<Scene> scenes;
+// The table's rows of these runs, and their scenes.
+std::vector<SweepTableRow> table_rows(const SweepFile& f, const std::string& out_dir, const std::vector<SweepRun>& runs,
+                                      std::vector<Scene>& scenes) {
   std::vector<SweepTableRow> rows;
+  scenes.reserve(runs.size());
   for (const SweepRun& r : runs) {
     auto ov = f.base;
     ov.insert(ov.end(), r.row.overrides.begin(), r.row.overrides.end());
     scenes.push_back(read_scene(f.scene_path, ov));
     rows.push_back(table_row(r, scenes.back(), out_dir));
   }
+  return rows;
+}
+
+std::map<std::string, ReplicaDecision> decide_points(const SweepFile& f, const std::vector<SweepTableRow>& rows) {
+  std::map<std::string, std::vector<ReplicaRunValue>> points;
+  const bool key_area = f.replicas_quantity == "key_area_flow";
+  for (const auto& w : rows)
+    points[w.point].push_back({key_area ? w.key_area_flow : w.flow, key_area ? w.key_area_flow_err : w.flow_err,
+                               poolable(w), w.ok});
+  std::map<std::string, ReplicaDecision> out;
+  for (const auto& [name, v] : points) out[name] = decide_replicas(v, f.replicas_target, f.replicas_max);
+  return out;
+}
+
+}  // namespace
+
+std::map<std::string, ReplicaDecision> adaptive_decisions(const SweepFile& f, const std::string& out_dir,
+                                                          const std::vector<SweepRun>& runs) {
+  std::vector<Scene> scenes;
+  return decide_points(f, table_rows(f, out_dir, runs, scenes));
+}
+
+std::string merge_sweep(const SweepFile& f, const std::string& out_dir, const std::vector<SweepRun>& runs) {
+  std::vector<Scene> scenes;
+  std::vector<SweepTableRow> rows = table_rows(f, out_dir, runs, scenes);
   pool_points(rows);
+  if (f.adaptive()) {
+    const auto decisions = decide_points(f, rows);
+    for (auto& w : rows) {
+      const ReplicaDecision& d = decisions.at(w.point);
+      w.adaptive_stop = d.stop, w.adaptive_quantity = f.replicas_quantity, w.adaptive_target = f.replicas_target;
+      w.adaptive_max = f.replicas_max, w.adaptive_runs = d.runs, w.adaptive_replicas = d.replicas;
+      w.adaptive_rel_err = d.rel_err;
+    }
+  }
   // Beverloo: groups of runs that differ only in D (and the seed: seeds are pooled), i.e.
   // the same engine and the same scene once the outlet, the seed and the run windows are
   // set aside. Anything else that differs (W, fill, dt, material, the measurements made)

@@ -530,6 +530,77 @@ TEST(CompareSweeps, ReplicaPointsUseThePooledError) {
   EXPECT_EQ(runs, 3);
 }
 
+// Sweeps of 2 replicas whose single replicas differ far beyond their block errors (replica r
+// of A against replica r of B: 20 m_S/s at block errors 2, z = 7) while the points' pooled Q
+// agree (500 +- 10 both): the replica runs are information (their reason names the point
+// and what they alone would say), the pooled points judge, the comparison PASSes. The same
+// runs as a sweep of one pile per point (each run its own point): judged, FAIL.
+TEST(CompareSweeps, ReplicaRunsAreInformationThePooledPointJudges) {
+  for (const bool replicas : {true, false}) {
+    TempDir t;
+    for (const char* side : {"A", "B"}) {
+      const fs::path s = t.path / side;
+      const bool a = side == std::string("A");
+      std::vector<SweepTableRow> rows;
+      for (int r = 0; r < 2; ++r) {
+        SweepTableRow w;
+        w.name = replicas ? fmt::format("D14_r{}", r) : fmt::format("D14_{}", r);
+        w.dir = w.name, w.results = w.name + "/results.json";
+        w.ok = w.steady = true, w.engine = "dem", w.point = replicas ? "D14" : w.name, w.replica = replicas ? r : 0;
+        w.flow = (a == (r == 0)) ? 490 : 510, w.flow_err = 2;
+        rows.push_back(w);
+        Results res = hand_made(w.flow);
+        res.measurements["outlet_flow"].estimates["flow_rate"].stderr_ = 2;
+        write_run(s / w.name, res);
+      }
+      for (auto& w : rows) {
+        if (replicas) {
+          w.point_flow.replicas = 2, w.point_flow.mean = 500, w.point_flow.err = w.point_flow.se_between = 10;
+          w.point_flow.block_err = 2, w.point_flow.error_used = kErrorBetween;
+        } else {
+          w.point_flow = one_pile_pool(w.flow, w.flow_err);
+        }
+      }
+      std::ofstream(s / "table.json") << sweep_table_json(rows);
+    }
+    Comparison c = compare_paths((t.path / "A").string(), (t.path / "B").string());
+    apply_tolerances(c.metrics, parse_tolerances("[[rule]]\nmatch = \"*\"\nmax_z = 3\n", "t"));
+    int runs = 0;
+    for (const auto& m : c.metrics) {
+      if (m.name != "outlet_flow.flow_rate") continue;
+      ++runs;
+      EXPECT_NEAR(m.z, 20 / std::sqrt(8.0), 1e-9);
+      if (replicas) {
+        EXPECT_EQ(m.verdict, Verdict::info) << m.row;
+        EXPECT_EQ(m.replica_of, "D14");
+        EXPECT_TRUE(m.reason.starts_with("replica of point D14, the point's pooled metrics judge: alone FAIL (|z| 7.07 > 3)"))
+            << m.reason;
+      } else {
+        EXPECT_EQ(m.verdict, Verdict::fail) << m.row;
+        EXPECT_TRUE(m.replica_of.empty());
+      }
+    }
+    EXPECT_EQ(runs, 2);
+    const bool note = std::any_of(c.notes.begin(), c.notes.end(), [](const std::string& n) {
+      return n.starts_with("2 replica runs: their metrics (each with its own block error) are information only");
+    });
+    EXPECT_EQ(note, replicas);
+    if (replicas) {
+      const Metric& q = find(c, "point.flow_rate");
+      EXPECT_EQ(q.verdict, Verdict::pass);
+      EXPECT_DOUBLE_EQ(q.z, 0);
+      for (const auto& m : c.metrics) {  // nothing of a replica run is judged
+        if (m.row != "point D14") {
+          EXPECT_EQ(m.verdict, Verdict::info) << m.row << " " << m.name;
+        }
+      }
+      EXPECT_EQ(overall_verdict(c), Overall::pass);
+    } else {
+      EXPECT_EQ(overall_verdict(c), Overall::fail);
+    }
+  }
+}
+
 TEST(CompareReport, TableMarkdownAndVerdictFiles) {
   TempDir t;
   Comparison c;

@@ -262,3 +262,113 @@ TEST(Replicas, OldTablesReadAsOnePilePerPoint) {
   EXPECT_EQ(rows[0].point_key_area_flow.replicas, 0);  // no key-area Q in it
   EXPECT_EQ(rows[1].point_flow.replicas, 0);           // unsteady: not pooled, as the writer does
 }
+
+// --- adaptive replicas (issue 20 point 2) ---------------------------------------------------
+
+namespace {
+// A point grown as the sweep loop grows it: one more run while decide_replicas says "more".
+// `runs` are the piles in seed order; returns the decision it stops with.
+ReplicaDecision grow(const std::vector<ReplicaRunValue>& runs, double target, int max_runs, int start = 2) {
+  for (std::size_t n = std::size_t(start);; ++n) {
+    const ReplicaDecision d = decide_replicas(std::span(runs).first(std::min(n, runs.size())), target, max_runs);
+    if (d.stop != std::string(kStopMore) || n >= runs.size()) return d;
+  }
+}
+ReplicaRunValue pile(double q, double e = 0.5) { return {q, e, true, true}; }
+ReplicaRunValue clogged() { return {NAN, NAN, false, true}; }
+}  // namespace
+
+// Synthetic piles around Q = 100, target 1.2 % (err <= 1.2): tight piles stop at 3 (not at 2,
+// where they already meet the target: the >= 3 rule); piles scattering by s = 2.5 need 5
+// (rel. error 2.0 %, 1.43 %, 1.11 % at N = 3, 4, 5); wide ones stop at the cap of 4.
+TEST(AdaptiveReplicas, PointsStopAtThreeFiveAndTheCap) {
+  const double target = 0.012;
+  const std::vector<ReplicaRunValue> tight = {pile(100), pile(100.5), pile(99.5), pile(100), pile(100)};
+  const ReplicaDecision two = decide_replicas(std::span(tight).first(2), target, 8);
+  EXPECT_LT(two.rel_err, target);           // s/sqrt(2) = 0.25, floor 0.35: 0.35 %
+  EXPECT_STREQ(two.stop, kStopMore);       // but 2 piles never stop on the target
+  const ReplicaDecision t3 = grow(tight, target, 8);
+  EXPECT_STREQ(t3.stop, kStopTarget);
+  EXPECT_EQ(t3.runs, 3);
+  EXPECT_EQ(t3.replicas, 3);
+  EXPECT_NEAR(t3.rel_err, 0.5 / std::sqrt(3.0) / 100, 1e-12);
+
+  const std::vector<ReplicaRunValue> scattered = {pile(100), pile(104), pile(97), pile(100), pile(100), pile(100)};
+  for (int n : {3, 4}) EXPECT_STREQ(decide_replicas(std::span(scattered).first(std::size_t(n)), target, 8).stop, kStopMore) << n;
+  const ReplicaDecision t5 = grow(scattered, target, 8);
+  EXPECT_STREQ(t5.stop, kStopTarget);
+  EXPECT_EQ(t5.runs, 5);
+  EXPECT_NEAR(t5.rel_err, std::sqrt(24.8 / 4 / 5) / 100.2, 1e-12);
+
+  const std::vector<ReplicaRunValue> wide = {pile(100), pile(110), pile(90), pile(105), pile(100)};
+  const ReplicaDecision cap = grow(wide, target, 4);
+  EXPECT_STREQ(cap.stop, kStopCap);
+  EXPECT_EQ(cap.runs, 4);
+  EXPECT_GT(cap.rel_err, target);
+  // A cap of 2 (replicas = replicas_max = 2): the cap, never the target, however tight.
+  EXPECT_STREQ(decide_replicas(std::span(tight).first(2), target, 2).stop, kStopCap);
+}
+
+// A clogged (or unsteady) run is not a replica of N but is a run of the cap: the tight piles
+// with a clog second stop at 4 runs (3 replicas), and at a cap of 3 on the cap with 2. A run
+// not done stops the point until the sweep is run again.
+TEST(AdaptiveReplicas, ClogsCountTowardTheCapNotTowardN) {
+  const std::vector<ReplicaRunValue> runs = {pile(100), clogged(), pile(100.5), pile(99.5), pile(100)};
+  const ReplicaDecision d = grow(runs, 0.012, 8);
+  EXPECT_STREQ(d.stop, kStopTarget);
+  EXPECT_EQ(d.runs, 4);
+  EXPECT_EQ(d.replicas, 3);
+  const ReplicaDecision c = grow(runs, 0.012, 3);
+  EXPECT_STREQ(c.stop, kStopCap);
+  EXPECT_EQ(c.runs, 3);
+  EXPECT_EQ(c.replicas, 2);
+  std::vector<ReplicaRunValue> failed = {pile(100), pile(100.5), pile(99.5)};
+  failed[1].done = failed[1].counts = false;
+  EXPECT_STREQ(decide_replicas(failed, 0.012, 8).stop, kStopNotDone);
+}
+
+// The keys: replica r of a point is the same pile at any N (the fixed-N sweep's replica r),
+// replica naming even from replicas = 1; bad values name the file, the key and the limit.
+TEST(AdaptiveReplicas, SweepFileKeysAndTheirLimits) {
+  const SweepDir d("hopper_test_adaptive_keys");
+  const std::string axes = "[set]\n\"scene.seed\" = 7\n[axes]\n\"hopper.outlet_mm\" = [12, 14]\n";
+  const SweepFile f = read_sweep_file(d.file("replicas = 2\nreplicas_target = 0.01\nreplicas_max = 5\n"
+                                             "replicas_quantity = \"key_area_flow\"\n" + axes));
+  EXPECT_TRUE(f.adaptive());
+  EXPECT_EQ(f.replicas_max, 5);
+  EXPECT_EQ(f.replicas_quantity, "key_area_flow");
+  ASSERT_EQ(f.rows.size(), 4u);
+  const auto grown = replica_rows(f, {2, 4});
+  ASSERT_EQ(grown.size(), 6u);
+  EXPECT_EQ(grown[5].name, "outlet_mm-14_r3");
+  EXPECT_EQ(grown[5].overrides.back(), fmt::format("scene.seed={}", replica_seed(7, 3)));
+  EXPECT_EQ(grown[0].overrides, f.rows[0].overrides);
+  const SweepFile fixed = read_sweep_file(d.file("replicas = 4\n" + axes));
+  EXPECT_FALSE(fixed.adaptive());
+  EXPECT_EQ(grown[5].overrides, fixed.rows[7].overrides);  // the fixed-N sweep's replica 3
+  const SweepFile one = read_sweep_file(d.file("replicas_target = 0.01\nreplicas_max = 3\n" + axes));
+  EXPECT_EQ(one.rows[0].name, "outlet_mm-12_r0");
+  // The flags over the file's.
+  const SweepFile cli = read_sweep_file(d.file("replicas = 2\n" + axes), {}, -1, 0.05, 6);
+  EXPECT_DOUBLE_EQ(cli.replicas_target, 0.05);
+  EXPECT_EQ(cli.replicas_max, 6);
+  for (const auto& [body, what] : std::vector<std::pair<std::string, std::string>>{
+           {"replicas_target = 0\nreplicas_max = 4\n", "replicas_target: must be a number in (0, 1]"},
+           {"replicas_target = -0.1\nreplicas_max = 4\n", "replicas_target: must be a number in (0, 1]"},
+           {"replicas_target = \"0.01\"\nreplicas_max = 4\n", "replicas_target: must be a number in (0, 1]"},
+           {"replicas = 3\nreplicas_target = 0.01\nreplicas_max = 2\n",
+            "replicas_max: 2 is below replicas = 3: must be an integer in [3, 64]"},
+           {"replicas_target = 0.01\nreplicas_max = 65\n", "replicas_max: must be an integer in [replicas, 64]"},
+           {"replicas_target = 0.01\n", "replicas_max: missing: replicas_target needs a cap"},
+           {"replicas_max = 4\n", "replicas_max: needs replicas_target"},
+           {"replicas_target = 0.01\nreplicas_max = 4\nreplicas_quantity = \"packing\"\n",
+            "replicas_quantity: must be \"outlet_flow\" or \"key_area_flow\""}}) {
+    const std::string path = d.file(body + axes);
+    try {
+      read_sweep_file(path);
+      ADD_FAILURE() << body << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_TRUE(std::string(e.what()).starts_with(path + ": " + what)) << e.what();
+    }
+  }
+}
