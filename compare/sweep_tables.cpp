@@ -64,7 +64,7 @@ std::string pool_text(const ReplicaPool& p) {
 // with the pooled error (io/replica_pool_record.hpp), metrics "point.flow_rate" and
 // "point.key_area_flow_rate" of row "point <name>"; the test line says which error each
 // side used. The runs themselves are compared too (replica r against replica r, their
-// block errors: the same pile in a regression). Without replicas on either side the
+// block errors: the same pile in a regression), as information (compare_sweeps). Without replicas on either side the
 // points are the runs, already compared: a note says their errors are block errors.
 void compare_points(const std::vector<SweepTableRow>& ta, const std::vector<SweepTableRow>& tb, Comparison& out) {
   auto has_replicas = [](const std::vector<SweepTableRow>& t) {

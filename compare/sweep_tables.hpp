@@ -9,8 +9,10 @@
 // "beverloo <group>". Sweeps with replicas (io/replica_pool_record.hpp): every point in
 // both has its pooled Q and key-area Q compared with its pooled error ("point.flow_rate",
 // "point.key_area_flow_rate" of row "point <name>"; the test says which error each side
-// used), beside the runs' own comparisons; sweeps of one pile per point get a note that
-// their errors are block errors.
+// used), beside the runs' own comparisons, which are then information only (Metric::
+// replica_of: a replica run's block error misses the pile scatter; its point's pooled metrics
+// judge, and a note says so); sweeps of one pile per point have their runs judged as before,
+// with a note that their errors are block errors.
 #pragma once
 #include <string>
 

@@ -24,6 +24,7 @@ add_test(NAME contract_python_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c
 add_test(NAME contract_snapshot_pvd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contract/test_snapshot_pvd.sh $<TARGET_FILE:hopper>)
 add_test(NAME compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare.sh $<TARGET_FILE:hopper>)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_sweep.sh $<TARGET_FILE:hopper>)
+add_test(NAME sweep_adaptive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_adaptive_sweep.sh $<TARGET_FILE:hopper>)
 add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/test_golden.sh $<TARGET_FILE:hopper>)
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh ${CMAKE_BINARY_DIR})
 # Every "physics.md §n" citation in the source names a section of docs/physics.md.
