@@ -372,3 +372,33 @@ TEST(AdaptiveReplicas, SweepFileKeysAndTheirLimits) {
     }
   }
 }
+
+// The table: an adaptive point's outcome goes through the one writer and reader (JSON), CSV
+// columns last; a sweep of fixed N writes none of it (its table as before).
+TEST(AdaptiveReplicas, TableCarriesTheOutcomeOnlyWhenAdaptive) {
+  SweepTableRow w;
+  w.name = "D14_r0", w.dir = w.name, w.results = w.name + "/results.json", w.point = "D14", w.ok = true;
+  const std::string fixed_csv = sweep_table_csv({w});
+  EXPECT_EQ(sweep_table_json({w}).find("adaptive"), std::string::npos);
+  EXPECT_EQ(fixed_csv.find("adaptive"), std::string::npos);
+  EXPECT_EQ(adaptive_summary({w}), "");
+  w.adaptive_stop = kStopCap, w.adaptive_quantity = "key_area_flow", w.adaptive_target = 0.02;
+  w.adaptive_max = 6, w.adaptive_runs = 6, w.adaptive_replicas = 5, w.adaptive_rel_err = 0.031;
+  const SweepDir d("hopper_test_adaptive_table");
+  std::ofstream(d.dir / "table.json") << sweep_table_json({w});
+  const auto back = read_sweep_table((d.dir / "table.json").string());
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].adaptive_stop, "cap");
+  EXPECT_EQ(back[0].adaptive_quantity, "key_area_flow");
+  EXPECT_DOUBLE_EQ(back[0].adaptive_target, 0.02);
+  EXPECT_EQ(back[0].adaptive_runs, 6);
+  EXPECT_EQ(back[0].adaptive_replicas, 5);
+  EXPECT_DOUBLE_EQ(back[0].adaptive_rel_err, 0.031);
+  const std::string csv = sweep_table_csv({w});
+  EXPECT_EQ(csv.substr(0, fixed_csv.find('\n')), fixed_csv.substr(0, fixed_csv.find('\n')));  // the old columns first
+  EXPECT_NE(csv.find(",dir,adaptive_quantity,adaptive_target,adaptive_max,adaptive_runs,adaptive_replicas,"
+                     "adaptive_rel_err,adaptive_stop\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",key_area_flow,0.02,6,6,5,0.031,cap\n"), std::string::npos) << csv;
+  EXPECT_EQ(adaptive_summary({w}), "adaptive replicas: 0 of 1 points met the target 0.02 (relative pooled error of "
+                                   "key_area_flow); 1 stopped at the cap of 6 runs");
+}
