@@ -109,6 +109,7 @@ std::vector<ClogTradeSetting> clog_trade_ladder(const std::string& scene_path, c
                                                 const std::vector<std::string>& youngs, bool box2d) {
   const Scene s = read_scene(scene_path, base);
   const double e0 = s.material.youngs_modulus_pa, ew0 = s.material.wall_youngs_modulus_pa, dt0 = s.time.dt_s;
+  const double limit0 = stability(s).dt_limit_s;
   std::vector<std::string> tokens = youngs;
   if (tokens.empty())
     for (double f : {1.0, 3.33, 10.0, 33.3}) tokens.push_back(fmt::format("{:.6g}", e0 / f));
@@ -119,14 +120,17 @@ std::vector<ClogTradeSetting> clog_trade_ladder(const std::string& scene_path, c
     c.token = t, c.name = "dem_E" + t, c.youngs_pa = parse_youngs(t);
     const std::string e = fmt::format("{:.6g}", c.youngs_pa);
     if (!seen.insert(e).second) throw InputError(fmt::format("--youngs {}: E = {} Pa is given twice", t, e));
-    // t_R ~ 1/sqrt(E): dt scaled by sqrt(E_scene / E) keeps dt / t_R, so each setting is as
-    // stable as the scene; the walls soften with the grains so no contact gets stiffer.
-    c.dt_s = dt0 * std::sqrt(e0 / c.youngs_pa);
+    // The scene's dt as the same fraction of the stability limit at E (material.hpp). Not
+    // the same dt / t_R (t_R ~ 1/sqrt(E)): the Hertz contact time grows only as E^(-2/5),
+    // so at a fixed dt / t_R the steps per contact fall as E^(1/10) below
+    // time.min_steps_per_contact (E / 3.33 already, on the clogging scene). The walls soften
+    // with the grains so no contact gets stiffer.
     const double ew = ew0 * c.youngs_pa / e0;
-    c.overrides = {"material.youngs_modulus_pa=" + e, fmt::format("material.wall_youngs_modulus_pa={:.6g}", ew),
-                   fmt::format("time.dt_s={:.6g}", c.dt_s)};
     Scene exact = s;
     exact.material.youngs_modulus_pa = c.youngs_pa, exact.material.wall_youngs_modulus_pa = ew;
+    c.dt_s = dt0 / limit0 * stability(exact).dt_limit_s;
+    c.overrides = {"material.youngs_modulus_pa=" + e, fmt::format("material.wall_youngs_modulus_pa={:.6g}", ew),
+                   fmt::format("time.dt_s={:.6g}", c.dt_s)};
     exact.time.dt_s = c.dt_s;
     c.dt_fraction_rayleigh = stability(exact).dt_fraction_rayleigh;
     l.push_back(c);

@@ -27,8 +27,8 @@ struct ClogTradeSetting {
 };
 
 // The settings, reference first: per E, material.youngs_modulus_pa=E,
-// material.wall_youngs_modulus_pa=E_w E/E_scene, time.dt_s=dt sqrt(E_scene/E) (t_R ~
-// 1/sqrt(E): the same dt/t_R), each "{:.6g}"; then Box2D when asked. Empty `youngs`: the
+// material.wall_youngs_modulus_pa=E_w E/E_scene, time.dt_s=dt x dt_limit(E) / dt_limit(E_scene)
+// (the scene's fraction of the stability limit), each "{:.6g}"; then Box2D when asked. Empty `youngs`: the
 // scene's E and E/3.33, /10, /33.3. Throws InputError naming --youngs and the limit for a
 // token that is not a positive number, an unsafe folder name, a duplicate, or outside the
 // parameter's range.

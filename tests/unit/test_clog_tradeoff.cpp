@@ -22,28 +22,35 @@ std::vector<std::string> with(std::vector<std::string> base, const std::vector<s
   return base;
 }
 
-TEST(ClogTradeLadder, SoftensEAndTheWallsAndScalesDtBySqrtKeepingDtOverRayleigh) {
+TEST(ClogTradeLadder, SoftensEAndTheWallsAndKeepsTheScenesFractionOfTheStabilityLimit) {
   const std::vector<std::string> base = {"material.wall_youngs_modulus_pa=2e9"};
   const Scene s = read_scene(kScene, base);
-  const double e0 = s.material.youngs_modulus_pa, dt0 = s.time.dt_s;
+  const double e0 = s.material.youngs_modulus_pa, dt0 = s.time.dt_s, limit0 = stability(s).dt_limit_s;
   const auto l = clog_trade_ladder(kScene, base, {"1e9", "3e8", "1e8"}, true);
   ASSERT_EQ(l.size(), 4u);
   EXPECT_EQ(l[1].name, "dem_E3e8");
   EXPECT_EQ(l[3].name, "box2d");
   EXPECT_EQ(l[3].engine, "box2d");
   EXPECT_TRUE(l[3].overrides.empty());
-  const double ref_fraction = stability(read_scene(kScene, with(base, l[0].overrides))).dt_fraction_rayleigh;
   for (std::size_t k = 0; k < 3; ++k) {
     const double e = std::stod(l[k].token);
-    EXPECT_EQ(l[k].dt_s, dt0 * std::sqrt(e0 / e)) << l[k].name;
+    // The stability limit at E, from the softened scene with the scene's dt (hand-made here).
+    Scene probe = s;
+    probe.material.youngs_modulus_pa = e, probe.material.wall_youngs_modulus_pa = 2e9 * e / e0;
+    const double want = dt0 / limit0 * stability(probe).dt_limit_s;
+    EXPECT_DOUBLE_EQ(l[k].dt_s, want) << l[k].name;
+    if (k > 0) {
+      EXPECT_GT(l[k].dt_s, l[k - 1].dt_s) << "softer grains take a longer step";
+    }
     EXPECT_EQ(l[k].overrides, (std::vector<std::string>{fmt::format("material.youngs_modulus_pa={:.6g}", e),
                                                          fmt::format("material.wall_youngs_modulus_pa={:.6g}", 2e9 * e / e0),
-                                                         fmt::format("time.dt_s={:.6g}", dt0 * std::sqrt(e0 / e))}));
-    // Exactly the same dt / t_R (t_R ~ 1/sqrt(E)) from the exact values ...
-    EXPECT_NEAR(l[k].dt_fraction_rayleigh, l[0].dt_fraction_rayleigh, 1e-12 * l[0].dt_fraction_rayleigh);
-    // ... and to the 6 digits the overrides print (5e-6 each), in the scene they make.
+                                                         fmt::format("time.dt_s={:.6g}", want)}));
+    // The scene the overrides make is stable, at the reference's fraction of its limit (to
+    // the 6 digits the overrides print).
     const Scene soft = read_scene(kScene, with(base, l[k].overrides));
-    EXPECT_NEAR(stability(soft).dt_fraction_rayleigh, ref_fraction, 1e-5 * ref_fraction) << l[k].name;
+    const StabilityReport st = stability(soft);
+    EXPECT_TRUE(st.ok) << l[k].name << ": " << st.limiting;
+    EXPECT_NEAR(soft.time.dt_s / st.dt_limit_s, dt0 / limit0, 1e-5) << l[k].name;
     EXPECT_NEAR(soft.material.wall_youngs_modulus_pa, 2e9 * e / e0, 5e-6 * 2e9 * e / e0);
     EXPECT_EQ(soft.material.youngs_modulus_pa, e);
   }
