@@ -20,12 +20,17 @@ namespace {
 
 constexpr const char* kPython = "/usr/bin/python3";
 
-// Spawns argv[0] with `environ` plus PYTHONPATH; returns its exit status (128 + signal),
+// Spawns argv[0] with `environ` plus PYTHONPATH and HOPPER_EXE (this executable: the
+// figures that need a C++ measurement call it, e.g. `export structure`); returns its exit status (128 + signal),
 // or -1 when it could not be started.
 int spawn_and_wait(const std::vector<std::string>& argv, const std::string& pythonpath) {
   std::vector<std::string> env_strings{"PYTHONPATH=" + pythonpath};
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) env_strings.push_back("HOPPER_EXE=" + self.string());
   for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_strings.emplace_back(*e);
+    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0 && (ec || std::strncmp(*e, "HOPPER_EXE=", 11) != 0))
+      env_strings.emplace_back(*e);
   std::vector<char*> envp, args;
   for (auto& s : env_strings) envp.push_back(s.data());
   envp.push_back(nullptr);

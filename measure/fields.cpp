@@ -6,6 +6,7 @@
 #include "core/binary_io.hpp"
 #include "disk_area.hpp"
 #include "io/fields_io.hpp"
+#include "structure.hpp"
 
 namespace hopper {
 
@@ -27,6 +28,7 @@ Fields::Fields(const Scene& s, std::string out_dir)
       cell_(s.measure.field_cell_m),
       force_unit_(s.small_mass() * s.gravity.effective()),
       force_scalar_(s.measure.force_scalar),
+      structure_(s.measure.structure),
       nx_(std::max(1, int(std::ceil(s.hopper.width_m / s.measure.field_cell_m - 1e-9)))),
       ny_(std::max(1, int(std::ceil(s.hopper.height_m / s.measure.field_cell_m - 1e-9)))),
       blocks_(int(s.run.block_count)),
@@ -35,7 +37,9 @@ Fields::Fields(const Scene& s, std::string out_dir)
       a_(std::size_t(blocks_) * cells(), 0.0),
       avy_(std::size_t(blocks_) * cells(), 0.0),
       avx_(cells(), 0.0),
-      af_(cells(), 0.0) {}
+      af_(cells(), 0.0),
+      psi6_sum_(structure_ ? cells() : 0, 0.0),
+      psi6_n_(structure_ ? cells() : 0, 0.0) {}
 
 double Fields::cell_area(int ix, int iy) const {
   const double w = std::min(cell_, width_ - ix * cell_), h = std::min(cell_, height_ - iy * cell_);
@@ -64,6 +68,15 @@ void Fields::observe(const Sample& s, Actions&) {
         const std::size_t c = std::size_t(iy) * std::size_t(nx_) + std::size_t(ix);
         a[c] += area, avy[c] += area * g.vy[i], avx_[c] += area * g.vx[i], af_[c] += area * f;
       }
+  }
+  if (!structure_) return;
+  const GrainStructure st = grain_structure(g);  // the rules of measure/structure.hpp
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (!g.active[i]) continue;
+    const int ix = int(std::floor(g.x[i] / cell_)), iy = int(std::floor(g.y[i] / cell_));
+    if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) continue;  // a centre outside the hopper
+    const std::size_t c = std::size_t(iy) * std::size_t(nx_) + std::size_t(ix);
+    psi6_sum_[c] += std::abs(st.psi6[i]), psi6_n_[c] += 1;
   }
 }
 
@@ -97,6 +110,11 @@ FieldArrays Fields::arrays() const {
     };
     o.packing_stderr[c] = stderr_of(pb), o.vy_stderr_m_s[c] = stderr_of(vb);
   }
+  if (structure_) {
+    o.psi6_local.assign(n, NAN);
+    for (std::size_t c = 0; c < n; ++c)
+      if (psi6_n_[c] > 0) o.psi6_local[c] = psi6_sum_[c] / psi6_n_[c];
+  }
   return o;
 }
 
@@ -104,12 +122,18 @@ void Fields::save(std::ostream& o) const {
   bin::put(o, samples_);
   bin::put_vec(o, block_samples_);
   for (const auto* v : {&a_, &avy_, &avx_, &af_}) bin::put_vec(o, *v);
+  if (structure_) bin::put_vec(o, psi6_sum_), bin::put_vec(o, psi6_n_);  // absent otherwise: old bytes
 }
 
 void Fields::load(std::istream& in) {
   bin::get(in, samples_);
   bin::get_vec(in, block_samples_);
   for (auto* v : {&a_, &avy_, &avx_, &af_}) bin::get_vec(in, *v);
+  if (structure_) {
+    bin::get_vec(in, psi6_sum_), bin::get_vec(in, psi6_n_);
+    if (psi6_sum_.size() != cells() || psi6_n_.size() != cells())
+      throw std::runtime_error("fields: the checkpoint's psi6 grid differs from the scene's");
+  }
   if (block_samples_.size() != std::size_t(blocks_) || avx_.size() != cells() || a_.size() != blocks_ * cells())
     throw std::runtime_error("fields: the checkpoint's grid or block count differs from the scene's");
 }
@@ -117,9 +141,10 @@ void Fields::load(std::istream& in) {
 void Fields::write(Measurement& m) const {
   if (samples_ == 0) return;
   const FieldArrays f = arrays();
-  if (!out_dir_.empty())
-    write_fields_file(out_dir_ + "/" + kFile,
-                      {&f.packing, &f.vx_m_s, &f.vy_m_s, &f.force_mS_gstar, &f.packing_stderr, &f.vy_stderr_m_s});
+  std::vector<const std::vector<double>*> arrays{&f.packing,        &f.vx_m_s,         &f.vy_m_s,
+                                                 &f.force_mS_gstar, &f.packing_stderr, &f.vy_stderr_m_s};
+  if (structure_) arrays.push_back(&f.psi6_local);
+  if (!out_dir_.empty()) write_fields_file(out_dir_ + "/" + kFile, arrays);
   m.extra["file"] = out_dir_.empty() ? "" : kFile;
   m.extra["nx"] = nx_;
   m.extra["ny"] = ny_;
@@ -128,6 +153,13 @@ void Fields::write(Measurement& m) const {
   m.extra["cell_mm"] = cell_ * 1e3;
   m.extra["arrays"] = {"packing_fraction", "vx_m_s", "vy_m_s", "force_mS_gstar", "packing_fraction_stderr",
                        "vy_m_s_stderr"};
+  if (structure_) {
+    m.extra["arrays"].push_back("psi6_local");
+    m.extra["psi6_definition"] =
+        "per cell, the mean |psi_6,i| (measure/structure.hpp: neighbours within 1.2 (r_i + r_j)) of the active "
+        "grains whose centres lie in the cell, over all measured samples: sum |psi_6,i| / number of (sample, grain) "
+        "pairs; NaN where no centre ever was";
+  }
   m.extra["samples"] = samples_;
   m.extra["force_scalar"] = force_scalar_name(force_scalar_);
   m.extra["force_definition"] =

@@ -19,6 +19,10 @@
 // blocks left empty by a shortened run are left out). The arrays go to RUN_DIR/fields.bin
 // (raw little-endian float64, one array after another, index iy * nx + ix, iy = 0 at y = 0);
 // results.json holds only their description.
+// With measure.structure = true one more array, psi6_local (physics.md §6.10): per cell, the
+// mean |psi_6,i| (measure/structure.hpp) of the active grains whose centres lie in the cell,
+// over all measured samples and grains, sum_{t,i in c} |psi_6,i| / #{(t,i) in c} (NaN where no
+// centre ever was); without it the arrays, fields.bin and the checkpoint part are as before.
 #pragma once
 #include <string>
 #include <vector>
@@ -33,6 +37,7 @@ struct FieldArrays {
   double cell_m = 0;
   std::size_t samples = 0;
   std::vector<double> packing, vx_m_s, vy_m_s, force_mS_gstar, packing_stderr, vy_stderr_m_s;
+  std::vector<double> psi6_local;  // empty unless measure.structure
 };
 
 // F_i of one grain of a snapshot, in N (divide by m_S g* for the map's unit).
@@ -60,6 +65,7 @@ class Fields final : public Observer {
   std::string out_dir_;
   double width_, height_, cell_, force_unit_;
   ForceScalar force_scalar_;
+  bool structure_;  // measure.structure: the psi6_local array
   int nx_, ny_, blocks_;
   std::int64_t planned_;  // measured samples the scene plans (for the block of a sample)
   std::uint64_t samples_ = 0;
@@ -68,6 +74,8 @@ class Fields final : public Observer {
   // sum a v_x, sum a F.
   std::vector<double> a_, avy_;
   std::vector<double> avx_, af_;
+  // With structure_: per cell, sum over samples and centres in it of |psi_6,i|, and their count.
+  std::vector<double> psi6_sum_, psi6_n_;
 };
 
 }  // namespace hopper

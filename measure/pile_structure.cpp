@@ -16,6 +16,11 @@ double pick(const StructureSummary& s, int k) {
 }
 }  // namespace
 
+Rect structure_bulk_region(const Scene& s, const Snapshot& snap) {
+  return bulk_region(snap, s.hopper.width_m, s.hopper.baffle_height_m,
+                     std::min(5 * s.max_diameter(), 0.25 * s.hopper.width_m));
+}
+
 PileStructure::PileStructure(const Scene& s)
     : width_(s.hopper.width_m),
       floor_(s.hopper.baffle_height_m),

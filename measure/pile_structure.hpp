@@ -11,6 +11,10 @@
 
 namespace hopper {
 
+// The settled pile's bulk region the observer measures (bulk_region of measure/packing.hpp,
+// with bulk_packing's margin min(5 d_max, W / 4)); `hopper export structure` uses it too.
+Rect structure_bulk_region(const Scene& s, const Snapshot& snap);
+
 class PileStructure final : public Observer {
  public:
   explicit PileStructure(const Scene& s);

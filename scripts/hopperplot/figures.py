@@ -1,5 +1,7 @@
 """The figures of one run (paper Figs. 2, 5, 7, 8, a snapshot, the flow series; a clog
-run's avalanche size distribution P(s) and survival function P(S >= s)).
+run's avalanche size distribution P(s) and survival function P(S >= s); the settled pile
+coloured by |psi_6| and the psi_6 map in flow, physics.md §6.10), and of a fill folder
+(FILL_FIGURES: the pile coloured by |psi_6|).
 
 Each figure is a `prepare_*` function, which reads what the figure needs from a results
 file and raises `Skip` (with the reason, one line) when the results cannot support it or
@@ -100,11 +102,11 @@ def _window_rows(f: readers.Fields, window) -> slice:
     return slice(0, int(inside[-1]) + 1 if len(inside) else f.ny)
 
 
-def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label):
+def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label, bad_color=style.NAN_COLOR):
     import matplotlib
 
     cmap = matplotlib.colormaps[cmap_name].copy()
-    cmap.set_bad(style.NAN_COLOR)
+    cmap.set_bad(bad_color)
     im = ax.imshow(np.ma.masked_invalid(values), origin="lower", extent=f.extent_mm, cmap=cmap, norm=norm,
                    interpolation="nearest", zorder=1)
     style.draw_hopper(ax, rf.hopper)
@@ -240,6 +242,102 @@ def draw_velocity_map(d: dict, opt: Options):
                   [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))], 1.5)
     _label_contours(ax, cs, lambda s: f"{s:g} m/s")
     ax.set_title(f"{_run_title(rf)}\nspeed, streamlines; contours {', '.join(f'{s:g}' for s in levels)} m/s",
+                 fontsize=style.FONT_SIZE)
+    return fig
+
+
+# --- psi_6 (physics.md §6.10): the settled pile per grain, and the map in flow ----------
+PILE_WIDTH_IN = 6.0
+
+
+def _scene_name(rf: readers.ResultsFile) -> str:
+    from pathlib import Path
+
+    src = str(rf.results.get("scene", {}).get("source") or rf.path)
+    return Path(src).name
+
+
+def prepare_pile_psi6(rf, opt: Options, cache: dict) -> dict:
+    ps, why = readers.pile_structure(rf)
+    if ps is None:
+        raise Skip(why)
+    if not len(ps.x_m):
+        raise Skip(f"{rf.dir}: the pile has no grains")
+    m = rf.measurement("structure") or {}
+    v = m.get("values", {}) or {}
+    # The observer's pile values when the run measured them (measure.structure), else the
+    # export's: the same rule over the same region of the same pile.
+    nums, origin = {}, "results" if v.get("pile_psi6_local") is not None else "export"
+    for k in ("pile_psi6_global", "pile_psi6_local", "pile_crystalline_fraction"):
+        nums[k] = float(v[k]) if origin == "results" else ps.number(k)
+    packing = ((rf.measurement("bulk_packing") or {}).get("values", {}) or {}).get("packing_fraction")
+    g = rf.scene.get("grains", {})
+    return {"rf": rf, "ps": ps, "nums": nums, "origin": origin,
+            "packing": float(packing) if packing is not None else None,
+            "x_b": g.get("big_mass_fraction", float("nan")),
+            "x_b_real": (rf.results.get("fill") or {}).get("mass_fraction_big"),
+            "fill": ps.meta.get("fill_protocol", ""), "scene_name": _scene_name(rf)}
+
+
+def draw_pile_psi6(d: dict, opt: Options):
+    import textwrap
+
+    from matplotlib.colors import Normalize
+    from matplotlib.patches import Rectangle
+
+    rf, ps, h = d["rf"], d["ps"], d["rf"].hopper
+    top_m = min(h.height_m, float(np.max(ps.y_m + ps.radius_m)) + 2 * h.small_diameter_m)
+    W = h.width_m
+    height_in = float(np.clip(PILE_WIDTH_IN * 0.78 * top_m / W + 1.9, 4.0, 11.0))
+    fig, axes = style.new_figure(width_in=PILE_WIDTH_IN, height_in=height_in)
+    ax = axes[0, 0]
+    coll = style.grain_disks(ax, ps.x_m, ps.y_m, ps.radius_m, cmap=style.ORDER_CMAP, norm=Normalize(0.0, 1.0),
+                             edgecolor="0.25", lw=0.2)
+    coll.set_array(ps.psi6_abs)
+    coll.set_gid("grains")
+    style.draw_hopper(ax, h)
+    x0, y0, x1, y1 = (c * MM for c in ps.bulk_region_m)
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="white", lw=1.2, ls="--", zorder=5,
+                           gid="bulk_region"))
+    ax.set_xlim(-1.5, W * MM + 1.5)
+    ax.set_ylim(-1.5, top_m * MM)
+    ax.set_aspect("equal")
+    ax.set_xlabel(style.LABELS["x"])
+    ax.set_ylabel(style.LABELS["y"])
+    cb = fig.colorbar(coll, ax=ax, shrink=0.9)
+    cb.set_label(style.LABELS["psi6"])
+    n = d["nums"]
+    real = f" (poured {d['x_b_real']:.3f})" if isinstance(d["x_b_real"], (int, float)) else ""
+    fill = d["fill"] or "defaults"
+    packing = f", packing {d['packing']:.3f}" if d["packing"] is not None else ""
+    lines = [f"{d['scene_name']}: settled pile, {len(ps.x_m)} grains ({style.engine_name(rf.engine)})",
+             f"$X_B$ = {d['x_b']:g}{real}; fill: {fill}",
+             f"bulk region (dashed): $\\psi_6$ global {n['pile_psi6_global']:.3f}, local {n['pile_psi6_local']:.3f}, "
+             f"crystalline {n['pile_crystalline_fraction']:.3f}{packing}"]
+    ax.set_title("\n".join(textwrap.fill(t, 70) for t in lines), fontsize=style.FONT_SIZE - 1)
+    return fig
+
+
+def prepare_psi6_map(rf, opt: Options, cache: dict) -> dict:
+    try:
+        f = _fields(rf, "psi6_local", cache)
+    except Skip as e:
+        raise Skip(f"{e} (the psi_6 map needs a run with measure.structure = true)") from None
+    bulk = estimate(rf.measurement("structure"), "bulk_psi6_local")
+    return {"rf": rf, "f": f, "window": map_window_mm(rf.hopper, f, opt.map_top_mm), "bulk": bulk}
+
+
+def draw_psi6_map(d: dict, opt: Options):
+    from matplotlib.colors import Normalize
+
+    rf, f, window = d["rf"], d["f"], d["window"]
+    fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
+    ax = axes[0, 0]
+    _draw_map(fig, ax, rf, f, f.arrays["psi6_local"], window, style.ORDER_CMAP, Normalize(0.0, 1.0), "neither",
+              style.LABELS["psi6"], bad_color="white")
+    b = d["bulk"]
+    sub = (f"observer bulk_psi6_local = {b[0]:.3f} $\\pm$ {b[1]:.3f}; " if b else "") + f"{f.samples} samples"
+    ax.set_title(f"{_run_title(rf)}\nmean |psi_6| of the grains centred in each cell\n{sub}",
                  fontsize=style.FONT_SIZE)
     return fig
 
@@ -533,4 +631,9 @@ RUN_FIGURES = {
     "flow_series": (prepare_flow_series, draw_flow_series),
     "avalanche_sizes": (prepare_avalanches, draw_avalanche_sizes),
     "avalanche_survival": (prepare_avalanches, draw_avalanche_survival),
+    "pile_psi6": (prepare_pile_psi6, draw_pile_psi6),
+    "fig_psi6_map": (prepare_psi6_map, draw_psi6_map),
 }
+
+# A fill folder (hopper fill --out DIR: fill.json, pile.bin): its pile only.
+FILL_FIGURES = {"pile_psi6": (prepare_pile_psi6, draw_pile_psi6)}

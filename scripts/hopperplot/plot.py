@@ -8,7 +8,9 @@ RESULTS: results.json files, run directories, or sweep folders (a table.json of 
 sweep`: its finished runs, paths resolved by readers.read_sweep_table). One run: its figures (figures.py:
 fig2_force_map, snapshot_species, fig5_packing_map, fig5_velocity_map,
 fig7_key_area_profiles, fig8_columns, flow_series; a clog run's avalanche_sizes and
-avalanche_survival) into the run directory (default).
+avalanche_survival; pile_psi6, the settled pile by |psi_6|, when the folder has its pile;
+fig_psi6_map with measure.structure = true) into the run directory (default). A fill
+folder (`hopper fill --out DIR`: fill.json and pile.bin): pile_psi6.
 Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
 sweep_key_area_vs_XB, sweep_Hc_vs_XB) into ./plots (default). Clogging study folders
 (`hopper clog-study` output, clogging_study.json): clog_figures.py (mean_size,
@@ -33,7 +35,7 @@ if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the 
     sys.exit(2)
 
 from . import clog_figures, readers, style  # noqa: E402
-from .figures import RUN_FIGURES, Options, Skip  # noqa: E402
+from .figures import FILL_FIGURES, RUN_FIGURES, Options, Skip  # noqa: E402
 from .readers import PlotInputError  # noqa: E402
 from .sweep_figures import SWEEP_FIGURES, to_point  # noqa: E402
 
@@ -78,11 +80,13 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, Options]:
     return a, opt
 
 
-def select(only: list[str], n_runs: int) -> dict:
-    table = RUN_FIGURES if n_runs == 1 else SWEEP_FIGURES
+def select(only: list[str], n_runs: int, fill: bool = False) -> dict:
+    table = (FILL_FIGURES if fill else RUN_FIGURES) if n_runs == 1 else SWEEP_FIGURES
     for name in only:
         if name in table:
             continue
+        if fill and name in RUN_FIGURES:
+            raise PlotInputError(f"--only {name}: a fill folder has a pile only ({', '.join(FILL_FIGURES)})")
         if name in RUN_FIGURES or name in SWEEP_FIGURES:
             need = "one run" if name in RUN_FIGURES else "several runs (a sweep)"
             raise PlotInputError(f"--only {name}: needs {need}, got {n_runs} results")
@@ -120,7 +124,9 @@ def main(argv: list[str] | None = None) -> int:
                                      "give only study folders, without --only")
             return clog_figures.draw(studies, a.out, opt.dpi)
         rfs = [readers.read_results(r) for r in expand(a.results)]
-        figures = select(a.only, len(rfs))
+        if len(rfs) > 1 and any(rf.is_fill for rf in rfs):
+            raise PlotInputError(f"{next(rf.path for rf in rfs if rf.is_fill)}: a fill folder is drawn on its own")
+        figures = select(a.only, len(rfs), len(rfs) == 1 and rfs[0].is_fill)
         dest = out_dir(a.out, rfs)
         cache: dict = {}
         if len(rfs) > 1:

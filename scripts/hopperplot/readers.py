@@ -1,12 +1,15 @@
 """Every file the figures read, and only here: each reader checks what it reads and
 raises PlotInputError naming the file and what is wrong (the tools exit 2 on it).
 
-- `read_results(path)`: a results.json (or the run directory holding one), checked by
+- `read_results(path)`: a results.json (or the run directory holding one; a fill folder's
+  fill.json when it has no results.json), checked by
   `read_results_json`; `read_avalanches(results)`: a clog run's avalanche sizes, survival
   function, <s> with its interval and the tail fit; `read_fields(results)`: its fields.bin grids (None with the reason
   when the results have none or the file is missing); `read_run(dir)`: a run directory
   with its snapshot list (for movies); `read_snapshot(csv)`: one snapshot as SI arrays;
-  `critical_height(rf)`: the columns' H_c, a crossing or a lower bound.
+  `critical_height(rf)`: the columns' H_c, a crossing or a lower bound;
+  `pile_structure(rf)`: the settled pile's per-grain psi_6 (the CSV that `hopper export
+  structure` writes with the C++ rules, measure/structure.hpp; read by `read_pile_structure`).
 - `read_sweep_table(path)`: a sweep's table.json, run paths resolved against the table's
   folder (falling back to the path as written); `read_beverloo(path)`: the sweep's C++
   Beverloo fits (study/sweep_table.cpp + measure/beverloo_fit.cpp); `read_clogging_study(path)`:
@@ -23,7 +26,10 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import re
+import subprocess
+import tempfile
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -314,6 +320,7 @@ class ResultsFile:
     engine: str
     hopper: Hopper
     scene: dict  # the resolved scene, parsed
+    pile_file_cache: tuple | None = None  # pile_structure()'s answer, measured once
 
     @property
     def dir(self) -> Path:
@@ -332,6 +339,11 @@ class ResultsFile:
 
     def snapshot_files(self) -> list[Path]:
         return sorted((self.dir / "snapshots").glob("snap_*.csv"))
+
+    @property
+    def is_fill(self) -> bool:
+        """A folder of `hopper fill` (fill.json, pile.bin): a pile, no flow."""
+        return self.path.name == "fill.json"
 
 
 @dataclass
@@ -374,9 +386,12 @@ def read_results(path: str | Path) -> ResultsFile:
     """A results.json, or a run directory holding one; raises PlotInputError naming the file."""
     p = Path(path)
     if p.is_dir():
-        p = p / "results.json"
+        if not (p / "results.json").is_file() and (p / "fill.json").is_file():
+            p = p / "fill.json"  # a fill folder (hopper fill --out DIR)
+        else:
+            p = p / "results.json"
         if not p.is_file():
-            raise PlotInputError(f"{p}: missing (not a directory written by `hopper run --out`)")
+            raise PlotInputError(f"{p}: missing (not a directory written by `hopper run --out` or `hopper fill --out`)")
     elif not p.exists():
         raise PlotInputError(f"{p}: no such file or directory")
     results = read_results_json(p)
@@ -451,6 +466,112 @@ def read_fields(results: "ResultsFile | str | Path") -> tuple[Fields | None, str
     return Fields(nx=nx, ny=ny, x0_mm=x0, y0_mm=y0, cell_mm=cell, samples=int(ex.get("samples", 0) or 0),
                   arrays={n: data[k] for k, n in enumerate(names)},
                   force_scalar=str(ex.get("force_scalar") or "sum_all_contacts")), ""
+
+
+@dataclass
+class PileStructure:
+    """A pile's per-grain structure (interop/structure_export.hpp): one entry per active grain,
+    SI units, and the "# key = value" lines (scene, fill_protocol, bulk_region_m, pile_* over
+    the bulk region by the observer's rule)."""
+
+    csv: Path
+    meta: dict
+    x_m: np.ndarray
+    y_m: np.ndarray
+    radius_m: np.ndarray
+    species: np.ndarray
+    psi6_abs: np.ndarray
+    neighbours: np.ndarray
+    crystalline: np.ndarray
+    in_bulk: np.ndarray
+
+    def number(self, key: str) -> float:
+        try:
+            return float(self.meta[key])
+        except (KeyError, ValueError):
+            raise PlotInputError(f"{self.csv}: no number \"# {key} = ...\" line") from None
+
+    @property
+    def bulk_region_m(self) -> tuple[float, float, float, float]:
+        try:
+            x0, y0, x1, y1 = (float(v) for v in self.meta["bulk_region_m"].split(","))
+        except (KeyError, ValueError):
+            raise PlotInputError(f"{self.csv}: no \"# bulk_region_m = x0,y0,x1,y1\" line") from None
+        return x0, y0, x1, y1
+
+
+PILE_STRUCTURE_COLUMNS = ("id", "x_m", "y_m", "radius_m", "species", "psi6_abs", "psi6_arg_rad", "neighbours",
+                          "contacts", "rattler", "crystalline", "in_bulk")
+
+
+def read_pile_structure(path: str | Path) -> PileStructure:
+    """The CSV of `hopper export structure`; PlotInputError naming it when malformed."""
+    path = Path(path)
+    meta, rows = {}, []
+    try:
+        with open(path) as f:
+            lines = f.read().splitlines()
+    except OSError as e:
+        raise PlotInputError(f"{path}: unreadable ({e.strerror})") from None
+    body = []
+    for line in lines:
+        if line.startswith("# "):
+            k, eq, v = line[2:].partition(" = ")
+            if eq:
+                meta[k.strip()] = v.strip()
+        elif line.strip():
+            body.append(line)
+    if not body or tuple(body[0].split(",")) != PILE_STRUCTURE_COLUMNS:
+        raise PlotInputError(f"{path}: not a pile structure CSV (header {','.join(PILE_STRUCTURE_COLUMNS)})")
+    try:
+        rows = np.array([[float(v) for v in line.split(",")] for line in body[1:]], float).reshape(-1, len(PILE_STRUCTURE_COLUMNS))
+    except ValueError as e:
+        raise PlotInputError(f"{path}: a row is not {len(PILE_STRUCTURE_COLUMNS)} numbers ({e})") from None
+    c = {n: rows[:, k] for k, n in enumerate(PILE_STRUCTURE_COLUMNS)}
+    if len(rows) and (c["psi6_abs"].min() < 0 or c["psi6_abs"].max() > 1 + 1e-9):
+        raise PlotInputError(f"{path}: psi6_abs outside [0, 1]")
+    return PileStructure(csv=path, meta=meta, x_m=c["x_m"], y_m=c["y_m"], radius_m=c["radius_m"],
+                         species=c["species"].astype(int), psi6_abs=c["psi6_abs"],
+                         neighbours=c["neighbours"].astype(int), crystalline=c["crystalline"] > 0,
+                         in_bulk=c["in_bulk"] > 0)
+
+
+def pile_file(rf: ResultsFile) -> Path | None:
+    """The settled pile of a fill or run folder: its pile.bin, else the pile it started from."""
+    if (rf.dir / "pile.bin").is_file():
+        return rf.dir / "pile.bin"
+    src = (rf.results.get("fill") or {}).get("pile_from") or ""
+    return Path(src) if src and Path(src).is_file() else None
+
+
+def pile_structure(rf: ResultsFile) -> tuple[PileStructure | None, str]:
+    """The pile's per-grain psi_6, measured by the C++ rules: `$HOPPER_EXE export structure
+    DIR` (HOPPER_EXE: set by `hopper plot`) into a scratch folder, then read. (None, why)
+    when the folder has no pile or no hopper executable is known; PlotInputError when the
+    export fails (its message)."""
+    if rf.pile_file_cache is not None:
+        return rf.pile_file_cache
+    if rf.hopper.kind != "hopper":
+        return None, f"{rf.path}: a free scene has no pile"
+    pile = pile_file(rf)
+    if pile is None:
+        src = (rf.results.get("fill") or {}).get("pile_from") or ""
+        return None, (f"{rf.dir}: no pile.bin" + (f", and the pile it started from ({src}) is not there" if src else ""))
+    exe = os.environ.get("HOPPER_EXE", "")
+    if not exe or not os.access(exe, os.X_OK):
+        return None, "psi_6 is measured by the hopper executable: run `hopper plot` (or set HOPPER_EXE)"
+    with tempfile.TemporaryDirectory(prefix="hopper_psi6_") as tmp:
+        cmd = [exe, "export", "structure", str(rf.dir), "--out", tmp, "--quiet"]
+        if pile != rf.dir / "pile.bin":
+            cmd += ["--pile", str(pile)]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            last = (p.stderr.strip().splitlines() or ["(no message)"])[-1]
+            raise PlotInputError(f"{rf.dir}: `hopper export structure` failed (exit {p.returncode}): {last}")
+        out = read_pile_structure(Path(tmp) / "pile_structure.csv")
+    out.csv = pile  # the scratch CSV is gone: messages name the pile
+    rf.pile_file_cache = (out, "")
+    return out, ""
 
 
 def read_run(path: str | Path) -> Run:

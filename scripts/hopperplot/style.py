@@ -8,7 +8,7 @@ grain, a wall, a unit, a colour or an engine's name means the same thing everywh
 - Colours: `PALETTE`, the one qualitative palette (Okabe-Ito, safe for colour-blind
   readers), and the named uses of it: `SPECIES_COLORS` (small blue, big orange),
   `SIDE_COLORS` (A and B of a comparison), `HIGHLIGHT_COLOR` (arches, the Pareto front);
-  colour maps `SPEED_CMAP`, `FORCE_CMAP`, `PACKING_CMAP`, `DIFF_CMAP`.
+  colour maps `SPEED_CMAP`, `FORCE_CMAP`, `PACKING_CMAP`, `DIFF_CMAP`, `ORDER_CMAP`.
 - `ENGINES`: the one engine-name table (`engine_name()` short, `engine_title()` long) and
   `ENGINE_MARKERS`.
 - `LABELS`: axis labels with their units, one spelling for each quantity.
@@ -64,6 +64,7 @@ SPEED_CMAP = "viridis"
 FORCE_CMAP = "magma_r"
 PACKING_CMAP = "cividis"  # perceptually even: loose (dark) to dense (bright)
 DIFF_CMAP = "RdBu_r"  # differences: white at zero
+ORDER_CMAP = "plasma"  # |psi_6|, 0 (disordered, dark) to 1 (hexagonal, bright); sequential
 STREAM_COLOR = "white"
 NAN_COLOR = "#d9d9d9"  # grid cells no grain visited
 WALL_COLOR = "black"
@@ -84,6 +85,7 @@ LABELS = {
     "force": "contact force $f_\\Sigma\\,/\\,(m_S\\,g^*)$",
     "flow_rate": "outlet flow rate ($m_S$/s)",
     "packing": "packing fraction $\\phi$",
+    "psi6": "|psi_6| (bond-orientational order)",
     "theta": "$\\theta$ (rad)",
     "theta_deg": "$\\theta$ (deg)",
     "vn": "normal velocity $v_n$ (m/s)",

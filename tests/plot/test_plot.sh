@@ -23,11 +23,15 @@ has_size() {  # has_size FILE "W H"
 }
 fake() { $py tests/plot/make_fake_results.py "$@"; }
 single=(fig2_force_map snapshot_species fig5_packing_map fig5_velocity_map fig7_key_area_profiles fig8_columns flow_series
-        avalanche_sizes avalanche_survival)
+        avalanche_sizes avalanche_survival pile_psi6 fig_psi6_map)
 
 # --- one hand-made run: every figure but the snapshot (it has none), at fixed sizes ------
 fake "$tmp/fake"
 expect 0 "skipped snapshot_species.png: .* has no snapshots" -- "$hopper" plot "$tmp/fake"
+# No pile.bin and no psi6_local array (measure.structure off): both psi_6 figures skipped, saying why.
+echo "$out" | grep -q "^skipped pile_psi6.png: .*fake: no pile.bin" && ok || bad "pile_psi6 without a pile: $out"
+echo "$out" | grep -q "^skipped fig_psi6_map.png: .*no \"psi6_local\" array .*measure.structure = true" && ok ||
+  bad "fig_psi6_map without the field: $out"
 f="$tmp/fake"
 has_size "$f/fig2_force_map.png" "810 840"      # 5.4 x 5.6 in at 150 dpi
 has_size "$f/fig5_packing_map.png" "810 840"
@@ -95,6 +99,91 @@ done
 expect 2 "only avalanche_sizes: cannot draw it: .*not a clog run" -- "$hopper" plot "$tmp/real" --only avalanche_sizes \
   --out "$tmp/real_av"
 [ ! -e "$tmp/real_av" ] && ok || bad "a refused --only avalanche_sizes wrote $tmp/real_av"
+
+# --- psi_6 (physics.md §6.10): the small hopper with measure.structure, a fill folder ------
+# The run draws its pile by |psi_6| (from pile.bin, through `hopper export structure`) and the
+# psi6_local map; the numbers drawn are the results' (the observer's pile and bulk values).
+expect 0 "" -- "$hopper" run tests/scenes/small_hopper.toml --set measure.structure=true --set run.duration_s=0.1 \
+  --out "$tmp/psi" --quiet
+expect 0 "wrote $tmp/psi/fig_psi6_map.png (810 x 840 px)" -- "$hopper" plot "$tmp/psi"
+[ -f "$tmp/psi/pile_psi6.png" ] && ok || bad "pile_psi6.png not drawn for a run with its pile.bin"
+psi_check() {  # psi_check DIR: prints the fill protocol drawn, then "ok" or what differs
+  HOPPER_EXE="$hopper" PYTHONPATH=scripts $py - "$1" <<'PY'
+import json, sys
+import numpy as np
+import matplotlib
+matplotlib.use("Agg")
+from hopperplot import figures, readers
+rf = readers.read_results(sys.argv[1])
+r = json.load(open(rf.path))
+bad = []
+d = figures.prepare_pile_psi6(rf, figures.Options(), {})
+ax = figures.draw_pile_psi6(d, figures.Options()).axes[0]
+title = ax.get_title().replace("\n", " ")
+s = r["measurements"].get("structure")
+# The drawn pile values are the observer's (results) when it ran, else the export's header.
+want = s["values"]["pile_psi6_local"] if s else d["ps"].number("pile_psi6_local")
+if f"local {want:.3f}" not in title:
+    bad.append(f"pile_psi6: local {want:.3f} not in the title: {title}")
+pk = r["measurements"]["bulk_packing"]["values"]["packing_fraction"]
+if f"packing {pk:.3f}" not in title:
+    bad.append(f"pile_psi6: packing {pk:.3f} not in the title")
+grains = [c for c in ax.collections if c.get_gid() == "grains"][0]
+if len(grains.get_array()) != r["grains"] or not np.array_equal(np.asarray(grains.get_array()), d["ps"].psi6_abs):
+    bad.append(f"pile_psi6: {len(grains.get_array())} disks coloured, {r['grains']} grains")
+print("fill:" + (d["fill"] or "-"))
+if s:
+    e = s["estimates"]["bulk_psi6_local"]
+    d2 = figures.prepare_psi6_map(rf, figures.Options(), {})
+    t2 = figures.draw_psi6_map(d2, figures.Options()).axes[0].get_title()
+    if f"bulk_psi6_local = {e['mean']:.3f}" not in t2:
+        bad.append(f"fig_psi6_map: {e['mean']:.3f} not in the title: {t2}")
+    psi = d2["f"].arrays["psi6_local"]
+    if np.nanmin(psi) < 0 or np.nanmax(psi) > 1 + 1e-12:
+        bad.append("fig_psi6_map: values outside [0, 1]")
+print("ok" if not bad else "; ".join(bad))
+PY
+}
+got=$(psi_check "$tmp/psi")
+[ "$(echo "$got" | tail -1)" = ok ] && ok || bad "psi_6 figures of a run: $got"
+# Without HOPPER_EXE (python -m directly): the pile figure is skipped saying how to get it.
+expect 0 "skipped pile_psi6.png: psi_6 is measured by the hopper executable" -- \
+  env -u HOPPER_EXE PYTHONPATH=scripts $py -m hopperplot.plot "$tmp/psi" --out "$tmp/psi_noexe"
+# A fields.bin written before the psi6 array (six arrays) still reads: the maps drawn, the
+# psi_6 map skipped saying why.
+mkdir -p "$tmp/psi_old" && $py - "$tmp/psi" "$tmp/psi_old" <<'PY'
+import json, sys
+from pathlib import Path
+a, b = Path(sys.argv[1]), Path(sys.argv[2])
+r = json.loads((a / "results.json").read_text())
+ex = r["measurements"]["fields"]["extra"]
+n = ex["nx"] * ex["ny"] * 8
+assert ex["arrays"][-1] == "psi6_local", ex["arrays"]
+ex["arrays"] = ex["arrays"][:-1]
+ex.pop("psi6_definition")
+(b / "results.json").write_text(json.dumps(r))
+(b / "fields.bin").write_bytes((a / "fields.bin").read_bytes()[:-n])
+PY
+expect 0 "skipped fig_psi6_map.png: .*no \"psi6_local\" array" -- "$hopper" plot "$tmp/psi_old"
+[ -f "$tmp/psi_old/fig5_packing_map.png" ] && [ ! -e "$tmp/psi_old/fig_psi6_map.png" ] && ok ||
+  bad "fields.bin without psi6_local: $(ls "$tmp/psi_old")"
+# A fill folder (fill.json + pile.bin), frictionless monodisperse: the pile figure only, its
+# fill protocol named; figures of a flow refused.
+expect 0 "" -- "$hopper" fill tests/scenes/small_hopper.toml --set fill.friction=0 --set grains.big_mass_fraction=0 \
+  --out "$tmp/fill0" --quiet
+expect 0 "wrote $tmp/fill0/pile_psi6.png" -- "$hopper" plot "$tmp/fill0"
+[ "$(ls "$tmp/fill0" | grep png)" = "pile_psi6.png" ] && ok || bad "a fill folder drew: $(ls "$tmp/fill0")"
+got=$(psi_check "$tmp/fill0")
+[ "$(echo "$got" | tail -1)" = ok ] && echo "$got" | grep -q "^fill:.*fill.friction=0" && ok || bad "fill folder psi_6: $got"
+expect 2 "--only fig2_force_map: a fill folder has a pile only" -- "$hopper" plot "$tmp/fill0" --only fig2_force_map \
+  --out "$tmp/err/fill"
+# The export itself: one row per grain after the header, the pile values in its comments.
+expect 0 "wrote $tmp/exp/pile_structure.csv" -- "$hopper" export structure "$tmp/fill0" --out "$tmp/exp"
+rows=$(grep -vc '^#' "$tmp/exp/pile_structure.csv")
+grains=$($py -c "import json; print(json.load(open('$tmp/fill0/fill.json'))['grains'])")
+[ "$rows" = "$((grains + 1))" ] && ok || bad "pile_structure.csv: $rows lines for $grains grains"
+mkdir -p "$tmp/nopile"
+expect 2 "neither fill.json nor results.json" -- "$hopper" export structure "$tmp/nopile" --out "$tmp/err/exp"
 
 # --- a clog run (the clog_short golden): P(s) and P(S >= s), the numbers of its results ------
 mkdir -p "$tmp/clogrun" && cp data/golden/clog_short/results.json data/golden/clog_short/fields.bin "$tmp/clogrun/"

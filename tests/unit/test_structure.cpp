@@ -1,11 +1,18 @@
 // Pile structure (measure/structure.hpp): psi_6 and Z on lattices with known answers, a
-// Poisson set, rattlers, and the cell search against a brute-force O(N^2) oracle.
+// Poisson set, rattlers, and the cell search against a brute-force O(N^2) oracle; the CSV of
+// `hopper export structure` (interop/structure_export.hpp) on the same lattices.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "core/rng.hpp"
+#include "interop/structure_export.hpp"
 #include "measure/structure.hpp"
+#include "tests/temp_dir.hpp"
 
 using namespace hopper;
 
@@ -126,4 +133,92 @@ TEST(Structure, CellSearchMatchesBruteForceOnABidisperseSet) {
       ASSERT_LT(std::abs(g.psi6[i] - psi / double(n)), 1e-12) << i;
     }
   }
+}
+
+namespace {
+// The CSV's rows as columns by name, and its "# key = value" lines.
+struct Csv {
+  std::map<std::string, std::vector<double>> col;
+  std::map<std::string, std::string> meta;
+};
+Csv read_csv(const std::string& path) {
+  Csv c;
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> names;
+  while (std::getline(in, line)) {
+    if (line.rfind("# ", 0) == 0) {
+      if (const auto eq = line.find(" = "); eq != std::string::npos)
+        c.meta[line.substr(2, eq - 2)] = line.substr(eq + 3);
+      continue;
+    }
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<std::string> cells;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (names.empty()) {
+      names = cells;
+      continue;
+    }
+    EXPECT_EQ(cells.size(), names.size()) << line;
+    for (std::size_t k = 0; k < names.size() && k < cells.size(); ++k) c.col[names[k]].push_back(std::stod(cells[k]));
+  }
+  return c;
+}
+Csv csv_of(const Snapshot& s, const test::TempDir& t) {
+  const std::string path = (t.path / "pile_structure.csv").string();
+  write_structure_csv(path, s, grain_structure(s), kInner, {{"scene", "test"}});
+  return read_csv(path);
+}
+}  // namespace
+
+TEST(StructureCsv, HexagonalPatchIsOneInsideAndItsSummaryIsTheObserversRule) {
+  test::TempDir t;
+  Snapshot s = grains(hexagonal(20, 20), 0.5);
+  s.active[0] = 0;  // an inactive grain has no row
+  const Csv c = csv_of(s, t);
+  ASSERT_EQ(c.col.at("id").size(), s.size() - 1);
+  std::size_t inner = 0;
+  for (std::size_t k = 0; k < c.col.at("id").size(); ++k) {
+    const double x = c.col.at("x_m")[k], y = c.col.at("y_m")[k];
+    EXPECT_DOUBLE_EQ(c.col.at("radius_m")[k], 0.5);
+    const bool in = x >= kInner.x0 && x < kInner.x1 && y >= kInner.y0 && y < kInner.y1;
+    EXPECT_EQ(c.col.at("in_bulk")[k], in ? 1 : 0);
+    if (!in) continue;
+    ++inner;
+    EXPECT_NEAR(c.col.at("psi6_abs")[k], 1.0, 1e-8);
+    EXPECT_EQ(c.col.at("neighbours")[k], 6);
+    EXPECT_EQ(c.col.at("crystalline")[k], 1);
+  }
+  EXPECT_GT(inner, 80u);
+  // The corner grain (19, 0): its 3 bonds lie on the lattice too (|psi_6| = 1), but 3
+  // neighbours are too few for a crystalline grain.
+  const auto& ids = c.col.at("id");
+  const std::size_t corner = std::size_t(std::find(ids.begin(), ids.end(), 19.0) - ids.begin());
+  EXPECT_NEAR(c.col.at("psi6_abs")[corner], 1.0, 1e-8);
+  EXPECT_EQ(c.col.at("neighbours")[corner], 3);
+  EXPECT_EQ(c.col.at("crystalline")[corner], 0);
+  const StructureSummary m = summarize_structure(s, grain_structure(s), kInner);
+  EXPECT_EQ(std::stod(c.meta.at("pile_psi6_local")), m.psi6_local);
+  EXPECT_EQ(std::stod(c.meta.at("pile_psi6_global")), m.psi6_global);
+  EXPECT_EQ(std::stod(c.meta.at("pile_crystalline_fraction")), m.crystalline_fraction);
+  EXPECT_EQ(std::stoul(c.meta.at("pile_grains")), inner);
+}
+
+TEST(StructureCsv, SquarePatchIsZeroInside) {
+  test::TempDir t;
+  std::vector<std::pair<double, double>> p;
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) p.emplace_back(i, j);
+  const Csv c = csv_of(grains(p, 0.5), t);
+  std::size_t inner = 0;
+  for (std::size_t k = 0; k < c.col.at("id").size(); ++k) {
+    if (!c.col.at("in_bulk")[k]) continue;
+    ++inner;
+    EXPECT_NEAR(c.col.at("psi6_abs")[k], 0.0, 1e-8);
+    EXPECT_EQ(c.col.at("neighbours")[k], 4);
+    EXPECT_EQ(c.col.at("crystalline")[k], 0);
+  }
+  EXPECT_GT(inner, 80u);
+  EXPECT_NEAR(std::stod(c.meta.at("pile_psi6_local")), 0.0, 1e-12);
 }
