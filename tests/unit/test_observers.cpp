@@ -490,3 +490,38 @@ TEST(BulkPacking, SubBoxSpreadOfAUniformLattice) {
   EXPECT_LT(m.values.at("packing_fraction_err"), 0.01);
   EXPECT_TRUE(std::isfinite(m.values.at("packing_fraction_err")));
 }
+
+// With measure.structure the fields carry psi6_local (physics.md §6.10): in [0, 1] where a
+// centre was, NaN elsewhere, and its sums survive a checkpoint bit for bit.
+TEST(Fields, Psi6ArrayWithStructureAndItsCheckpoint) {
+  Scene s = paper_scene();
+  s.run.duration_s = 0.12, s.run.block_count = 3;
+  s.measure.structure = true;
+  const auto snaps = flowing_snapshots(s, 12);
+  Fields all(s, ""), first(s, ""), second(s, "");
+  for (const auto& sn : snaps) feed(all, sn);
+  for (int t = 0; t < 5; ++t) feed(first, snaps[std::size_t(t)]);
+  std::stringstream ck;
+  first.save(ck);
+  second.load(ck);
+  for (std::size_t t = 5; t < snaps.size(); ++t) feed(second, snaps[t]);
+  const FieldArrays a = all.arrays(), b = second.arrays();
+  ASSERT_EQ(a.psi6_local.size(), a.packing.size());
+  std::size_t filled = 0;
+  for (std::size_t c = 0; c < a.psi6_local.size(); ++c) {
+    EXPECT_EQ(std::isnan(a.psi6_local[c]), std::isnan(b.psi6_local[c])) << c;
+    if (std::isnan(a.psi6_local[c])) continue;
+    ++filled;
+    EXPECT_EQ(a.psi6_local[c], b.psi6_local[c]) << c;
+    EXPECT_GE(a.psi6_local[c], 0.0);
+    EXPECT_LE(a.psi6_local[c], 1.0 + 1e-12);
+  }
+  EXPECT_GT(filled, 0u);
+  s.measure.structure = false;  // without it: no array, and the checkpoint part of before
+  Fields plain(s, "");
+  EXPECT_TRUE(plain.arrays().psi6_local.empty());
+  std::stringstream p_ck;
+  for (int t = 0; t < 5; ++t) feed(plain, snaps[std::size_t(t)]);
+  plain.save(p_ck);
+  EXPECT_LT(p_ck.str().size(), ck.str().size());
+}
