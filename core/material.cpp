@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace hopper {
 namespace {
@@ -74,23 +75,43 @@ double impact_speed(const Scene& s) {
   return std::max(std::sqrt(v0 * v0 + 2 * s.gravity.effective() * h), 0.01);
 }
 
+ContactTimes contact_times(const Scene& s) {
+  const double v = impact_speed(s);
+  const double rs = 0.5 * s.min_diameter(), rb = 0.5 * s.max_diameter();
+  const double ms = disk_mass(s, rs), mb = disk_mass(s, rb);
+  const double egg = grain_grain_material(s).e_star, egw = grain_wall_material(s).e_star;
+  ContactTimes c{};
+  c.small_small_s = hertz_contact_time(egg, 0.5 * rs, 0.5 * ms, v);
+  c.small_big_s = hertz_contact_time(egg, rs * rb / (rs + rb), ms * mb / (ms + mb), v);
+  c.big_big_s = hertz_contact_time(egg, 0.5 * rb, 0.5 * mb, v);
+  c.small_wall_s = hertz_contact_time(egw, rs, ms, v);  // a flat wall of infinite mass
+  c.big_wall_s = hertz_contact_time(egw, rb, mb, v);
+  const std::pair<double, const char*> all[] = {{c.small_small_s, "small-small"}, {c.small_big_s, "small-big"},
+                                                {c.big_big_s, "big-big"},         {c.small_wall_s, "small-wall"},
+                                                {c.big_wall_s, "big-wall"}};
+  const auto* best = &all[0];
+  for (const auto& e : all)
+    if (e.first < best->first) best = &e;
+  c.shortest_s = best->first, c.shortest = best->second;
+  return c;
+}
+
 StabilityReport stability(const Scene& s) {
   StabilityReport r{};
   r.rayleigh_time_s = rayleigh_time(s);
-  // The stiffest, lightest contact: two of the smallest grains (a wall contact has R* = R, m* = m:
-  // t_c scales as (m*^2 / R*)^{1/5}, which for the wall is 2^{1/5} longer; the pair bounds it).
-  const double r_small = 0.5 * s.min_diameter();
-  const PairMaterial gg = grain_grain_material(s);
-  const double m = disk_mass(s, r_small);
-  r.contact_time_s = hertz_contact_time(gg.e_star, 0.5 * r_small, 0.5 * m, impact_speed(s));
+  // The shortest contact of any type (contact_times: two smallest grains unless the walls
+  // are much stiffer than the grains, physics.md §4).
+  const ContactTimes ct = contact_times(s);
+  r.contact_time_s = ct.shortest_s;
   const double lim_r = s.time.max_dt_fraction_rayleigh * r.rayleigh_time_s;
   const double lim_c = r.contact_time_s / s.time.min_steps_per_contact;
   r.dt_limit_s = std::min(lim_r, lim_c);
   r.limiting = lim_r <= lim_c ? fmt::format("time.max_dt_fraction_rayleigh = {:g} of the Rayleigh time {:.4g} s",
                                             s.time.max_dt_fraction_rayleigh, r.rayleigh_time_s)
-                              : fmt::format("time.min_steps_per_contact = {:g} steps in a Hertz contact of {:.4g} s "
+                              : fmt::format("time.min_steps_per_contact = {:g} steps in a {} Hertz contact of {:.4g} s "
                                             "at impact speed {:.3g} m/s",
-                                            s.time.min_steps_per_contact, r.contact_time_s, impact_speed(s));
+                                            s.time.min_steps_per_contact, ct.shortest, r.contact_time_s,
+                                            impact_speed(s));
   r.dt_fraction_rayleigh = s.time.dt_s / r.rayleigh_time_s;
   r.ok = s.time.dt_s <= r.dt_limit_s * (1 + 1e-12);
   r.message = r.ok ? ""

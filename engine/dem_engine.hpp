@@ -53,6 +53,8 @@ class DemEngine final : public Simulator {
   const GrainState& grains() const { return g_; }
   GrainState& grains_mut() { return g_; }
   const PairList& pairs() const { return pairs_; }
+  const CellGrid& grid() const { return grid_; }
+  double skin() const { return skin_; }
   const DemStats& stats() const { return stats_; }
   void rebuild_lists(bool sort);
   void compute_forces();  // one force evaluation at the current state (advances the springs)

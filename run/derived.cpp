@@ -22,7 +22,7 @@ std::vector<Derived> derived_quantities(const Scene& s) {
   d.push_back({"G_star", gg.g_star, "Pa", "grain-grain effective shear modulus (Mindlin)"});
   d.push_back({"beta", beta_of_restitution(s.material.restitution), "", "damping parameter from e"});
   d.push_back({"rayleigh_time", st.rayleigh_time_s, "s", "Rayleigh time of the smallest grain"});
-  d.push_back({"contact_time", st.contact_time_s, "s", "Hertz contact time of two small grains at the impact speed"});
+  d.push_back({"contact_time", st.contact_time_s, "s", "shortest Hertz contact time (two small grains unless stiff walls) at the impact speed"});
   d.push_back({"impact_speed", impact_speed(s), "m/s", "impact-speed bound for the contact time"});
   d.push_back({"dt_limit", st.dt_limit_s, "s", "stability limit on time.dt_s"});
   d.push_back({"dt_fraction_rayleigh", st.dt_fraction_rayleigh, "", "time.dt_s / Rayleigh time"});
