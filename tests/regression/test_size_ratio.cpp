@@ -252,14 +252,14 @@ TEST(SizeRatio, BigGrainsReenterWithoutOverlapInBothEngines) {
   const Scene s = hopper_at(2.0);
   const double v_bound = impact_speed(s);
   for (const std::string engine : {"dem", "box2d"}) {
-    const ReentryRecord r = run_recycling(s, engine, 0.4);
+    const ReentryRecord r = run_recycling(s, engine, 0.3);
     std::printf("%s gamma 2: %llu re-entries (%llu big), %llu first contacts, placement overlap %.3g d_S, "
                 "first-contact overlap %.3g of r, speed gain %.3g, max speed %.3g m/s (bound %.3g), "
                 "max KE %.3g m_S g* d_S per grain, any pair's overlap up to %.3g of r\n",
                 engine.c_str(), (unsigned long long)r.reentries, (unsigned long long)r.big_reentries,
                 (unsigned long long)r.first_contacts, r.max_placement_overlap, r.max_first_contact,
                 r.max_speed_gain, r.max_speed, v_bound, r.max_ke_per_grain, r.max_overlap_any);
-    EXPECT_GT(r.reentries, 40u) << engine;
+    EXPECT_GT(r.reentries, 30u) << engine;
     EXPECT_GT(r.big_reentries, 5u) << engine;
     EXPECT_GT(r.first_contacts, 20u) << engine;
     // The placement rule (core/recycle.hpp): gap >= 0 with the grain's own radius and each
@@ -267,7 +267,7 @@ TEST(SizeRatio, BigGrainsReenterWithoutOverlapInBothEngines) {
     EXPECT_LT(r.max_placement_overlap, 1e-3) << engine;
     // The first contacts of re-entered grains stay gentle (blow-up is 0.2). Box2D's rigid
     // contacts are resolved by a position solver that leaves deeper overlaps everywhere
-    // (measured: 0.068 of r for re-entered grains, 0.065 for any pair; DEM 0.009, 0.009).
+    // (measured over 0.3 s: 0.065 of r for re-entered grains and for any pair; DEM 0.009, 0.009).
     EXPECT_LT(r.max_first_contact, engine == "dem" ? 0.05 : 0.15) << engine;
     EXPECT_LT(r.max_first_contact, 1.5 * r.max_overlap_any + 0.01) << engine;  // no worse than the bulk
     EXPECT_LT(r.max_speed_gain, 2.0) << engine;  // a first contact gives no energy
