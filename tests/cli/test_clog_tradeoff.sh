@@ -27,8 +27,9 @@ bad_flag "--youngs '1e9/..': not a number" --youngs 1e9/..
 bad_flag "--youngs: needs a value" --youngs
 bad_flag "--ratios: '0' is not a number > 0" --ratios 0
 bad_flag "--mixtures 2: X_B" --mixtures 2
-# A refused setting: dt/t_R is kept, but steps per Hertz contact go as E^(1/10), below 20 here.
-bad_flag "--youngs 1e3: tests/scenes/small_hopper.toml: time.dt_s: 0.001 s exceeds the stability limit" --youngs 1e9 1e3
+# A refused setting: every setting keeps the scene's fraction of its limit, so a scene past
+# its own limit is refused, naming the setting.
+bad_flag "time.dt_s: 0.0005 s exceeds the stability limit" --youngs 1e9 3e8 --set time.dt_s=5e-4
 bad_flag "--recompute: $tmp/bad holds no clogging trade study" --youngs 1e9 3e8 --recompute
 
 # --- a study: reference 1e9 and a softer 3e8 ------------------------------------------------
@@ -42,8 +43,9 @@ for s in dem_E1e9 dem_E3e8; do
   [ -s "$dir/$s/clogging_study.json" ] && [ -s "$dir/$s/dem_xb0_r2/results.json" ] && ok ||
     bad "$dir/$s is not a clog-study folder: $(ls "$dir/$s" 2>&1)"
 done
-# The softer setting's overrides, as its runs resolved them: E, wall E x 0.3, dt x sqrt(1e9/3e8).
-for kv in "youngs_modulus_pa = 300000000" "wall_youngs_modulus_pa = 300000000" "dt_s = 1.82574e-06"; do
+# The softer setting's overrides, as its runs resolved them: E, wall E x 0.3, dt at the
+# scene's fraction of the limit (1 us x 5.36525 / 3.0572, the limits `hopper check` prints).
+for kv in "youngs_modulus_pa = 300000000" "wall_youngs_modulus_pa = 300000000" "dt_s = 1.7549"; do
   grep -q "$kv" "$dir/dem_E3e8/dem_xb0_r2/results.json" && ok || bad "dem_E3e8 did not run with $kv"
 done
 cp "$dir/clog_tradeoff.json" "$tmp/first.json"

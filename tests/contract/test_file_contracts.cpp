@@ -255,7 +255,17 @@ TEST_F(Contracts, ResultsWithoutFieldsBin) {
   ASSERT_EQ(sh(fmt::format("{} compare {} {}", kHopper, (kDir / "s2" / "outlet_mm-14").string(), lone.string()), log),
             0)
       << slurp(log);
-  const std::string out = slurp(log);
+  // Notes are wrapped at 120 columns (continuations indented by two) wherever the path
+  // puts the breaks: read them unwrapped.
+  std::string out;
+  {
+    const std::string raw = slurp(log);
+    for (std::size_t k = 0; k < raw.size(); ++k)
+      if (raw.compare(k, 3, "\n  ") == 0)
+        out += ' ', k += 2;
+      else
+        out += raw[k];
+  }
   EXPECT_NE(out.find(fmt::format("note: fields.bin missing beside {}: field metrics not compared",
                                  (lone / "results.json").string())),
             std::string::npos)
