@@ -13,9 +13,9 @@ O=${O:-out/structure}
 cat >"$O.list" <<LIST
 batches_xb0|grains.big_mass_fraction=0
 batches_xb0.5|grains.big_mass_fraction=0.5
-batches_xb1|grains.big_mass_fraction=1
 frictionless_xb0|grains.big_mass_fraction=0 fill.friction=0
 frictionless_xb0.5|grains.big_mass_fraction=0.5 fill.friction=0
+batches_xb1|grains.big_mass_fraction=1
 frictionless_xb1|grains.big_mass_fraction=1 fill.friction=0
 LIST
 one() {

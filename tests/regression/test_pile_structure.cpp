@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "interop/structure_export.hpp"
 #include "io/fields_io.hpp"
@@ -70,14 +71,19 @@ TEST(PileStructure, NotMadeUnlessAsked) {
 // the pile's bulk region close to the observer's bulk_psi6_local (per sample, the mean over
 // the grains in that region: the two weigh the grains differently, cells equally against
 // grains equally, hence a tolerance).
-TEST(PileStructure, Psi6FieldInFlowAgreesWithTheObserversBulkValue) {
-  test::TempDir t;
-  const Scene s = test::small_hopper({"measure.structure=true"});
+// A DEM run of `s` into t (no snapshots): its results and its fields.bin.
+static std::pair<Results, FieldSet> run_with_fields(const Scene& s, const test::TempDir& t) {
   auto sim = make_engine(s, "dem", 1);
   RunOptions opt;
   opt.out_dir = t.path.string(), opt.write_snapshots = false;
-  const Results r = run_scene(s, *sim, opt).results;
-  const FieldSet f = read_field_set(r.measurements.at("fields"), t.path);
+  Results r = run_scene(s, *sim, opt).results;
+  FieldSet f = read_field_set(r.measurements.at("fields"), t.path);
+  return {std::move(r), std::move(f)};
+}
+
+TEST(PileStructure, Psi6FieldInFlowAgreesWithTheObserversBulkValue) {
+  test::TempDir t;
+  const auto [r, f] = run_with_fields(test::small_hopper({"measure.structure=true"}), t);
   ASSERT_EQ(f.names.size(), 7u);
   ASSERT_EQ(f.names.back(), "psi6_local");
   const auto& phi = f.arrays[0];
@@ -113,12 +119,7 @@ TEST(PileStructure, Psi6FieldInFlowAgreesWithTheObserversBulkValue) {
 // Without measure.structure the fields are the six arrays of before (the goldens' bits).
 TEST(PileStructure, FieldsWithoutStructureHaveNoPsi6Array) {
   test::TempDir t;
-  const Scene s = test::small_hopper({"run.duration_s=0.05"});
-  auto sim = make_engine(s, "dem", 1);
-  RunOptions opt;
-  opt.out_dir = t.path.string(), opt.write_snapshots = false;
-  const Results r = run_scene(s, *sim, opt).results;
-  const FieldSet f = read_field_set(r.measurements.at("fields"), t.path);
+  const auto [r, f] = run_with_fields(test::small_hopper({"run.duration_s=0.05"}), t);
   EXPECT_EQ(f.names.size(), 6u);
   EXPECT_EQ(std::count(f.names.begin(), f.names.end(), "psi6_local"), 0);
   EXPECT_FALSE(r.measurements.at("fields").extra.contains("psi6_definition"));
