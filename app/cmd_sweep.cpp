@@ -136,7 +136,19 @@ void add_sweep(CLI::App& app, Commands& out) {
                     "independent piles per point, in [1, 64] (default: the sweep file's `replicas`, else 1)");
   sweep->add_option("--replicas-target", sw->replicas_target,
                     "adaptive replicas: add piles per point until the pooled relative error of replicas_quantity is "
-                    "at most this, in (0, 1] (over the sweep file's replicas_target; needs a cap)");
+                    "at most this, in (0, 1] (over the sweep file's replicas_target; needs a cap)")
+      ->check(CLI::Validator(
+          [](const std::string& v) {  // NaN passes a Range check and would read as "not given"
+            double d = NAN;
+            try {
+              d = std::stod(v);
+            } catch (const std::exception&) {
+            }
+            return std::isfinite(d) && d > 0 && d <= 1 ? std::string()
+                                                         : std::string("must be a number in (0, 1]: the pooled "
+                                                                       "relative error to reach, e.g. 0.01");
+          },
+          "(0, 1]"));
   sweep->add_option("--replicas-max", sw->replicas_max,
                     "adaptive replicas: the most runs per point, in [replicas, 64] (over the sweep file's replicas_max)");
   sweep->add_option("--threads", sw->threads, "threads per run (default: the sweep file's, else 1)")

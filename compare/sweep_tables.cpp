@@ -68,7 +68,8 @@ std::string pool_text(const ReplicaPool& p) {
 // points are the runs, already compared: a note says their errors are block errors.
 void compare_points(const std::vector<SweepTableRow>& ta, const std::vector<SweepTableRow>& tb, Comparison& out) {
   auto has_replicas = [](const std::vector<SweepTableRow>& t) {
-    return std::any_of(t.begin(), t.end(), [](const SweepTableRow& r) { return r.replica > 0; });
+    // A point's runs are named POINT_rK (also an adaptive point that ended with one pile).
+    return std::any_of(t.begin(), t.end(), [](const SweepTableRow& r) { return r.point != r.name; });
   };
   if (!has_replicas(ta) && !has_replicas(tb)) {
     if (!ta.empty() && !tb.empty())
@@ -175,8 +176,8 @@ void compare_sweeps(const std::string& dir_a, const std::string& dir_b, Comparis
     }
   }
   if (replica_runs > 0)
-    out.notes.push_back(fmt::format("{} replica runs: their metrics (each with its own block error) are information "
-                                    "only; each point's pooled Q and key-area Q (rows \"point NAME\") judge "
+    out.notes.push_back(fmt::format("{} replica runs: their flow rates (each with its own block error) are information "
+                                    "only; each point's pooled Q and key-area Q (rows \"point NAME\") judge them "
                                     "(docs/physics.md §6.11)",
                                     replica_runs));
   for (const auto& rb : rows_b)

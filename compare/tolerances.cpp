@@ -311,8 +311,11 @@ void judge(Metric& m, const ToleranceSet& set) {
 void apply_tolerances(std::vector<Metric>& metrics, const ToleranceSet& set) {
   for (auto& m : metrics) {
     judge(m, set);
-    if (m.replica_of.empty() || m.setting) continue;
-    // A replica run: information; what the rule alone would say stays in the reason.
+    // A replica run's flow rates are information: the point's pooled Q and key-area Q judge
+    // them (compare/sweep_tables.cpp). Its other metrics have no pooled counterpart and are
+    // judged run against run (replica r on pile r), and a number against NaN fails as ever.
+    const bool pooled = m.name.rfind("outlet_flow.flow_rate", 0) == 0 || m.name.rfind("key_area.flow_rate", 0) == 0;
+    if (m.replica_of.empty() || m.setting || m.mismatch || !pooled) continue;
     const std::string alone = m.verdict == Verdict::info ? std::string("info")
                                                          : fmt::format("{}", verdict_name(m.verdict));
     m.reason = fmt::format("replica of point {}, the point's pooled metrics judge: alone {}{}", m.replica_of, alone,

@@ -44,7 +44,7 @@ int threads_per_job(int jobs, int threads, const CpuBudget& budget, std::string*
 // OpenMP threads that wait at a barrier spin only briefly, then sleep: libgomp's default
 // (300,000 spins) loses 400-650 us per region when another process holds the partner's core,
 // a sleep at once (passive) costs 17 % of the 2-thread rate on a quiet machine, 300 spins
-// keep 2 threads at 1.41x one thread quiet and cost 0-8 % against passive with busy
+// keep 2 threads at 1.41x one thread quiet and cost 8-9 % against passive with busy
 // processes beside (bench/REPORT.md, "Waiting between regions"). libgomp reads
 // GOMP_SPINCOUNT / OMP_WAIT_POLICY once, in a constructor that runs before main(), so
 // setenv() in main is too late: when the user has set neither, this sets GOMP_SPINCOUNT=300

@@ -11,6 +11,7 @@
 
 #include "core/input_error.hpp"
 #include "core/scene_reader.hpp"
+#include "measure/replica_stats.hpp"
 #include "run/engines.hpp"
 #include "study/replica_seeds.hpp"
 
@@ -281,6 +282,11 @@ void read_adaptive(SweepFile& f, const toml::table& t, double cli_target, int cl
   if (f.replicas_max < f.replicas)
     fail(path, "replicas_max", fmt::format("{} is below replicas = {}: must be an integer in [{}, {}]", f.replicas_max,
                                            f.replicas, f.replicas, kMaxReplicas));
+  if (f.replicas_max < kMinReplicasOnTarget)
+    fail(path, "replicas_max",
+         fmt::format("{} is below {}: a point stops on replicas_target only with at least {} replicas "
+                     "(docs/physics.md §6.11), so every point would end at the cap",
+                     f.replicas_max, kMinReplicasOnTarget, kMinReplicasOnTarget));
 }
 
 // Every run's scene is valid before anything runs (the message names the key).

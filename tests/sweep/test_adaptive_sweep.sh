@@ -105,6 +105,9 @@ expect2 "bad.toml: replicas_quantity: must be \"outlet_flow\" or \"key_area_flow
 replicas_max = 4
 replicas_quantity = \"packing\""
 expect2 "--replicas-target: must be a number in (0, 1]" "replicas_max = 4" --replicas-target 0
+expect2 "--replicas-target: must be a number in (0, 1]" "replicas_max = 4" --replicas-target nan
+expect2 "bad.toml: replicas_max: 2 is below 3: a point stops on replicas_target only with at least 3" "replicas_target = 0.1
+replicas_max = 2"
 expect2 "--replicas-max: must be an integer in [1, 64]" "replicas_target = 0.1" --replicas-max 65
 for e in parallel slurm; do
   expect2 "bad.toml: replicas_target (or --replicas-target): adaptive replicas cannot be emitted (--emit $e)" \

@@ -582,18 +582,26 @@ TEST(CompareSweeps, ReplicaRunsAreInformationThePooledPointJudges) {
     }
     EXPECT_EQ(runs, 2);
     const bool note = std::any_of(c.notes.begin(), c.notes.end(), [](const std::string& n) {
-      return n.starts_with("2 replica runs: their metrics (each with its own block error) are information only");
+      return n.starts_with("2 replica runs: their flow rates (each with its own block error) are information only");
     });
     EXPECT_EQ(note, replicas);
     if (replicas) {
       const Metric& q = find(c, "point.flow_rate");
       EXPECT_EQ(q.verdict, Verdict::pass);
       EXPECT_DOUBLE_EQ(q.z, 0);
-      for (const auto& m : c.metrics) {  // nothing of a replica run is judged
-        if (m.row != "point D14") {
+      // A replica run's flow rates are information; its other metrics (no pooled version)
+      // are judged run against run as before.
+      int other_judged = 0;
+      for (const auto& m : c.metrics) {
+        if (m.row == "point D14" || m.setting) continue;
+        const bool flow = m.name.starts_with("outlet_flow.flow_rate") || m.name.starts_with("key_area.flow_rate");
+        if (flow) {
           EXPECT_EQ(m.verdict, Verdict::info) << m.row << " " << m.name;
+        } else if (m.verdict != Verdict::info) {
+          ++other_judged;
         }
       }
+      EXPECT_GT(other_judged, 0);
       EXPECT_EQ(overall_verdict(c), Overall::pass);
     } else {
       EXPECT_EQ(overall_verdict(c), Overall::fail);

@@ -359,6 +359,8 @@ TEST(AdaptiveReplicas, SweepFileKeysAndTheirLimits) {
            {"replicas = 3\nreplicas_target = 0.01\nreplicas_max = 2\n",
             "replicas_max: 2 is below replicas = 3: must be an integer in [3, 64]"},
            {"replicas_target = 0.01\nreplicas_max = 65\n", "replicas_max: must be an integer in [replicas, 64]"},
+           {"replicas = 1\nreplicas_target = 0.01\nreplicas_max = 2\n",
+            "replicas_max: 2 is below 3: a point stops on replicas_target only with at least 3 replicas"},
            {"replicas_target = 0.01\n", "replicas_max: missing: replicas_target needs a cap"},
            {"replicas_max = 4\n", "replicas_max: needs replicas_target"},
            {"replicas_target = 0.01\nreplicas_max = 4\nreplicas_quantity = \"packing\"\n",
