@@ -78,9 +78,10 @@ cp "$tmp/rep/table.json" "$tmp/rep_table.json"
 "$hopper" compare "$tmp/rep" "$tmp/rep" > "$tmp/rep_cmp.log" 2>&1 && grep -q "^point outlet_mm-14/point.flow_rate" "$tmp/rep_cmp.log" &&
   grep -q "2 sweep points: pooled Q compared with each point's pooled error" "$tmp/rep_cmp.log" && ok || bad "compare of replica sweeps: $(tail -5 "$tmp/rep_cmp.log")"
 # The replica runs themselves: information only, the points judge.
-grep -q "4 replica runs: their metrics (each with its own block error) are information only" "$tmp/rep_cmp.log" &&
+# (a replica's flow rates are information; its other metrics are judged run against run)
+grep -q "4 replica runs: their flow rates (each with its own block error) are information only" "$tmp/rep_cmp.log" &&
   grep -q "^outlet_mm-12_r0/outlet_flow.flow_rate.* info (replica of point outlet_mm-12" "$tmp/rep_cmp.log" &&
-  ! grep -q "^outlet_mm-1[24]_r[01]/.* \(PASS\|FAIL\)" "$tmp/rep_cmp.log" &&
+  ! grep -q "^outlet_mm-1[24]_r[01]/\(outlet_flow\|key_area\)\.flow_rate.* \(PASS\|FAIL\)" "$tmp/rep_cmp.log" &&
   ok || bad "replica runs judged: $(grep "outlet_mm-12_r0/outlet_flow.flow_rate" "$tmp/rep_cmp.log")"
 # Emitted: every replica a job, the count in input/sweep.toml (the file's 3 replaced by the flag's 2).
 "$hopper" sweep "$tmp/rep.toml" --replicas 2 --out "$tmp/rep_p" --emit parallel > /dev/null 2>&1 && ok || bad "--emit parallel with replicas"
