@@ -69,6 +69,7 @@ int cmd_sweep(const SweepArgs& a, const volatile std::sig_atomic_t* stop) {
         "point needs is known only as its runs finish; run the sweep locally, or emit it with fixed replicas = N "
         "(without replicas_target)",
         a.file, a.emit == Emit::slurm ? "slurm" : "parallel"));
+  check_replicas_quantity(f);
   SweepOptions o;
   o.scene_path = f.scene_path, o.base = f.base;
   o.out_dir = a.out.empty() ? "out/" + std::filesystem::path(a.file).stem().string() : a.out;

@@ -16,7 +16,9 @@ namespace hopper {
 namespace {
 
 constexpr const char* kPileMagic = "HOPPER-PILE-2";
-constexpr const char* kCheckpointMagic = "HOPPER-CHECKPOINT-2";
+// 3: the fields carry their psi_6 grid when measure.structure is on (issue 19); a version-2
+// checkpoint of such a run would be misread, so every older one is refused.
+constexpr const char* kCheckpointMagic = "HOPPER-CHECKPOINT-3";
 
 void put_header(std::ostream& o, const char* magic, const std::string& hash, const std::string& engine) {
   o.write(magic, std::streamsize(std::char_traits<char>::length(magic)));

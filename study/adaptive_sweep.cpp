@@ -2,9 +2,23 @@
 
 #include <fmt/format.h>
 
+#include "core/input_error.hpp"
+#include "core/scene_reader.hpp"
 #include "study/sweep_table.hpp"
 
 namespace hopper {
+
+void check_replicas_quantity(const SweepFile& f) {
+  if (!f.adaptive() || f.replicas_quantity != "key_area_flow") return;
+  for (const SweepRow& p : f.points) {
+    auto ov = f.base;
+    ov.insert(ov.end(), p.overrides.begin(), p.overrides.end());
+    if (!read_scene(f.scene_path, ov).measure.key_area)
+      throw InputError(fmt::format("{}: replicas_quantity = \"key_area_flow\" needs measure.key_area = true; point {} "
+                                   "has it off (its key-area flow rate is never measured)",
+                                   f.path, p.name));
+  }
+}
 
 std::vector<SweepRun> run_adaptive_sweep(const SweepFile& f, const SweepOptions& o, const SweepRunner& run,
                                          int* rounds) {

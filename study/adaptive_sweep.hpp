@@ -20,6 +20,10 @@ namespace hopper {
 // Runs (or, for --merge, reads) the rows it is given and returns their runs, in row order.
 using SweepRunner = std::function<std::vector<SweepRun>(const std::vector<SweepRow>&)>;
 
+// Throws InputError (naming the sweep file and the point) when replicas_quantity is
+// key_area_flow and a point's scene has measure.key_area off: its target could never be met.
+void check_replicas_quantity(const SweepFile& f);
+
 // The final runs (every point's replicas); `rounds` (if given): how many times the runner ran.
 std::vector<SweepRun> run_adaptive_sweep(const SweepFile& f, const SweepOptions& o, const SweepRunner& run,
                                          int* rounds = nullptr);

@@ -12,7 +12,9 @@ avalanche_survival; pile_psi6, the settled pile by |psi_6|, when the folder has 
 fig_psi6_map with measure.structure = true) into the run directory (default). A fill
 folder (`hopper fill --out DIR`: fill.json and pile.bin): pile_psi6.
 Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
-sweep_key_area_vs_XB, sweep_Hc_vs_XB) into ./plots (default). Clogging study folders
+sweep_key_area_vs_XB, sweep_Hc_vs_XB; map_panels.py: maps_velocity and maps_force, the
+runs' Fig. 5 speed and Fig. 2 force maps side by side on one colour scale, for at most 6 runs
+with fields) into ./plots (default). Clogging study folders
 (`hopper clog-study` output, clogging_study.json): clog_figures.py (mean_size,
 survival_<engine>_xb<X_B>, arch_<run>) into the first STUDY/figures (default).
 
@@ -37,7 +39,11 @@ if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the 
 from . import clog_figures, readers, style  # noqa: E402
 from .figures import FILL_FIGURES, RUN_FIGURES, Options, Skip  # noqa: E402
 from .readers import PlotInputError  # noqa: E402
-from .sweep_figures import SWEEP_FIGURES, to_point  # noqa: E402
+from .map_panels import MAP_PANEL_FIGURES  # noqa: E402
+from .sweep_figures import SWEEP_FIGURES as _SWEEP_ONLY, to_point  # noqa: E402
+
+# Several runs: the sweep plots, and the maps side by side (map_panels.py).
+SWEEP_FIGURES = {**_SWEEP_ONLY, **MAP_PANEL_FIGURES}
 
 DPI_RANGE = (20, 600)
 

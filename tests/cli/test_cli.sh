@@ -189,6 +189,12 @@ interrupt_after 1 "interrupted during the pour" -- "$hopper" run data/scenes/pap
 interrupt_after 2 "checkpoint written" -- "$hopper" run tests/scenes/small_hopper.toml --pile "$tmp/int_pile/pile.bin" \
   --set run.duration_s=30 --out "$tmp/int_meas" --quiet
 [ -s "$tmp/int_meas/checkpoint.bin" ] && ok || bad "no checkpoint after Ctrl-C in the measurement"
+# A checkpoint of the previous format (HOPPER-CHECKPOINT-2: fields without their psi_6 grid)
+# is refused on --resume, not misread.
+cp -r "$tmp/int_meas" "$tmp/old_ckpt"
+printf '2' | dd of="$tmp/old_ckpt/checkpoint.bin" bs=1 seek=18 conv=notrunc 2>/dev/null
+expect 2 "not a HOPPER-CHECKPOINT-3 state file (wrong magic or version)" -- "$hopper" run tests/scenes/small_hopper.toml \
+  --pile "$tmp/int_pile/pile.bin" --set run.duration_s=30 --out "$tmp/old_ckpt" --resume --quiet
 
 # An outlet narrower than any grain: a flow that never starts is a clog, not a steady flow.
 expect 0 "CLOGGED" -- "$hopper" run tests/scenes/small_hopper.toml --pile "$tmp/int_pile/pile.bin" \

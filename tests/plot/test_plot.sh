@@ -263,6 +263,28 @@ has_size "$tmp/sw/sweep_Q_vs_D.png" "960 660"      # 6.4 x 4.4 in
 has_size "$tmp/sw/sweep_Q_vs_XB.png" "960 660"
 has_size "$tmp/sw/sweep_key_area_vs_XB.png" "960 930"
 has_size "$tmp/sw/sweep_Hc_vs_XB.png" "960 660"
+# Runs without fields give no side-by-side maps, and say why (issue 18).
+grep -q "^skipped maps_velocity.png: needs at least two runs with fields (0 have them" <<<"$out" && ok ||
+  bad "maps_velocity without fields: $out"
+# --- maps side by side: three runs with fields at D 30 mm, one colour bar for all panels ----
+for xb in 0 0.5 1; do fake "$tmp/mp/x$xb" --xb $xb --outlet-mm 30; done
+expect 0 "wrote .*maps_force.png" -- "$hopper" plot "$tmp"/mp/x* --out "$tmp/mpo" --only maps_velocity,maps_force
+has_size "$tmp/mpo/maps_velocity.png" "1590 780"  # 3 panels x 3.2 in + 1 in, 5.2 in high
+has_size "$tmp/mpo/maps_force.png" "1590 780"
+got=$(PYTHONPATH=scripts $py - "$tmp"/mp/x1 "$tmp"/mp/x0 "$tmp"/mp/x0.5 <<'EOF2'
+import sys
+from hopperplot import readers, map_panels as mp
+from hopperplot.figures import Options
+rfs = [readers.read_results(p) for p in sys.argv[1:]]
+d = mp.prepare_maps_velocity(rfs, Options(), {})
+fig = mp.draw_maps_velocity(d, Options())
+order = [float(rf.scene["grains"]["big_mass_fraction"]) for rf, _ in d["runs"]]
+ims = [ax.images[0] for ax in fig.axes if ax.images]
+same = len({(im.norm.vmin, im.norm.vmax) for im in ims}) == 1
+print(order, len(ims), "one scale" if same else "scales differ")
+EOF2
+)
+[ "$got" = "[0.0, 0.5, 1.0] 3 one scale" ] && ok || bad "maps_velocity panels: $got"
 # The Beverloo curves are the C++ fits of beverloo.json (one fit, one set of weights);
 # Python does not refit. Without the file: no curve, and the figure says so.
 fit_check() {

@@ -16,6 +16,7 @@
 #include "io/beverloo_io.hpp"
 #include "io/sweep_table_io.hpp"
 #include "measure/replica_stats.hpp"
+#include "study/adaptive_sweep.hpp"
 #include "study/replica_seeds.hpp"
 #include "study/sweep_file.hpp"
 #include "study/sweep_table.hpp"
@@ -373,6 +374,26 @@ TEST(AdaptiveReplicas, SweepFileKeysAndTheirLimits) {
       EXPECT_TRUE(std::string(e.what()).starts_with(path + ": " + what)) << e.what();
     }
   }
+}
+
+// A key-area target on a scene that does not measure the key area could never be met: refused
+// before anything runs, naming the file and the point; the outlet quantity needs no key area.
+TEST(AdaptiveReplicas, KeyAreaTargetNeedsTheKeyArea) {
+  const SweepDir d("hopper_test_adaptive_key_off");
+  const std::string head = "replicas_target = 0.02\nreplicas_max = 4\n";
+  const std::string axes = "[axes]\n\"hopper.outlet_mm\" = [12, 14]\n";
+  const std::string off = "[set]\n\"measure.key_area\" = false\n";
+  const std::string path = d.file(head + "replicas_quantity = \"key_area_flow\"\n" + off + axes);
+  try {
+    check_replicas_quantity(read_sweep_file(path));
+    ADD_FAILURE() << "a key-area target without the key area was accepted";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(std::string(e.what()).starts_with(path + ": replicas_quantity = \"key_area_flow\" needs measure.key_area"))
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("point outlet_mm-12"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(check_replicas_quantity(read_sweep_file(d.file(head + off + axes))));
+  EXPECT_NO_THROW(check_replicas_quantity(read_sweep_file(d.file(head + "replicas_quantity = \"key_area_flow\"\n" + axes))));
 }
 
 // The table: an adaptive point's outcome goes through the one writer and reader (JSON), CSV
