@@ -53,6 +53,29 @@ CriticalHeight critical_height(const std::vector<double>& h, const std::vector<d
   return out;
 }
 
+double funnel_depth(const std::vector<double>& h, const std::vector<double>& v_e, const std::vector<double>& v_b) {
+  double sum = 0, h_prev = 0, d_prev = 0;
+  int used = 0;
+  for (std::size_t j = 0; j < h.size(); ++j) {
+    if (!std::isfinite(v_e[j]) || !std::isfinite(v_b[j]) || v_e[j] == 0) continue;
+    const double d = (v_e[j] - v_b[j]) / v_e[j];
+    if (used++ > 0) sum += 0.5 * (d + d_prev) * (h[j] - h_prev);
+    h_prev = h[j], d_prev = d;
+  }
+  return used >= 2 ? sum : NAN;
+}
+
+namespace {
+double stderr_of(const std::vector<double>& x) {
+  if (x.size() < 2) return NAN;
+  double mean = 0, s2 = 0;
+  for (double v : x) mean += v;
+  mean /= double(x.size());
+  for (double v : x) s2 += (v - mean) * (v - mean);
+  return std::sqrt(s2 / double(x.size() - 1) / double(x.size()));
+}
+}  // namespace
+
 Columns::Columns(const Scene& s)
     : hb_(s.hopper.baffle_height_m),
       cell_(s.measure.column_cell_m),
@@ -133,29 +156,24 @@ void Columns::write(Measurement& m) const {
           table_profile(sub, std::size_t(cells_), blocks_, h, "height", "mm", "m/s");
     }
   }
-  double hc = NAN, hc_err = NAN;
+  double hc = NAN, hc_err = NAN, hf = NAN, hf_err = NAN;
   bool at_top = false;
   if (used_[kB] && used_[kE] && !table_.empty()) {
     const auto& pe = m.profiles.at("vy_E").mean;
     const auto& pb = m.profiles.at("vy_B").mean;
     const CriticalHeight c = critical_height(h, pe, pb, threshold_);
     hc = c.height, at_top = c.at_top;
+    hf = funnel_depth(h, pe, pb);
     const std::size_t ns = table_.size() / width;
-    std::vector<double> per_block;
+    std::vector<double> hc_block, hf_block;
     for (int b = 0; b < blocks_ && ns >= std::size_t(blocks_); ++b) {
       const std::size_t lo = ns * std::size_t(b) / std::size_t(blocks_), hi = ns * std::size_t(b + 1) / std::size_t(blocks_);
       const auto e = block_profile(table_, width, std::size_t(kE) * std::size_t(cells_), cells_, lo, hi);
       const auto bb = block_profile(table_, width, std::size_t(kB) * std::size_t(cells_), cells_, lo, hi);
-      const double x = critical_height(h, e, bb, threshold_).height;
-      if (std::isfinite(x)) per_block.push_back(x);
+      if (const double x = critical_height(h, e, bb, threshold_).height; std::isfinite(x)) hc_block.push_back(x);
+      if (const double f = funnel_depth(h, e, bb); std::isfinite(f)) hf_block.push_back(f);
     }
-    if (per_block.size() >= 2) {
-      double mean = 0, s2 = 0;
-      for (double x : per_block) mean += x;
-      mean /= double(per_block.size());
-      for (double x : per_block) s2 += (x - mean) * (x - mean);
-      hc_err = std::sqrt(s2 / double(per_block.size() - 1) / double(per_block.size()));
-    }
+    hc_err = stderr_of(hc_block), hf_err = stderr_of(hf_block);
   }
   // What the number is: a crossing, a lower bound (no error bar: every block is at the top
   // too, and 0 would read as exact), E and B alike down to the baffles, or none and why.
@@ -177,6 +195,8 @@ void Columns::write(Measurement& m) const {
   }
   m.values["critical_height_mm"] = hc;
   m.values["critical_height_err_mm"] = hc_err;
+  m.values["funnel_depth_mm"] = hf;
+  m.values["funnel_depth_err_mm"] = hf_err;
   m.extra["critical_height_at_top"] = at_top;
   m.extra["critical_height_kind"] = kind;
   if (!note.empty()) m.extra["critical_height_note"] = note;

@@ -18,6 +18,13 @@
 // none for a lower bound. Written: values critical_height_mm, critical_height_err_mm; extra
 // critical_height_kind (crossing | lower_bound | uniform | none), critical_height_note (why,
 // for all but a crossing with its error bar), critical_height_at_top.
+//
+// Funnel depth H_f (physics.md §6.5; issue 20): the integral of the relative deficit
+// (v_E - v_B) / v_E over the column height, by the trapezoid rule over the cell centres where
+// both profiles are finite and v_E != 0. It needs no threshold: H_c(t) moves with t (for a
+// deficit d0 exp(-h / L), H_c = L ln(d0 / t)) while H_f = d0 L does not, and it is linear in
+// the profiles, so noise averages out instead of crossing a threshold. Written: values
+// funnel_depth_mm, funnel_depth_err_mm (standard error over blocks).
 #pragma once
 #include <string>
 #include <vector>
@@ -35,6 +42,9 @@ struct CriticalHeight {
 // H_c from profiles v_E(h_j), v_B(h_j) at increasing cell-centre heights h (rule above).
 CriticalHeight critical_height(const std::vector<double>& h, const std::vector<double>& v_e,
                                const std::vector<double>& v_b, double threshold);
+
+// H_f from the same profiles (rule above); NaN with fewer than two usable cells.
+double funnel_depth(const std::vector<double>& h, const std::vector<double>& v_e, const std::vector<double>& v_b);
 
 class Columns final : public Observer {
  public:

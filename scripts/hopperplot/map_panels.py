@@ -5,7 +5,8 @@ over X_B at one outlet. Panels are ordered by D, then gamma, then X_B; at most M
 
 One colour scale for every panel is what makes the row a comparison: a per-panel scale would
 hide a faster or a more loaded mixture. The scale is the 99th percentile of every panel's
-cells in the window (the force map: at least 1.15x the highest level that is in the data).
+cells in the window (the speed map: those above the baffles; the force map: at least 1.15x
+the highest level that is in the data).
 """
 from __future__ import annotations
 
@@ -46,10 +47,23 @@ def _panel_runs(rfs, array: str) -> list[tuple[readers.ResultsFile, readers.Fiel
     return sorted(runs, key=order)
 
 
-def _title(rf: readers.ResultsFile) -> str:
+def _title(rf: readers.ResultsFile, with_gravity: bool) -> str:
     g = rf.scene.get("grains", {})
-    return (f"{style.engine_name(rf.engine)}, $X_B$ = {g.get('big_mass_fraction', float('nan')):g}\n"
+    grav = f", $g^*$ = {rf.hopper.g_star_m_s2:.3g} m/s$^2$" if with_gravity else ""
+    return (f"{style.engine_name(rf.engine)}, $X_B$ = {g.get('big_mass_fraction', float('nan')):g}{grav}\n"
             f"D = {rf.hopper.outlet_m * MM:g} mm, $\\gamma$ = {rf.hopper.size_ratio:g}")
+
+
+def _gravity_differs(runs) -> bool:
+    """The panels' g* differ (a gravity study): each title names its own."""
+    return len({round(rf.hopper.g_star_m_s2, 12) for rf, _ in runs}) > 1
+
+
+def _suptitle(fig, text: str) -> None:
+    """The row's title, wrapped to the figure's width (two panels are narrower than the text)."""
+    import textwrap
+
+    fig.suptitle("\n".join(textwrap.wrap(text, width=int(fig.get_figwidth() * 13))), fontsize=style.FONT_SIZE)
 
 
 def _row(n: int):
@@ -65,7 +79,7 @@ def _shared_norm(values: list[np.ndarray], pct: float, floor: float = 0.0):
     return Normalize(floor, hi if hi > floor else floor + 1.0)
 
 
-def _panel(ax, rf, f, values, window, cmap, norm):
+def _panel(ax, rf, f, values, window, cmap, norm, with_gravity=False):
     im = ax.imshow(np.ma.masked_invalid(values), origin="lower", extent=f.extent_mm, cmap=cmap, norm=norm,
                    interpolation="nearest", zorder=1)
     style.draw_hopper(ax, rf.hopper)
@@ -73,7 +87,7 @@ def _panel(ax, rf, f, values, window, cmap, norm):
     ax.set_ylim(window[2], window[3])
     ax.set_aspect("equal")
     ax.set_xlabel(style.LABELS["x"])
-    ax.set_title(_title(rf), fontsize=style.FONT_SIZE - 1)
+    ax.set_title(_title(rf, with_gravity), fontsize=style.FONT_SIZE - 1)
     return im
 
 
@@ -93,20 +107,23 @@ def prepare_maps_velocity(rfs, opt: Options, cache: dict) -> dict:
 
 def draw_maps_velocity(d: dict, opt: Options):
     runs, windows = d["runs"], d["windows"]
-    speeds = []
+    speeds, above = [], []
     for (rf, f), w in zip(runs, windows):
         rows = _window_rows(f, w)
         s = np.full((f.ny, f.nx), np.nan)
         s[rows] = np.hypot(f.arrays["vx_m_s"][rows], f.arrays["vy_m_s"][rows])
         speeds.append(s)
-    norm = _shared_norm([s for s in speeds], 99.0)
+        above.append(s[f.centres_mm()[1] > rf.hopper.baffle_height_m * MM])
+    # The scale from the cells above the baffles, where the paper's maps look: the jet below
+    # the outlet (3x faster) would crowd the hopper's speeds into the bottom of the scale.
+    norm = _shared_norm(above, 99.0)
     fig, axes = _row(len(runs))
     levels = sorted(opt.speed_levels)
     colors = [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))]
     cmap = _cmap(style.SPEED_CMAP)
     for k, ((rf, f), w, s) in enumerate(zip(runs, windows, speeds)):
         ax = axes[0, k]
-        im = _panel(ax, rf, f, s, w, cmap, norm)
+        im = _panel(ax, rf, f, s, w, cmap, norm, _gravity_differs(runs))
         xc, yc = f.centres_mm()
         rows = _window_rows(f, w)
         vx, vy = f.arrays["vx_m_s"][rows], f.arrays["vy_m_s"][rows]
@@ -119,9 +136,8 @@ def draw_maps_velocity(d: dict, opt: Options):
     axes[0, 0].set_ylabel(style.LABELS["y"])
     cb = fig.colorbar(im, ax=list(axes[0]), extend="max", shrink=0.85, pad=0.01)
     cb.set_label(style.LABELS["speed"])
-    fig.suptitle(f"grain speed (grain-area weighted per 2 mm cell, time-averaged); contours "
-                 f"{', '.join(f'{v:g}' for v in levels)} m/s (the paper's Fig. 5 labels)",
-                 fontsize=style.FONT_SIZE)
+    _suptitle(fig, f"grain speed (grain-area weighted per {runs[0][1].cell_mm:g} mm cell, time-averaged); contours "
+                   f"{', '.join(f'{v:g}' for v in levels)} m/s (the paper's Fig. 5 labels)")
     return fig
 
 
@@ -153,15 +169,15 @@ def draw_maps_force(d: dict, opt: Options):
     cmap = _cmap(style.FORCE_CMAP)
     for k, ((rf, f), w, a) in enumerate(zip(runs, windows, forces)):
         ax = axes[0, k]
-        im = _panel(ax, rf, f, a, w, cmap, norm)
+        im = _panel(ax, rf, f, a, w, cmap, norm, _gravity_differs(runs))
         xc, yc = f.centres_mm()
         _label_contours(ax, _contour(ax, xc, yc, a, levels, colors, 1.5), "%g")
     axes[0, 0].set_ylabel(style.LABELS["y"])
     title_word, cb_word = FORCE_SCALAR_TEXT.get(runs[0][1].force_scalar, ("force", "force"))
     cb = fig.colorbar(im, ax=list(axes[0]), extend="max", shrink=0.85, pad=0.01)
     cb.set_label(f"{cb_word} [$m_S\\,g^*$]")
-    fig.suptitle(f"{title_word} / $m_S\\,g^*$, time-averaged; contours {', '.join(f'{v:g}' for v in levels)} "
-                 f"(the paper's Fig. 2: arch 35 and 50, flat line 10)", fontsize=style.FONT_SIZE)
+    _suptitle(fig, f"{title_word} / $m_S\\,g^*$, time-averaged; contours {', '.join(f'{v:g}' for v in levels)} "
+                   f"(the paper's Fig. 2: arch 35 and 50, flat line 10)")
     return fig
 
 

@@ -374,6 +374,34 @@ TEST(CriticalHeight, LinearProfileCrossing) {
   EXPECT_TRUE(std::isnan(critical_height(h, std::vector<double>(30, NAN), vb, 0.1).height));
 }
 
+// The funnel depth H_f (issue 20): for a deficit d0 exp(-h / L) it is d0 L (1 - e^(-top/L))
+// up to the trapezoid's (dh / L)^2 / 12, whatever the threshold; H_c moves by L per factor e
+// of the threshold. Zero-mean noise of +-0.02 in the deficit leaves H_f within 0.1 mm (it
+// cancels in the integral) but moves H_c at t = 0.05 by more than 2 mm (it is the first
+// cell from the top to cross).
+TEST(FunnelDepth, ExponentialDeficitGivesD0LWhateverTheThreshold) {
+  std::vector<double> h, ve, vb, noisy;
+  const double d0 = 0.8, l = 20;
+  for (int j = 0; j < 30; ++j) {
+    h.push_back(2.5 + 5 * j), ve.push_back(-0.2);
+    const double d = d0 * std::exp(-h.back() / l);
+    vb.push_back(-0.2 * (1 - d));
+    noisy.push_back(-0.2 * (1 - d - (j % 2 ? 0.02 : -0.02)));
+  }
+  const double exact = d0 * l * (std::exp(-2.5 / l) - std::exp(-147.5 / l));
+  EXPECT_NEAR(funnel_depth(h, ve, vb), exact, 0.01 * exact);  // (5 / 20)^2 / 12 = 0.5 %
+  EXPECT_NEAR(critical_height(h, ve, vb, 0.05).height - critical_height(h, ve, vb, 0.05 * std::exp(1.0)).height, l,
+              0.05 * l);
+  EXPECT_NEAR(funnel_depth(h, ve, noisy), funnel_depth(h, ve, vb), 0.1);
+  EXPECT_GT(critical_height(h, ve, noisy, 0.05).height - critical_height(h, ve, vb, 0.05).height, 2.0);
+  // Cells without grains are skipped; fewer than two usable cells give NaN; B as fast as E: 0.
+  std::vector<double> holes = ve;
+  holes[3] = NAN, holes[17] = NAN;
+  EXPECT_NEAR(funnel_depth(h, holes, vb), exact, 0.02 * exact);
+  EXPECT_TRUE(std::isnan(funnel_depth({2.5}, {-0.2}, {-0.1})));
+  EXPECT_DOUBLE_EQ(funnel_depth(h, ve, ve), 0.0);
+}
+
 TEST(Columns, CriticalHeightAndItsBlockError) {
   Scene s = paper_scene();
   s.run.block_count = 4;
@@ -403,6 +431,11 @@ TEST(Columns, CriticalHeightAndItsBlockError) {
   EXPECT_EQ(m.extra.at("critical_height_kind"), "crossing");
   EXPECT_FALSE(m.extra.contains("critical_height_note"));
   EXPECT_NEAR(m.profiles.at("vy_B").mean[10], -0.03, 1e-14);
+  // H_f of the mean profiles: the deficit (v_E - v_B) / v_E = 0.5 (h_t - h) / (0.03 + 0.5 (h_t - h)) below h_t.
+  const double hf = m.values.at("funnel_depth_mm"), hf_err = m.values.at("funnel_depth_err_mm");
+  EXPECT_GT(hf, 20.0);
+  EXPECT_LT(hf, 60.0);
+  EXPECT_GT(hf_err, 0);
 }
 
 // E and B differ up to the top cell (issue 23): the results carry a lower bound, kind and
