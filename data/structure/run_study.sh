@@ -17,6 +17,9 @@ frictionless_xb0|grains.big_mass_fraction=0 fill.friction=0
 frictionless_xb0.5|grains.big_mass_fraction=0.5 fill.friction=0
 batches_xb1|grains.big_mass_fraction=1
 frictionless_xb1|grains.big_mass_fraction=1 fill.friction=0
+rain_xb0|grains.big_mass_fraction=0 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2
+rain_xb0.5|grains.big_mass_fraction=0.5 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2
+rain_xb1|grains.big_mass_fraction=1 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2
 LIST
 one() {
   name=${1%%|*}; sets=""
@@ -26,9 +29,13 @@ one() {
   mkdir -p "data/structure/$name" && cp "$O/$name/fill.json" "data/structure/$name/"
 }
 mkdir -p "$O"
-# One pile per core at a time, in list order (POSIX sh: a pair at a time).
-while read -r a && read -r b; do
-  one "$a" & pa=$!; one "$b" || true; wait $pa || true
+# One pile per core at a time, in list order (POSIX sh: a pair at a time; an odd last one alone).
+while read -r a; do
+  if read -r b; then
+    one "$a" & pa=$!; one "$b" || true; wait $pa || true
+  else
+    one "$a" || true
+  fi
 done <"$O.list"
 /usr/bin/python3 data/structure/summarize.py data/structure >data/structure/table.md
 cat data/structure/table.md

@@ -40,7 +40,7 @@ from . import clog_figures, readers, style  # noqa: E402
 from .figures import FILL_FIGURES, RUN_FIGURES, Options, Skip  # noqa: E402
 from .readers import PlotInputError  # noqa: E402
 from .map_panels import MAP_PANEL_FIGURES  # noqa: E402
-from .sweep_figures import SWEEP_FIGURES as _SWEEP_ONLY, to_point  # noqa: E402
+from .sweep_figures import SWEEP_FIGURES as _SWEEP_ONLY, pool_replicas, to_point  # noqa: E402
 
 # Several runs: the sweep plots, and the maps side by side (map_panels.py).
 SWEEP_FIGURES = {**_SWEEP_ONLY, **MAP_PANEL_FIGURES}
@@ -108,13 +108,19 @@ def out_dir(out: str | None, rfs: list[readers.ResultsFile]) -> Path:
     return d
 
 
-def expand(results: list[str]) -> list[str]:
-    """A sweep folder (its table.json) stands for its finished runs, in the table's order."""
+def expand(results: list[str], rows: dict | None = None) -> list[str]:
+    """A sweep folder (its table.json) stands for its finished runs, in the table's order;
+    `rows` (if given) gets each such run's table row, by its resolved results.json path (the
+    replicas' pooled values, sweep_figures.pool_replicas)."""
     out = []
     for r in results:
         if (Path(r) / "table.json").is_file() and not (Path(r) / "results.json").exists():
             t = readers.read_sweep_table(r)
-            out += [str(row["results"]) for row in t.rows if row.get("ok")]
+            for row in t.rows:
+                if row.get("ok"):
+                    out.append(str(row["results"]))
+                    if rows is not None:
+                        rows[str(Path(row["results"]).resolve())] = row
         else:
             out.append(r)
     return out
@@ -129,14 +135,15 @@ def main(argv: list[str] | None = None) -> int:
                 raise PlotInputError("clogging study folders (clogging_study.json) are drawn on their own: "
                                      "give only study folders, without --only")
             return clog_figures.draw(studies, a.out, opt.dpi)
-        rfs = [readers.read_results(r) for r in expand(a.results)]
+        table_rows: dict = {}
+        rfs = [readers.read_results(r) for r in expand(a.results, table_rows)]
         if len(rfs) > 1 and any(rf.is_fill for rf in rfs):
             raise PlotInputError(f"{next(rf.path for rf in rfs if rf.is_fill)}: a fill folder is drawn on its own")
         figures = select(a.only, len(rfs), len(rfs) == 1 and rfs[0].is_fill)
         dest = out_dir(a.out, rfs)
         cache: dict = {}
         if len(rfs) > 1:
-            cache["points"] = [to_point(rf) for rf in rfs]
+            cache["points"] = pool_replicas([to_point(rf) for rf in rfs], table_rows)
         target = rfs[0] if len(rfs) == 1 else rfs
         prepared, skipped = {}, []
         for name, (prepare, _) in figures.items():

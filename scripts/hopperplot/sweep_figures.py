@@ -45,6 +45,8 @@ class Point:
     phi: tuple[float, float] | None
     hc: tuple[float, float] | None  # mm
     hc_at_top: bool = False  # E and B differ up to the column top: H_c is only a lower bound
+    replicas: int = 1  # independent piles pooled into this point (pool_replicas)
+    error_used: str = "block_one_pile"  # which error Q carries: block_one_pile, between_replicas, block_floor
 
     @property
     def d_mass_mean_m(self) -> float:
@@ -75,6 +77,62 @@ def to_point(rf: readers.ResultsFile) -> Point:
                  phi=estimate(key, "packing_fraction"),
                  hc=(c.value_mm, c.err_mm if c.err_mm is not None else float("nan"))
                  if c is not None and c.value_mm is not None else None)
+
+
+# --- replicas: one point per sweep point, with the pooled error -----------------------------
+def pool(values: list[float], errs: list[float]) -> tuple[float, float, str]:
+    """(mean, error, error_used) of N replicas: measure/replica_stats.hpp's rule (physics.md
+    §6.11), the same numbers as the sweep table's point_flow (tests/plot checks it): N = 1 the
+    block error; N >= 2 max(between-replica standard error, mean block error / sqrt(N))."""
+    n = len(values)
+    mean = sum(values) / n
+    usable = [e for e in errs if e is not None and math.isfinite(e) and e > 0]
+    block = sum(usable) / len(usable) if usable else float("nan")
+    if n == 1:
+        return mean, block, "block_one_pile"
+    s = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    between, floor = s / math.sqrt(n), block / math.sqrt(n)
+    if not math.isfinite(floor) or between >= floor:
+        return mean, between, "between_replicas"
+    return mean, floor, "block_floor"
+
+
+def _pooled_pair(members: list[Point], attr: str):
+    vals = [getattr(p, attr) for p in members if getattr(p, attr) is not None]
+    if not vals:
+        return None
+    m, e, _ = pool([v[0] for v in vals], [v[1] for v in vals])
+    return m, e
+
+
+def pool_replicas(points: list[Point], rows: dict) -> list[Point]:
+    """Runs that are replicas of one sweep point (their table rows share "point") become one
+    Point: Q with the table's pooled error (point_flow, pooled in C++ over the steady,
+    unclogged replicas), and v_n, phi and H_c pooled here by the same rule. A point all of
+    whose replicas clogged stays one clogged mark. Runs without a table row stay as they are."""
+    groups: dict = {}
+    out = []
+    for p in points:
+        row = rows.get(str(p.rf.path.resolve()))
+        if row is None or not row.get("point") or not isinstance(row.get("point_flow"), dict):
+            out.append(p)
+            continue
+        groups.setdefault(row["point"], []).append((p, row))
+    for members in groups.values():
+        flowing = [p for p, _ in members if not p.clogged and p.q is not None]
+        base = flowing[0] if flowing else members[0][0]
+        if len(members) == 1 or not flowing:
+            out.append(base)
+            continue
+        pf = members[0][1]["point_flow"]
+        q = (float(pf["mean"]), float(pf["err"])) if pf.get("mean") is not None else base.q
+        hc_members = [p for p in flowing if not p.hc_at_top]
+        out.append(Point(rf=base.rf, d_mm=base.d_mm, x_b=base.x_b, gamma=base.gamma, engine=base.engine, q=q,
+                         q_source=base.q_source, clogged=False, vn=_pooled_pair(flowing, "vn"),
+                         phi=_pooled_pair(flowing, "phi"), hc=_pooled_pair(hc_members or flowing, "hc"),
+                         hc_at_top=not hc_members, replicas=int(pf.get("replicas") or len(flowing)),
+                         error_used=str(pf.get("error_used", "between_replicas"))))
+    return out
 
 
 # --- marks ---------------------------------------------------------------------------
@@ -134,9 +192,19 @@ def find_beverloo_json(points: list[Point]) -> Path | None:
 
 
 # --- figures ---------------------------------------------------------------------------
+def error_note(points: list[Point]) -> str:
+    """Which error the marks carry: one run's blocks, or pooled over N piles (physics.md §6.11)."""
+    n = sorted({p.replicas for p in points})
+    if n == [1]:
+        return "errors: one run's blocks (one pile per point)"
+    span = f"{n[0]}" if len(n) == 1 else f"{n[0]}-{n[-1]}"
+    return f"errors: {span} piles per point, pooled (between piles, or the block floor)"
+
+
 def _q_note(points: list[Point]) -> str:
     src = sorted({p.q_source for p in points if p.q is not None})
-    return "Q: " + (" and ".join(src)) + (" flow rate" if len(src) == 1 else " flow rates (outlet where measured)")
+    q = "Q: " + (" and ".join(src)) + (" flow rate" if len(src) == 1 else " flow rates (outlet where measured)")
+    return q + "\n" + error_note(points)
 
 
 def prepare_q_vs_d(rfs, opt: Options, cache: dict) -> dict:
@@ -264,7 +332,8 @@ def draw_key_vs_xb(d: dict, opt: Options):
     axes[1, 0].set_xlabel(style.LABELS["XB"])
     axes[0, 0].legend(handles=h, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False,
                       fontsize=style.FONT_SIZE - 2)
-    axes[0, 0].set_title("key area (half annulus over the outlet, width $2 d_S$); clogged runs left out",
+    axes[0, 0].set_title("key area (half annulus over the outlet, width $2 d_S$); clogged runs left out\n"
+                         + error_note(pts),
                          fontsize=style.FONT_SIZE - 1)
     return fig
 
@@ -298,7 +367,8 @@ def draw_hc_vs_xb(d: dict, opt: Options):
     ax.set_xlabel(style.LABELS["XB"])
     ax.set_ylabel(style.LABELS["Hc"])
     ax.legend(handles=handles, loc="best", frameon=False, fontsize=style.FONT_SIZE - 2)
-    ax.set_title("mass-to-funnel flow transition height (columns B and E)", fontsize=style.FONT_SIZE - 1)
+    ax.set_title("mass-to-funnel flow transition height (columns B and E)\n" + error_note(d["all"]),
+                 fontsize=style.FONT_SIZE - 1)
     return fig
 
 

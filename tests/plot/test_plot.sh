@@ -263,6 +263,32 @@ has_size "$tmp/sw/sweep_Q_vs_D.png" "960 660"      # 6.4 x 4.4 in
 has_size "$tmp/sw/sweep_Q_vs_XB.png" "960 660"
 has_size "$tmp/sw/sweep_key_area_vs_XB.png" "960 930"
 has_size "$tmp/sw/sweep_Hc_vs_XB.png" "960 660"
+# Replicas (issue 20): a sweep folder's replicas are one point each, with the pooled error.
+# The Python rule (sweep_figures.pool) gives the C++ table's point_flow on a committed sweep
+# of 3 piles per point, and the figures draw 2 points for its 6 runs, titled as pooled.
+got=$(PYTHONPATH=scripts $py - data/validation/replicas_d25 <<'EOF2'
+import sys
+from hopperplot import plot, readers, sweep_figures as sf
+from hopperplot.figures import Options
+rows = {}
+rfs = [readers.read_results(p) for p in plot.expand([sys.argv[1]], rows)]
+bad = []
+by_point = {}
+for rf in rfs:
+    row = rows[str(rf.path.resolve())]
+    q = sf.to_point(rf).q
+    by_point.setdefault(row["point"], (row["point_flow"], []))[1].append(q)
+for name, (pf, qs) in by_point.items():
+    m, e, used = sf.pool([q[0] for q in qs], [q[1] for q in qs])
+    if abs(m - pf["mean"]) > 1e-9 * abs(m) or abs(e - pf["err"]) > 1e-9 * e or used != pf["error_used"]:
+        bad.append(f"{name}: python {m} {e} {used} vs table {pf['mean']} {pf['err']} {pf['error_used']}")
+pts = sf.pool_replicas([sf.to_point(rf) for rf in rfs], rows)
+d = sf.prepare_q_vs_xb(rfs, Options(), {"points": pts})
+title = sf.draw_q_vs_xb(d, Options()).axes[0].get_title()
+print("; ".join(bad) or "ok", len(rfs), len(pts), [p.replicas for p in pts], "pooled" in title)
+EOF2
+)
+[ "$got" = "ok 6 2 [3, 3] True" ] && ok || bad "replica pooling in the figures: $got"
 # Runs without fields give no side-by-side maps, and say why (issue 18).
 grep -q "^skipped maps_velocity.png: needs at least two runs with fields (0 have them" <<<"$out" && ok ||
   bad "maps_velocity without fields: $out"
