@@ -461,6 +461,10 @@ Comparison compare_paths(const std::string& path_a, const std::string& path_b) {
     const RunData a = read_run(path_a), b = read_run(path_b);
     c.engine_a = a.results.engine, c.engine_b = b.results.engine;
     compare_runs(a, b, "", c);
+    // Which error the verdicts rest on (issue 20): two runs carry their block errors only.
+    c.notes.push_back("errors: each run's own blocks (one pile, one trajectory each); they miss the pile-to-pile "
+                      "scatter (6 piles of one scene: 3.5 %, about 2x a run's block error, data/crosscheck/lammps) "
+                      "unless A and B share the pile; for errors over piles compare two sweeps with replicas = N");
   }
   if (c.metrics.empty())
     throw InputError(fmt::format("{} and {}: nothing in common to compare (no measurement shared)", path_a, path_b));

@@ -33,6 +33,9 @@ tiny="--quiet --no-snapshots --set fill.grain_count=150 --set hopper.width_mm=24
 expect 0 "data/tolerances/regression.toml (default: same engine and scene sha256)" -- \
   "$hopper" compare "$tmp/a" "$tmp/a2" --report "$tmp/rep"
 expect 0 "PASS:" -- "$hopper" compare "$tmp/a/results.json" "$tmp/a"
+# Two runs: the verdicts rest on their block errors, and the output says so (issue 20).
+grep -q "^note: errors: each run's own blocks (one pile, one trajectory each)" <<<"$out" && ok ||
+  bad "run-vs-run compare does not say which errors it used: $out"
 py "$tmp/rep/verdict.json" <<'EOF' && ok || bad "a run against its twin: a difference is not exactly 0"
 import json, sys
 v = json.load(open(sys.argv[1]))
@@ -109,6 +112,7 @@ expect 2 "b: missing" -- "$hopper" compare "$tmp/a"
 
 # 5. Two sweeps row by row (a one-row table against itself).
 expect 0 "r/outlet_flow.flow_rate" -- "$hopper" compare "$tmp/sweep" "$tmp/sweep"
+grep -q "note: errors: each run's own blocks" <<<"$out" && bad "a sweep compare given the run-vs-run errors note" || ok
 
 # 6. Issue 23 traps. (a) A set that judges nothing is NOTHING JUDGED, exit 3, not PASS.
 printf '[[rule]]\nmatch = "nothing.*"\nmax_z = 3\n' > "$tmp/nothing.toml"
