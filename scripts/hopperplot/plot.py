@@ -10,7 +10,8 @@ fig2_force_map, snapshot_species, fig5_packing_map, fig5_velocity_map,
 fig7_key_area_profiles, fig8_columns, flow_series; a clog run's avalanche_sizes and
 avalanche_survival; pile_psi6, the settled pile by |psi_6|, when the folder has its pile;
 fig_psi6_map with measure.structure = true) into the run directory (default). A fill
-folder (`hopper fill --out DIR`: fill.json and pile.bin): pile_psi6.
+folder (`hopper fill --out DIR`: fill.json and pile.bin): pile_psi6; several fill folders:
+fill_figures.py's fills_structure (packing, psi_6, crystalline fraction per protocol).
 Several: the sweep figures (sweep_figures.py: sweep_Q_vs_D, sweep_Q_vs_XB,
 sweep_key_area_vs_XB, sweep_Hc_vs_XB; map_panels.py: maps_velocity and maps_force, the
 runs' Fig. 5 speed and Fig. 2 force maps side by side on one colour scale, for at most 6 runs
@@ -39,6 +40,7 @@ if __name__ == "__main__" and (why := missing_dependency()):  # exit 2 with the 
 from . import clog_figures, readers, style  # noqa: E402
 from .figures import FILL_FIGURES, RUN_FIGURES, Options, Skip  # noqa: E402
 from .readers import PlotInputError  # noqa: E402
+from .fill_figures import FILLS_FIGURES  # noqa: E402
 from .map_panels import MAP_PANEL_FIGURES  # noqa: E402
 from .sweep_figures import SWEEP_FIGURES as _SWEEP_ONLY, pool_replicas, to_point  # noqa: E402
 
@@ -137,12 +139,18 @@ def main(argv: list[str] | None = None) -> int:
             return clog_figures.draw(studies, a.out, opt.dpi)
         table_rows: dict = {}
         rfs = [readers.read_results(r) for r in expand(a.results, table_rows)]
-        if len(rfs) > 1 and any(rf.is_fill for rf in rfs):
-            raise PlotInputError(f"{next(rf.path for rf in rfs if rf.is_fill)}: a fill folder is drawn on its own")
-        figures = select(a.only, len(rfs), len(rfs) == 1 and rfs[0].is_fill)
+        fills = sum(rf.is_fill for rf in rfs)
+        if len(rfs) > 1 and 0 < fills < len(rfs):
+            raise PlotInputError(f"{next(rf.path for rf in rfs if rf.is_fill)}: fill folders are drawn without runs "
+                                 "(give only fill folders, or only runs)")
+        figures = FILLS_FIGURES if len(rfs) > 1 and fills else select(a.only, len(rfs), len(rfs) == 1 and rfs[0].is_fill)
+        if figures is FILLS_FIGURES:
+            for name in a.only:
+                if name not in FILLS_FIGURES:
+                    raise PlotInputError(f"--only {name}: several fill folders draw {', '.join(FILLS_FIGURES)}")
         dest = out_dir(a.out, rfs)
         cache: dict = {}
-        if len(rfs) > 1:
+        if len(rfs) > 1 and not fills:
             cache["points"] = pool_replicas([to_point(rf) for rf in rfs], table_rows)
         target = rfs[0] if len(rfs) == 1 else rfs
         prepared, skipped = {}, []
@@ -167,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"wrote {dest / name}.png ({w} x {h} px)")
     for name, why in skipped:
         print(f"skipped {name}.png: {why}")
-    if len(rfs) > 1 and not a.only:
+    if len(rfs) > 1 and not a.only and not fills:
         print(f"note: {len(rfs)} results: sweep figures only (give one run for its own figures)")
     return 0
 

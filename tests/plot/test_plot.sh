@@ -177,6 +177,21 @@ got=$(psi_check "$tmp/fill0")
 [ "$(echo "$got" | tail -1)" = ok ] && echo "$got" | grep -q "^fill:.*fill.friction=0" && ok || bad "fill folder psi_6: $got"
 expect 2 "--only fig2_force_map: a fill folder has a pile only" -- "$hopper" plot "$tmp/fill0" --only fig2_force_map \
   --out "$tmp/err/fill"
+# Several fill folders (issue 19): packing, psi_6 and crystalline fraction per protocol, the
+# protocol named by the [fill] keys that differ; a fill folder beside a run is refused.
+expect 0 "wrote $tmp/fills/fills_structure.png" -- "$hopper" plot data/structure/batches_xb0 data/structure/batches_xb1 \
+  data/structure/frictionless_xb0 data/structure/frictionless_xb1 --out "$tmp/fills"
+has_size "$tmp/fills/fills_structure.png" "1575 585"  # 10.5 x 3.9 in
+got=$(PYTHONPATH=scripts $py -c "
+import sys
+from hopperplot import readers, fill_figures as ff
+rfs = [readers.read_results(p) for p in sys.argv[1:]]
+d = ff.prepare_fills_structure(rfs, None, {})
+print({k: [round(p[1], 3) for p in v] for k, v in d['groups'].items()})" data/structure/batches_xb0 data/structure/batches_xb1 \
+  data/structure/frictionless_xb0 data/structure/frictionless_xb1)
+[ "$got" = "{'default batches': [0.821, 0.818], 'friction 0': [0.878, 0.872]}" ] && ok || bad "fills_structure groups: $got"
+expect 2 "fill folders are drawn without runs" -- "$hopper" plot "$tmp/fill0" "$f" --out "$tmp/err/mixed"
+[ ! -e "$tmp/err/mixed" ] && ok || bad "a refused fill-and-run plot wrote $tmp/err/mixed"
 # The export itself: one row per grain after the header, the pile values in its comments.
 expect 0 "wrote $tmp/exp/pile_structure.csv" -- "$hopper" export structure "$tmp/fill0" --out "$tmp/exp"
 rows=$(grep -vc '^#' "$tmp/exp/pile_structure.csv")
