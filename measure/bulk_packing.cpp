@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/binary_io.hpp"
+#include "stats.hpp"
 
 namespace hopper {
 
@@ -27,11 +28,7 @@ double sub_box_stderr(const Snapshot& snap, const Rect& r, double d_max) {
       const double y0 = r.y0 + (r.y1 - r.y0) * j / ny, y1 = r.y0 + (r.y1 - r.y0) * (j + 1) / ny;
       p.push_back(packing_fraction(snap, {x0, y0, x1, y1}));
     }
-  double m = 0, s2 = 0;
-  for (double v : p) m += v;
-  m /= double(p.size());
-  for (double v : p) s2 += (v - m) * (v - m);
-  return std::sqrt(s2 / double(p.size() - 1) / double(p.size()));
+  return mean_and_stderr(p).stderr_;
 }
 }  // namespace
 

@@ -8,6 +8,7 @@
 #include "core/binary_io.hpp"
 #include "disk_area.hpp"
 #include "profile_stats.hpp"
+#include "stats.hpp"
 
 namespace hopper {
 namespace {
@@ -64,17 +65,6 @@ double funnel_depth(const std::vector<double>& h, const std::vector<double>& v_e
   }
   return used >= 2 ? sum : NAN;
 }
-
-namespace {
-double stderr_of(const std::vector<double>& x) {
-  if (x.size() < 2) return NAN;
-  double mean = 0, s2 = 0;
-  for (double v : x) mean += v;
-  mean /= double(x.size());
-  for (double v : x) s2 += (v - mean) * (v - mean);
-  return std::sqrt(s2 / double(x.size() - 1) / double(x.size()));
-}
-}  // namespace
 
 Columns::Columns(const Scene& s)
     : hb_(s.hopper.baffle_height_m),
@@ -173,7 +163,7 @@ void Columns::write(Measurement& m) const {
       if (const double x = critical_height(h, e, bb, threshold_).height; std::isfinite(x)) hc_block.push_back(x);
       if (const double f = funnel_depth(h, e, bb); std::isfinite(f)) hf_block.push_back(f);
     }
-    hc_err = stderr_of(hc_block), hf_err = stderr_of(hf_block);
+    hc_err = mean_and_stderr(hc_block).stderr_, hf_err = mean_and_stderr(hf_block).stderr_;
   }
   // What the number is: a crossing, a lower bound (no error bar: every block is at the top
   // too, and 0 would read as exact), E and B alike down to the baffles, or none and why.

@@ -17,12 +17,15 @@ departs from a parabola beyond its noise (about 1 for a parabola; a fluctuating 
 """
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
 VAL = HERE.parent / "validation"
+sys.path.insert(0, str(VAL))
+import hc_thresholds  # noqa: E402  (the funnel-depth rule for runs older than the observer's)
 FULL = [("frictionless", HERE / "flow_frictionless_D30"), ("batches", VAL / "fig5_full_D30")]
 XBS = (0.0, 0.5, 1.0)
 PAPER_K = {0.0: 1.43, 0.5: 1.90, 1.0: 1.95}
@@ -50,12 +53,12 @@ def parabola_chi2(profile):
 
 
 def funnel_depth(c):
+    """The run's columns.funnel_depth_mm, or hc_thresholds.py's rule on its profiles (older runs)."""
     v = c["values"].get("funnel_depth_mm")
     if v is not None:
         return v
     e, b = c["profiles"]["vy_E"], c["profiles"]["vy_B"]
-    pts = [(x, (ve - vb) / ve) for x, ve, vb in zip(e["x"], e["mean"], b["mean"]) if ve and vb is not None]
-    return sum(0.5 * (d0 + d1) * (x1 - x0) for (x0, d0), (x1, d1) in zip(pts, pts[1:]))
+    return hc_thresholds.funnel_depth(e["x"], e["mean"], b["mean"])
 
 
 def full_fill_table():

@@ -102,7 +102,9 @@ def _window_rows(f: readers.Fields, window) -> slice:
     return slice(0, int(inside[-1]) + 1 if len(inside) else f.ny)
 
 
-def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label, bad_color=style.NAN_COLOR):
+def map_image(ax, rf, f, values, window, cmap_name, norm, bad_color=style.NAN_COLOR):
+    """A grid drawn over the hopper (walls, baffles, key area) in the window, equal aspect, x
+    labelled; the image, for a colour bar. One map's or one panel of map_panels.py's."""
     import matplotlib
 
     cmap = matplotlib.colormaps[cmap_name].copy()
@@ -114,6 +116,11 @@ def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label,
     ax.set_ylim(window[2], window[3])
     ax.set_aspect("equal")
     ax.set_xlabel(style.LABELS["x"])
+    return im
+
+
+def _draw_map(fig, ax, rf, f, values, window, cmap_name, norm, extend, cb_label, bad_color=style.NAN_COLOR):
+    im = map_image(ax, rf, f, values, window, cmap_name, norm, bad_color)
     ax.set_ylabel(style.LABELS["y"])
     cb = fig.colorbar(im, ax=ax, extend=extend, shrink=0.9)
     cb.set_label(cb_label)

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import readers, style
 from .figures import (FORCE_SCALAR_TEXT, LEVEL_COLORS, Options, Skip, _contour, _label_contours,
-                      _window_rows, map_window_mm)
+                      _window_rows, map_image, map_window_mm)
 from .readers import MM
 
 MAX_PANELS = 6
@@ -79,24 +79,10 @@ def _shared_norm(values: list[np.ndarray], pct: float, floor: float = 0.0):
     return Normalize(floor, hi if hi > floor else floor + 1.0)
 
 
-def _panel(ax, rf, f, values, window, cmap, norm, with_gravity=False):
-    im = ax.imshow(np.ma.masked_invalid(values), origin="lower", extent=f.extent_mm, cmap=cmap, norm=norm,
-                   interpolation="nearest", zorder=1)
-    style.draw_hopper(ax, rf.hopper)
-    ax.set_xlim(window[0], window[1])
-    ax.set_ylim(window[2], window[3])
-    ax.set_aspect("equal")
-    ax.set_xlabel(style.LABELS["x"])
+def _panel(ax, rf, f, values, window, cmap_name, norm, with_gravity=False):
+    im = map_image(ax, rf, f, values, window, cmap_name, norm)
     ax.set_title(_title(rf, with_gravity), fontsize=style.FONT_SIZE - 1)
     return im
-
-
-def _cmap(name: str):
-    import matplotlib
-
-    c = matplotlib.colormaps[name].copy()
-    c.set_bad(style.NAN_COLOR)
-    return c
 
 
 # --- Fig. 5 row: speed with streamlines and the paper's labels ------------------------------
@@ -120,7 +106,7 @@ def draw_maps_velocity(d: dict, opt: Options):
     fig, axes = _row(len(runs))
     levels = sorted(opt.speed_levels)
     colors = [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))]
-    cmap = _cmap(style.SPEED_CMAP)
+    cmap = style.SPEED_CMAP
     for k, ((rf, f), w, s) in enumerate(zip(runs, windows, speeds)):
         ax = axes[0, k]
         im = _panel(ax, rf, f, s, w, cmap, norm, _gravity_differs(runs))
@@ -166,7 +152,7 @@ def draw_maps_force(d: dict, opt: Options):
     fig, axes = _row(len(runs))
     levels = sorted(opt.force_levels)
     colors = [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(len(levels))]
-    cmap = _cmap(style.FORCE_CMAP)
+    cmap = style.FORCE_CMAP
     for k, ((rf, f), w, a) in enumerate(zip(runs, windows, forces)):
         ax = axes[0, k]
         im = _panel(ax, rf, f, a, w, cmap, norm, _gravity_differs(runs))
