@@ -187,6 +187,9 @@ void Columns::write(Measurement& m) const {
   m.values["critical_height_err_mm"] = hc_err;
   m.values["funnel_depth_mm"] = hf;
   m.values["funnel_depth_err_mm"] = hf_err;
+  // Where E and B differ up to the top cell the funnel reaches above the columns: H_f counts
+  // only its part inside them, a lower bound (the reduced pile's crater, where B even turns up).
+  m.extra["funnel_depth_kind"] = !std::isfinite(hf) ? "none" : at_top ? "lower_bound" : "integral";
   m.extra["critical_height_at_top"] = at_top;
   m.extra["critical_height_kind"] = kind;
   if (!note.empty()) m.extra["critical_height_note"] = note;

@@ -24,7 +24,9 @@
 // both profiles are finite and v_E != 0. It needs no threshold: H_c(t) moves with t (for a
 // deficit d0 exp(-h / L), H_c = L ln(d0 / t)) while H_f = d0 L does not, and it is linear in
 // the profiles, so noise averages out instead of crossing a threshold. Written: values
-// funnel_depth_mm, funnel_depth_err_mm (standard error over blocks).
+// funnel_depth_mm, funnel_depth_err_mm (standard error over blocks); extra funnel_depth_kind:
+// integral, lower_bound (E and B differ up to the top cell: the funnel goes on above the
+// columns) or none.
 #pragma once
 #include <string>
 #include <vector>

@@ -52,13 +52,14 @@ def parabola_chi2(profile):
     return float(r @ r), ndf
 
 
-def funnel_depth(c):
-    """The run's columns.funnel_depth_mm, or hc_thresholds.py's rule on its profiles (older runs)."""
-    v = c["values"].get("funnel_depth_mm")
+def funnel_depth(c) -> str:
+    """The run's columns.funnel_depth_mm with its block error, or hc_thresholds.py's rule on its
+    profiles (runs older than the observer's H_f: no error)."""
+    v, e = c["values"].get("funnel_depth_mm"), c["values"].get("funnel_depth_err_mm")
     if v is not None:
-        return v
-    e, b = c["profiles"]["vy_E"], c["profiles"]["vy_B"]
-    return hc_thresholds.funnel_depth(e["x"], e["mean"], b["mean"])
+        return f"{v:.1f} +- {e:.1f}" if e is not None and math.isfinite(e) else f"{v:.1f}"
+    pe, pb = c["profiles"]["vy_E"], c["profiles"]["vy_B"]
+    return f"{hc_thresholds.funnel_depth(pe['x'], pe['mean'], pb['mean']):.1f}"
 
 
 def full_fill_table():
@@ -88,7 +89,7 @@ def full_fill_table():
                   f"| {pe['bulk_psi6_local']['mean']:.3f} / {pe['key_area_psi6_local']['mean']:.3f} "
                   f"| {pe['bulk_crystalline_fraction']['mean']:.3f} / {pe['key_area_crystalline_fraction']['mean']:.3f} "
                   f"| {q[0]:.0f} +- {q[1]:.0f} | {vn[0]:.3f} +- {vn[1]:.3f} | {phi[0]:.3f} +- {phi[1]:.3f} | {hc_s} "
-                  f"| {funnel_depth(c):.1f} | {chi2:.1f}/{ndf} |")
+                  f"| {funnel_depth(c)} | {chi2:.1f}/{ndf} |")
     print()
 
 

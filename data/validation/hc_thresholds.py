@@ -67,7 +67,10 @@ def critical_height(h, ve, vb, t):
 
 
 def funnel_depth(h, ve, vb):
+    """measure/columns.cpp's funnel_depth: NaN with fewer than two usable cells."""
     pts = [(x, (e - b) / e) for x, e, b in zip(h, ve, vb) if e is not None and b is not None and e != 0]
+    if len(pts) < 2:
+        return float("nan")
     return sum(0.5 * (d0 + d1) * (x1 - x0) for (x0, d0), (x1, d1) in zip(pts, pts[1:]))
 
 
@@ -90,24 +93,44 @@ def main():
         # The observer's value (measure/columns.cpp) where the run has it; runs made before
         # it existed get the same rule here from their profiles.
         hf = c["values"].get("funnel_depth_mm")
+        hf_err = c["values"].get("funnel_depth_err_mm")
         hf = funnel_depth(h, ve, vb) if hf is None else hf
         own, own_e = c["values"]["critical_height_mm"], c["values"]["critical_height_err_mm"]
-        table.setdefault((proto, xb), []).append((hcs, hf))
+        table.setdefault((proto, xb), []).append((hcs, hf, own_e))
         own_s = f"{own:.1f} +- {own_e:.1f}" if own_e is not None and math.isfinite(own_e) else f"{own:.1f}"
-        print(f"| {proto} | {xb:g} | {pile} | {' / '.join(fmt_hc(v) for v in hcs)} | {own_s} | {hf:.1f} |")
+        hf_s = f"{hf:.1f} +- {hf_err:.1f}" if hf_err is not None and math.isfinite(hf_err) else f"{hf:.1f}"
+        print(f"| {proto} | {xb:g} | {pile} | {' / '.join(fmt_hc(v) for v in hcs)} | {own_s} | {hf_s} |")
     print()
-    print("Two trajectories of one pile (mean +- half their difference):\n")
+    print("Two trajectories of one pile: the mean, and the error by the rule of docs/physics.md §6.11 where the runs")
+    print("carry block errors (H_c at t = 0.1: max(half their difference, mean block error / sqrt 2)), else half")
+    print("their difference (one degree of freedom). \">=\": a lower bound in either run, the larger one.\n")
     print("| protocol | X_B | H_c at t = " + " / ".join(f"{t:g}" for t in THRESHOLDS) + " | H_f (mm) |")
     print("| --- | --- | --- | --- |")
+    pair_hf = []
     for (proto, xb), rows in table.items():
         if len(rows) != 2:
             continue
         cells = []
-        for k in range(len(THRESHOLDS)):
-            a, b = rows[0][0][k][0], rows[1][0][k][0]
-            cells.append(f"{0.5 * (a + b):.0f} +- {0.5 * abs(a - b):.0f}")
+        for k, t in enumerate(THRESHOLDS):
+            (a, ta), (b, tb) = rows[0][0][k], rows[1][0][k]
+            if ta or tb:
+                cells.append(f">= {max(a, b):.0f}")
+                continue
+            err = 0.5 * abs(a - b)
+            if t == 0.1:
+                blocks = [e for e in (rows[0][2], rows[1][2]) if e is not None and math.isfinite(e)]
+                if blocks:
+                    err = max(err, sum(blocks) / len(blocks) / math.sqrt(2))
+            cells.append(f"{0.5 * (a + b):.0f} +- {err:.0f}")
         a, b = rows[0][1], rows[1][1]
+        pair_hf.append(a - b)
         print(f"| {proto} | {xb:g} | {' / '.join(cells)} | {0.5 * (a + b):.1f} +- {0.5 * abs(a - b):.1f} |")
+    if pair_hf:
+        # One run's H_f scatter from every pair together (var of a difference = 2 var):
+        # more degrees of freedom than any one pair's half-difference.
+        s_run = math.sqrt(sum(d * d / 2 for d in pair_hf) / len(pair_hf))
+        print(f"\nH_f, the pairs pooled: one run's scatter {s_run:.1f} mm ({len(pair_hf)} pairs), "
+              f"so a mean of two carries {s_run / math.sqrt(2):.1f} mm.")
 
 
 if __name__ == "__main__":

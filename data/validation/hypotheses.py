@@ -9,7 +9,8 @@ No simulation; each row names the committed run and the sweep file that made it.
 speed: |v_y| of the columns A..E (0 to 40 mm from the axis, results.json's column profiles)
 averaged over heights 100-150 mm above the baffles at the full fill (425 mm, the paper's pile),
 50-100 mm on the reduced scene (fill 175 mm: its top 50 mm are the crater where recycled
-grains land). Errors are one run's blocks (the pile-to-pile or trajectory scatter, 2-3 % of
+grains land); its error is the mean of the cells' block errors (the cells of one run are
+correlated: not divided by sqrt(n), and not the error of their average). Errors are one run's blocks (the pile-to-pile or trajectory scatter, 2-3 % of
 Q, comes on top: hc_thresholds.md, REPORT.md). k: the Beverloo fit of the sweep's beverloo.json
 over D = 16, 20, 25, 30 mm (block errors), beside the campaign's fit over the same four.
 """

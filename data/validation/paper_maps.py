@@ -14,8 +14,9 @@ measure/fields.cpp):
     cell, what a continuum field divided by the cell's area instead of the grains' gives);
 - the key area: the run's key_area.normal_velocity (paper Eq. 5, grain by grain) and the same
   two conventions on the cells whose centres lie in the half annulus;
-- the stagnant zones: the highest point of the 0.015 m/s contour beside each wall, as the
-  height above Hb where a cell's speed first reaches 0.015 m/s, scanning up 2 mm from the wall;
+- the stagnant zones: the top of the 0.015 m/s contour beside each wall, as the height above
+  Hb of the highest cell slower than 0.015 m/s in the column of cells 2 mm from the wall, up
+  to 150 mm (mean of the two walls; an isolated slow cell would count);
 - the force arch (Fig. 2): on the axis (the column of cells at x = W/2), the height above Hb
   where the mean grain-grain contact force first reaches 10, 35 and 50 m_S g* going up from the
   outlet, and the mean radius of the 35 and 50 contours over the upper half plane (cells whose
@@ -83,8 +84,8 @@ def key_cells(rf, f):
 
 
 def stagnant_top(rf, f):
-    """Height above Hb of the 0.015 m/s contour 2 mm from each wall: the highest cell, scanning
-    down from 150 mm, still slower than 0.015 (mean of the two walls)."""
+    """Height above Hb of the highest cell slower than 0.015 m/s, 2 mm from each wall, up to
+    150 mm (mean of the two walls)."""
     X, Y, w, _ = grid(rf, f)
     v, _ = speeds(f)
     tops = []

@@ -50,7 +50,8 @@ def prepare_fills_structure(rfs, opt, cache: dict) -> dict:
     for rf in rfs:
         st = ((rf.measurement("structure") or {}).get("values") or {})
         bp = ((rf.measurement("bulk_packing") or {}).get("values") or {})
-        if st.get("pile_psi6_local") is None or bp.get("packing_fraction") is None:
+        if st.get("pile_psi6_local") is None or st.get("pile_crystalline_fraction") is None or \
+                bp.get("packing_fraction") is None:
             raise Skip(f"{rf.path}: no pile structure (fill with measure.structure = true) or bulk packing")
         x_b = float(rf.scene.get("grains", {}).get("big_mass_fraction", float("nan")))
         groups.setdefault(_label(rf, keys), []).append(

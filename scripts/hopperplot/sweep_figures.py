@@ -46,6 +46,7 @@ class Point:
     hc: tuple[float, float] | None  # mm
     hc_at_top: bool = False  # E and B differ up to the column top: H_c is only a lower bound
     replicas: int = 1  # independent piles pooled into this point (pool_replicas)
+    clogged_replicas: int = 0  # replicas of this point left out because they clogged
     error_used: str = "block_one_pile"  # which error Q carries: block_one_pile, between_replicas, block_floor
 
     @property
@@ -81,20 +82,25 @@ def to_point(rf: readers.ResultsFile) -> Point:
 
 # --- replicas: one point per sweep point, with the pooled error -----------------------------
 def pool(values: list[float], errs: list[float]) -> tuple[float, float, str]:
-    """(mean, error, error_used) of N replicas: measure/replica_stats.hpp's rule (physics.md
-    §6.11), the same numbers as the sweep table's point_flow (tests/plot checks it): N = 1 the
-    block error; N >= 2 max(between-replica standard error, mean block error / sqrt(N))."""
-    n = len(values)
-    mean = sum(values) / n
-    usable = [e for e in errs if e is not None and math.isfinite(e) and e > 0]
+    """(mean, error, error_used) of N replicas: measure/replica_stats.cpp's rule (physics.md
+    §6.11), the same numbers as the sweep table's point_flow (tests/plot checks it). Values that
+    are not finite are left out; errors that are not finite and positive enter no block mean.
+    N = 1: the block error ("block_one_pile", or "none" without one); N >= 2: max(between-replica
+    standard error, mean block error / sqrt(N)); N = 0: NaN, "none"."""
+    pairs = [(v, e) for v, e in zip(values, errs) if v is not None and math.isfinite(v)]
+    n = len(pairs)
+    if n == 0:
+        return float("nan"), float("nan"), "none"
+    mean = sum(v for v, _ in pairs) / n
+    usable = [e for _, e in pairs if e is not None and math.isfinite(e) and e > 0]
     block = sum(usable) / len(usable) if usable else float("nan")
     if n == 1:
-        return mean, block, "block_one_pile"
-    s = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
-    between, floor = s / math.sqrt(n), block / math.sqrt(n)
-    if not math.isfinite(floor) or between >= floor:
-        return mean, between, "between_replicas"
-    return mean, floor, "block_floor"
+        return mean, block, "block_one_pile" if math.isfinite(block) else "none"
+    between = math.sqrt(sum((v - mean) ** 2 for v, _ in pairs) / (n - 1)) / math.sqrt(n)
+    floor = block / math.sqrt(n)
+    if math.isfinite(floor) and floor > between:
+        return mean, floor, "block_floor"
+    return mean, between, "between_replicas"
 
 
 def _pooled_pair(members: list[Point], attr: str):
@@ -102,14 +108,18 @@ def _pooled_pair(members: list[Point], attr: str):
     if not vals:
         return None
     m, e, _ = pool([v[0] for v in vals], [v[1] for v in vals])
-    return m, e
+    return (m, e) if math.isfinite(m) else None
 
 
 def pool_replicas(points: list[Point], rows: dict) -> list[Point]:
     """Runs that are replicas of one sweep point (their table rows share "point") become one
-    Point: Q with the table's pooled error (point_flow, pooled in C++ over the steady,
-    unclogged replicas), and v_n, phi and H_c pooled here by the same rule. A point all of
-    whose replicas clogged stays one clogged mark. Runs without a table row stay as they are."""
+    Point over the replicas the C++ pool admits (the row ok, steady, not clogged: study/
+    sweep_table.cpp's poolable): Q with the table's pooled error (point_flow), v_n and phi
+    pooled here by the same rule. H_c: if any admitted replica's H_c is a lower bound (E and B
+    differ up to the column top), the point is one lower bound, the largest; else pooled.
+    A point none of whose replicas is admitted stays one mark of its first run (a clogged
+    cross, if it clogged). `clogged_replicas` counts the replicas left out for a clog.
+    Runs without a table row, or with a row of no pool (older tables), stay as they are."""
     groups: dict = {}
     out = []
     for p in points:
@@ -119,19 +129,24 @@ def pool_replicas(points: list[Point], rows: dict) -> list[Point]:
             continue
         groups.setdefault(row["point"], []).append((p, row))
     for members in groups.values():
-        flowing = [p for p, _ in members if not p.clogged and p.q is not None]
-        base = flowing[0] if flowing else members[0][0]
-        if len(members) == 1 or not flowing:
-            out.append(base)
+        admitted = [p for p, r in members if r.get("ok", True) and r.get("steady", True) and not r.get("clogged")
+                    and not p.clogged]
+        if len(members) == 1 or not admitted:
+            out.append(members[0][0])
             continue
+        base = admitted[0]
         pf = members[0][1]["point_flow"]
-        q = (float(pf["mean"]), float(pf["err"])) if pf.get("mean") is not None else base.q
-        hc_members = [p for p in flowing if not p.hc_at_top]
+        if pf.get("mean") is not None and pf.get("err") is not None:
+            q, used, n = (float(pf["mean"]), float(pf["err"])), str(pf.get("error_used", "")), int(pf.get("replicas") or 0)
+        else:  # a table without the pooled Q: the same rule here
+            m, e, used = pool([p.q[0] for p in admitted if p.q], [p.q[1] for p in admitted if p.q])
+            q, n = (m, e), len(admitted)
+        bounds = [p for p in admitted if p.hc is not None and p.hc_at_top]
+        hc = (max(bounds, key=lambda p: p.hc[0]).hc[0], float("nan")) if bounds else _pooled_pair(admitted, "hc")
         out.append(Point(rf=base.rf, d_mm=base.d_mm, x_b=base.x_b, gamma=base.gamma, engine=base.engine, q=q,
-                         q_source=base.q_source, clogged=False, vn=_pooled_pair(flowing, "vn"),
-                         phi=_pooled_pair(flowing, "phi"), hc=_pooled_pair(hc_members or flowing, "hc"),
-                         hc_at_top=not hc_members, replicas=int(pf.get("replicas") or len(flowing)),
-                         error_used=str(pf.get("error_used", "between_replicas"))))
+                         q_source=base.q_source, clogged=False, vn=_pooled_pair(admitted, "vn"),
+                         phi=_pooled_pair(admitted, "phi"), hc=hc, hc_at_top=bool(bounds), replicas=n,
+                         error_used=used, clogged_replicas=sum(1 for p, r in members if p.clogged or r.get("clogged"))))
     return out
 
 
@@ -195,10 +210,12 @@ def find_beverloo_json(points: list[Point]) -> Path | None:
 def error_note(points: list[Point]) -> str:
     """Which error the marks carry: one run's blocks, or pooled over N piles (physics.md §6.11)."""
     n = sorted({p.replicas for p in points})
+    clogged = sum(p.clogged_replicas for p in points)
+    tail = f"; {clogged} clogged replica(s) left out" if clogged else ""
     if n == [1]:
-        return "errors: one run's blocks (one pile per point)"
+        return "errors: one run's blocks (one pile per point)" + tail
     span = f"{n[0]}" if len(n) == 1 else f"{n[0]}-{n[-1]}"
-    return f"errors: {span} piles per point, pooled (between piles, or the block floor)"
+    return f"errors: {span} piles per point, pooled (between piles, or the block floor){tail}"
 
 
 def _q_note(points: list[Point]) -> str:

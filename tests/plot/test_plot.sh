@@ -304,6 +304,28 @@ print("; ".join(bad) or "ok", len(rfs), len(pts), [p.replicas for p in pts], "po
 EOF2
 )
 [ "$got" = "ok 6 2 [3, 3] True" ] && ok || bad "replica pooling in the figures: $got"
+# Edge cases of the pool: no value, one without an error, a NaN left out; a clogged replica
+# is left out and counted, a lower-bound H_c makes the point a lower bound (the largest).
+got=$(PYTHONPATH=scripts $py - data/validation/replicas_d25 <<'EOF2'
+import dataclasses, math, sys
+from hopperplot import plot, readers, sweep_figures as sf
+print(sf.pool([], [])[2], sf.pool([1.0], [float("nan")])[2], sf.pool([1.0, float("nan"), 3.0], [0.1, 0.1, 0.1])[0])
+rows = {}
+rfs = [readers.read_results(p) for p in plot.expand([sys.argv[1]], rows)]
+pts = [sf.to_point(rf) for rf in rfs]
+by = {}
+for p in pts:
+    by.setdefault(rows[str(p.rf.path.resolve())]["point"], []).append(p)
+a, b = sorted(by)
+rows[str(by[a][2].rf.path.resolve())] = dict(rows[str(by[a][2].rf.path.resolve())], clogged=True)
+pts = [dataclasses.replace(p, hc=(150.0 + k, math.nan), hc_at_top=True) if p is by[b][0] else p
+       for k, p in enumerate(pts)]
+out = {rows[str(p.rf.path.resolve())]["point"]: p for p in sf.pool_replicas(pts, rows)}
+va = [q.vn[0] for q in by[a][:2]]
+print(out[a].clogged_replicas, abs(out[a].vn[0] - sum(va) / 2) < 1e-12, out[b].hc_at_top, out[b].hc[0] >= 150.0)
+EOF2
+)
+[ "$got" = "$(printf 'none none 2.0\n1 True True True')" ] && ok || bad "pool edge cases: $got"
 # Runs without fields give no side-by-side maps, and say why (issue 18).
 grep -q "^skipped maps_velocity.png: needs at least two runs with fields (0 have them" <<<"$out" && ok ||
   bad "maps_velocity without fields: $out"

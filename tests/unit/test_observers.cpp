@@ -376,24 +376,31 @@ TEST(CriticalHeight, LinearProfileCrossing) {
 
 // The funnel depth H_f (issue 20): for a deficit d0 exp(-h / L) it is d0 L (1 - e^(-top/L))
 // up to the trapezoid's (dh / L)^2 / 12, whatever the threshold; H_c moves by L per factor e
-// of the threshold. Zero-mean noise of +-0.02 in the deficit leaves H_f within 0.1 mm (it
-// cancels in the integral) but moves H_c at t = 0.05 by more than 2 mm (it is the first
-// cell from the top to cross).
+// of the threshold. Zero-mean noise of +-0.02 in the deficit leaves H_f within 1 mm (it
+// averages out of the integral) but moves H_c at t = 0.05 up by more than 1 mm, twice as
+// far (it is the first cell from the top to cross).
 TEST(FunnelDepth, ExponentialDeficitGivesD0LWhateverTheThreshold) {
   std::vector<double> h, ve, vb, noisy;
   const double d0 = 0.8, l = 20;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> noise(-0.02, 0.02);
   for (int j = 0; j < 30; ++j) {
     h.push_back(2.5 + 5 * j), ve.push_back(-0.2);
     const double d = d0 * std::exp(-h.back() / l);
     vb.push_back(-0.2 * (1 - d));
-    noisy.push_back(-0.2 * (1 - d - (j % 2 ? 0.02 : -0.02)));
+    noisy.push_back(-0.2 * (1 - d - noise(rng)));
   }
   const double exact = d0 * l * (std::exp(-2.5 / l) - std::exp(-147.5 / l));
   EXPECT_NEAR(funnel_depth(h, ve, vb), exact, 0.01 * exact);  // (5 / 20)^2 / 12 = 0.5 %
   EXPECT_NEAR(critical_height(h, ve, vb, 0.05).height - critical_height(h, ve, vb, 0.05 * std::exp(1.0)).height, l,
               0.05 * l);
-  EXPECT_NEAR(funnel_depth(h, ve, noisy), funnel_depth(h, ve, vb), 0.1);
-  EXPECT_GT(critical_height(h, ve, noisy, 0.05).height - critical_height(h, ve, vb, 0.05).height, 2.0);
+  // Random noise of +-0.02 (sd 0.0115) in 30 cells of 5 mm moves the integral by about
+  // 5 mm x 0.0115 x sqrt(30) = 0.3 mm: 1 mm is 3 sd.
+  const double hf_shift = funnel_depth(h, ve, noisy) - funnel_depth(h, ve, vb);
+  const double hc_shift = critical_height(h, ve, noisy, 0.05).height - critical_height(h, ve, vb, 0.05).height;
+  EXPECT_LT(std::abs(hf_shift), 1.0);
+  EXPECT_GT(hc_shift, 1.0);  // up: the scan stops at the first cell the noise lifts over t
+  EXPECT_GT(hc_shift, 2 * std::abs(hf_shift)) << hf_shift;
   // Cells without grains are skipped; fewer than two usable cells give NaN; B as fast as E: 0.
   std::vector<double> holes = ve;
   holes[3] = NAN, holes[17] = NAN;
@@ -431,11 +438,17 @@ TEST(Columns, CriticalHeightAndItsBlockError) {
   EXPECT_EQ(m.extra.at("critical_height_kind"), "crossing");
   EXPECT_FALSE(m.extra.contains("critical_height_note"));
   EXPECT_NEAR(m.profiles.at("vy_B").mean[10], -0.03, 1e-14);
-  // H_f of the mean profiles: the deficit (v_E - v_B) / v_E = 0.5 (h_t - h) / (0.03 + 0.5 (h_t - h)) below h_t.
+  // H_f of the mean profiles. One sample's deficit below its h_t is u / (0.03 + u) with
+  // u = 0.5 (h_t - h) (m/s; h in m), whose integral over 0..h_t is h_t - 0.06 ln(1 + h_t / 0.06):
+  // 18.4 mm at h_t = 60 mm, 26.3 at 75; the mean profile's lies between (the cells add at most
+  // half a cell, 2.5 mm x the deficit at the bottom, 0.35).
   const double hf = m.values.at("funnel_depth_mm"), hf_err = m.values.at("funnel_depth_err_mm");
-  EXPECT_GT(hf, 20.0);
-  EXPECT_LT(hf, 60.0);
+  const auto exact = [](double ht) { return 1e3 * (ht - 0.06 * std::log(1 + ht / 0.06)); };
+  EXPECT_GT(hf, exact(0.060) - 1.0);
+  EXPECT_LT(hf, exact(0.075) + 1.0);
   EXPECT_GT(hf_err, 0);
+  EXPECT_EQ(m.extra.at("funnel_depth_kind"), "integral");
+  EXPECT_DOUBLE_EQ(hf, funnel_depth(m.profiles.at("vy_E").x, m.profiles.at("vy_E").mean, m.profiles.at("vy_B").mean));
 }
 
 // E and B differ up to the top cell (issue 23): the results carry a lower bound, kind and
