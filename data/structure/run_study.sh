@@ -17,9 +17,9 @@ frictionless_xb0|grains.big_mass_fraction=0 fill.friction=0
 frictionless_xb0.5|grains.big_mass_fraction=0.5 fill.friction=0
 batches_xb1|grains.big_mass_fraction=1
 frictionless_xb1|grains.big_mass_fraction=1 fill.friction=0
-rain_xb0|grains.big_mass_fraction=0 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2
-rain_xb0.5|grains.big_mass_fraction=0.5 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2
-rain_xb1|grains.big_mass_fraction=1 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2
+rain_xb0|grains.big_mass_fraction=0 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2 fill.max_time_s=20
+rain_xb0.5|grains.big_mass_fraction=0.5 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2 fill.max_time_s=20
+rain_xb1|grains.big_mass_fraction=1 fill.rain_band_mm=20 fill.drop_height_mm=100 fill.pour_packing_fraction=0.2 fill.max_time_s=20
 LIST
 one() {
   name=${1%%|*}; sets=""

@@ -30,7 +30,8 @@ def _protocol_keys(rfs) -> list[str]:
 
 # Values that mean "not this protocol" (docs/scene.md [fill]): -1 the scene's material, a
 # rain band of 0 the batches; absent in fill.json written before the key existed.
-OFF = {"friction": -1, "restitution": -1, "rain_band_mm": 0, "drop_height_mm": 0}
+# pour_packing_fraction 0.45: the default batches' (a rain names its own).
+OFF = {"friction": -1, "restitution": -1, "rain_band_mm": 0, "drop_height_mm": 0, "pour_packing_fraction": 0.45}
 
 
 def _label(rf, keys: list[str]) -> str:
@@ -81,7 +82,8 @@ def draw_fills_structure(d: dict, opt):
         ax.set_xlabel(style.LABELS["XB"])
     a_psi.set_ylim(0, 1)
     a_cry.set_ylim(0, 1)
-    a_phi.legend(loc="best", frameon=False, fontsize=style.FONT_SIZE - 3)
+    # The legend where no line goes: below the crystalline fractions (all >= 0.4 in practice).
+    a_cry.legend(*a_phi.get_legend_handles_labels(), loc="lower center", frameon=False, fontsize=style.FONT_SIZE - 3)
     fig.suptitle(f"settled piles by fill protocol ({d['n']} fills, one pile each; packing errors: the observer's, "
                  "not the pile-to-pile scatter)", fontsize=style.FONT_SIZE - 1)
     return fig
