@@ -17,6 +17,8 @@ over D = 16, 20, 25, 30 mm (block errors), beside the campaign's fit over the sa
 import json
 from pathlib import Path
 
+from paper_velocities import far_field  # the columns' far-field speed, one rule
+
 HERE = Path(__file__).resolve().parent
 PAPER_FAR, PAPER_KEY = 0.045, 0.06
 K_CAMPAIGN_4 = "2.25 +- 0.11"  # the campaign's X_B 0.5 runs at D 16-30 mm (REPORT.md, plate friction)
@@ -46,16 +48,6 @@ ROWS = [  # (setting, scene, run, sweep file, k)
     ("g / 10 (every time x sqrt(10))", "reduced", HERE / "gravity_tenth_k/outlet_mm-30", "gravity_tenth_k.toml", "k_g10"),
 ]
 K_FILES = {"k_plate": HERE / "plate_friction_k/beverloo.json", "k_g10": HERE / "gravity_tenth_k/beverloo.json"}
-
-
-def far_field(columns, lo, hi):
-    vals, errs = [], []
-    for name in ("vy_A", "vy_B", "vy_C", "vy_D", "vy_E"):
-        p = columns["profiles"][name]
-        for h, v, e in zip(p["x"], p["mean"], p["stderr"]):
-            if lo <= h <= hi and v is not None:
-                vals.append(abs(v)), errs.append(e)
-    return sum(vals) / len(vals), sum(errs) / len(errs)
 
 
 def main():

@@ -32,12 +32,13 @@ W_M, R_OUT_M, R_S_M = 0.100, 0.015, 0.001
 FAR_FROM_MM = 100.0
 
 
-def far_field(columns):
+def far_field(columns, lo_mm=FAR_FROM_MM, hi_mm=math.inf):
+    """(mean |v_y|, mean cell error) of the columns A..E over heights [lo_mm, hi_mm]."""
     vals, errs = [], []
     for name in ("vy_A", "vy_B", "vy_C", "vy_D", "vy_E"):
         p = columns["profiles"][name]
         for h, v, e in zip(p["x"], p["mean"], p["stderr"]):
-            if h >= FAR_FROM_MM and v is not None:
+            if lo_mm <= h <= hi_mm and v is not None:
                 vals.append(abs(v)), errs.append(e)
     return sum(vals) / len(vals), sum(errs) / len(errs)
 

@@ -160,6 +160,33 @@ def _norm_from(values: np.ndarray, lo_pct: float | None, hi_pct: float, floor: f
     return Normalize(lo, hi if hi > lo else lo + 1.0)
 
 
+def force_norm(values: np.ndarray, levels):
+    """The force maps' colour scale: the 99.5th percentile, raised so that the top level near
+    the data (within 1.5x of it) stays inside the scale."""
+    norm = _norm_from(values, None, 99.5)
+    near = [v for v in levels if v <= 1.5 * norm.vmax]
+    if near:
+        norm.vmax = max(norm.vmax, 1.15 * max(near))
+    return norm
+
+
+def force_level_colors(n: int) -> list:
+    return [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(n)]
+
+
+def speed_level_colors(n: int) -> list:
+    return [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(n)]
+
+
+def streamlines(ax, xc, yc, vx, vy, density: float, lw: float) -> None:
+    """The velocity field's streamlines over the cells with grains (blank cells masked)."""
+    bad = ~(np.isfinite(vx) & np.isfinite(vy))
+    if len(xc) > 1 and len(yc) > 1:
+        ax.streamplot(xc, yc, np.ma.masked_array(np.where(bad, 0.0, vx), mask=bad),
+                      np.ma.masked_array(np.where(bad, 0.0, vy), mask=bad), color=style.STREAM_COLOR,
+                      density=density, linewidth=lw, arrowsize=lw, zorder=2)
+
+
 # The force map's per-grain scalars (measure/fields.hpp, physics.md §6.4): title and colour-bar words.
 FORCE_SCALAR_TEXT = {
     "mean_grain_contact": ("mean grain-grain contact force per grain", "mean grain-grain contact force"),
@@ -177,10 +204,7 @@ def draw_force_map(d: dict, opt: Options):
     rf, f, window = d["rf"], d["f"], d["window"]
     force = f.arrays["force_mS_gstar"]
     rows = _window_rows(f, window)
-    norm = _norm_from(force[rows], None, 99.5)
-    near = [v for v in opt.force_levels if v <= 1.5 * norm.vmax]
-    if near:  # the top level near the data stays inside the colour scale
-        norm.vmax = max(norm.vmax, 1.15 * max(near))
+    norm = force_norm(force[rows], opt.force_levels)
     fig, axes = style.new_figure(width_in=MAP_SIZE_IN[0], height_in=MAP_SIZE_IN[1])
     ax = axes[0, 0]
     title_word, cb_word = FORCE_SCALAR_TEXT.get(f.force_scalar, (f.force_scalar, f.force_scalar))
@@ -188,8 +212,7 @@ def draw_force_map(d: dict, opt: Options):
               f"{cb_word} [$m_S\\,g^*$]")
     xc, yc = f.centres_mm()
     levels = sorted(opt.force_levels)
-    colors = [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(len(levels))]
-    cs = _contour(ax, xc, yc, force, levels, colors, 1.6)
+    cs = _contour(ax, xc, yc, force, levels, force_level_colors(len(levels)), 1.6)
     _label_contours(ax, cs, "%g")
     ax.set_title(f"{_run_title(rf)}\n{title_word} / $m_S\\,g^*$\n"
                  f"contours {', '.join(f'{v:g}' for v in levels)} $m_S\\,g^*$; {f.samples} samples",
@@ -238,15 +261,9 @@ def draw_velocity_map(d: dict, opt: Options):
     full[rows] = speed
     _draw_map(fig, ax, rf, f, full, window, style.SPEED_CMAP, norm, "max", style.LABELS["speed"])
     xc, yc = f.centres_mm()
-    bad = ~(np.isfinite(vx) & np.isfinite(vy))
-    u = np.ma.masked_array(np.where(bad, 0.0, vx), mask=bad)
-    v = np.ma.masked_array(np.where(bad, 0.0, vy), mask=bad)
-    if len(xc) > 1 and len(yc[rows]) > 1:
-        ax.streamplot(xc, yc[rows], u, v, color=style.STREAM_COLOR, density=1.1, linewidth=0.7, arrowsize=0.7,
-                      zorder=2)
+    streamlines(ax, xc, yc[rows], vx, vy, 1.1, 0.7)
     levels = sorted(opt.speed_levels)
-    cs = _contour(ax, xc, yc[rows], speed, levels,
-                  [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))], 1.5)
+    cs = _contour(ax, xc, yc[rows], speed, levels, speed_level_colors(len(levels)), 1.5)
     _label_contours(ax, cs, lambda s: f"{s:g} m/s")
     ax.set_title(f"{_run_title(rf)}\nspeed, streamlines; contours {', '.join(f'{s:g}' for s in levels)} m/s",
                  fontsize=style.FONT_SIZE)

@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import readers, style
-from .figures import (FORCE_SCALAR_TEXT, LEVEL_COLORS, Options, Skip, _contour, _label_contours,
-                      _window_rows, map_image, map_window_mm)
+from .figures import (FORCE_SCALAR_TEXT, Options, Skip, _contour, _label_contours, _norm_from, _window_rows,
+                      force_level_colors, force_norm, map_image, map_window_mm, speed_level_colors, streamlines)
 from .readers import MM
 
 MAX_PANELS = 6
@@ -71,12 +71,9 @@ def _row(n: int):
     return style.new_figure(1, n, width_in=w, height_in=PANEL_HEIGHT_IN, sharey=True)
 
 
-def _shared_norm(values: list[np.ndarray], pct: float, floor: float = 0.0):
-    from matplotlib.colors import Normalize
-
-    v = np.concatenate([a[np.isfinite(a)] for a in values])
-    hi = float(np.percentile(v, pct)) if v.size else 1.0
-    return Normalize(floor, hi if hi > floor else floor + 1.0)
+def _all_cells(values: list[np.ndarray]) -> np.ndarray:
+    """Every panel's cells as one array: one colour scale for the row."""
+    return np.concatenate([a.ravel() for a in values])
 
 
 def _panel(ax, rf, f, values, window, cmap_name, norm, with_gravity=False):
@@ -102,22 +99,17 @@ def draw_maps_velocity(d: dict, opt: Options):
         above.append(s[f.centres_mm()[1] > rf.hopper.baffle_height_m * MM])
     # The scale from the cells above the baffles, where the paper's maps look: the jet below
     # the outlet (3x faster) would crowd the hopper's speeds into the bottom of the scale.
-    norm = _shared_norm(above, 99.0)
+    norm = _norm_from(_all_cells(above), None, 99.0)
     fig, axes = _row(len(runs))
     levels = sorted(opt.speed_levels)
-    colors = [LEVEL_COLORS[(k + 3) % len(LEVEL_COLORS)] for k in range(len(levels))]
+    colors = speed_level_colors(len(levels))
     cmap = style.SPEED_CMAP
     for k, ((rf, f), w, s) in enumerate(zip(runs, windows, speeds)):
         ax = axes[0, k]
         im = _panel(ax, rf, f, s, w, cmap, norm, _gravity_differs(runs))
         xc, yc = f.centres_mm()
         rows = _window_rows(f, w)
-        vx, vy = f.arrays["vx_m_s"][rows], f.arrays["vy_m_s"][rows]
-        bad = ~(np.isfinite(vx) & np.isfinite(vy))
-        if len(xc) > 1 and len(yc[rows]) > 1:
-            ax.streamplot(xc, yc[rows], np.ma.masked_array(np.where(bad, 0.0, vx), mask=bad),
-                          np.ma.masked_array(np.where(bad, 0.0, vy), mask=bad), color=style.STREAM_COLOR,
-                          density=0.9, linewidth=0.6, arrowsize=0.6, zorder=2)
+        streamlines(ax, xc, yc[rows], f.arrays["vx_m_s"][rows], f.arrays["vy_m_s"][rows], 0.9, 0.6)
         _label_contours(ax, _contour(ax, xc, yc, s, levels, colors, 1.4), lambda v: f"{v:g}")
     axes[0, 0].set_ylabel(style.LABELS["y"])
     cb = fig.colorbar(im, ax=list(axes[0]), extend="max", shrink=0.85, pad=0.01)
@@ -145,13 +137,10 @@ def draw_maps_force(d: dict, opt: Options):
         a = np.full((f.ny, f.nx), np.nan)
         a[rows] = f.arrays["force_mS_gstar"][rows]
         forces.append(a)
-    norm = _shared_norm(forces, 99.5)
-    near = [v for v in opt.force_levels if v <= 1.5 * norm.vmax]
-    if near:
-        norm.vmax = max(norm.vmax, 1.15 * max(near))
+    norm = force_norm(_all_cells(forces), opt.force_levels)
     fig, axes = _row(len(runs))
     levels = sorted(opt.force_levels)
-    colors = [LEVEL_COLORS[k % len(LEVEL_COLORS)] for k in range(len(levels))]
+    colors = force_level_colors(len(levels))
     cmap = style.FORCE_CMAP
     for k, ((rf, f), w, a) in enumerate(zip(runs, windows, forces)):
         ax = axes[0, k]
