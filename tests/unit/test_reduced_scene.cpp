@@ -38,8 +38,8 @@ TEST(ReducedScene, NamesWhatItReducesAndTheMeasuredBias) {
   const Scene s = read_scene(kSrc + "/data/scenes/paper_reduced.toml");
   ASSERT_TRUE(s.reduction);
   EXPECT_EQ(s.reduction->of, kSrc + "/data/scenes/paper.toml");
-  EXPECT_DOUBLE_EQ(s.reduction->bias_lo_pct, -13.1);
-  EXPECT_DOUBLE_EQ(s.reduction->bias_hi_pct, -10.5);
+  EXPECT_DOUBLE_EQ(s.reduction->bias_lo_pct, -13.8);
+  EXPECT_DOUBLE_EQ(s.reduction->bias_hi_pct, -9.4);
   EXPECT_EQ(s.reduction->source, "data/validation/REPORT.md");
   const auto& c = s.reduction->changes;
   EXPECT_NE(std::find(c.begin(), c.end(), "fill.fill_height_mm: 425 -> 175"), c.end());
@@ -57,7 +57,7 @@ TEST(ReducedScene, OverridesOnTopStillSayItAndNameWhatTheyChangeAgain) {
   EXPECT_EQ(s.reduction->overridden, std::vector<std::string>{"fill.fill_height_mm"});
   const std::string line = reduction_line(reduction_info(*s.reduction));
   EXPECT_NE(line.find("reduced setting of " + kSrc + "/data/scenes/paper.toml"), std::string::npos) << line;
-  EXPECT_NE(line.find("measured bias of outlet_flow.flow_rate -13.1 to -10.5 %"), std::string::npos) << line;
+  EXPECT_NE(line.find("measured bias of outlet_flow.flow_rate -13.8 to -9.4 %"), std::string::npos) << line;
   EXPECT_NE(line.find("--set changed fill.fill_height_mm again"), std::string::npos) << line;
 }
 
@@ -96,10 +96,11 @@ TEST(ReducedScene, ResultsCarryTheReductionAndTheEndLinePutsItBesideTheErrorBar)
   ASSERT_TRUE(back.reduction);
   EXPECT_EQ(back.reduction->changes, r.reduction->changes);
   EXPECT_EQ(back.reduction->quantity, "outlet_flow.flow_rate");
-  EXPECT_DOUBLE_EQ(back.reduction->bias_lo_pct, -13.1);
-  // The full setting's Q would be 1034.4 / (1 - 0.131) = 1190.3: 155.9 m_S/s, 9.2 error bars, away.
+  EXPECT_DOUBLE_EQ(back.reduction->bias_lo_pct, -13.8);
+  // The full setting's Q would be 1034.4 / (1 - 0.138) = 1200.0: 165.6 m_S/s, 9.7 error bars, away
+  // (and 1034.4 / (1 - 0.094) = 1141.7: 107.3, 6.3 error bars, at the other end).
   const std::string end = reduction_beside_error(back);
-  EXPECT_NE(end.find("121 to 156 m_S/s, 7.1 to 9.2x this run's error bar (+- 17)"), std::string::npos) << end;
+  EXPECT_NE(end.find("107 to 166 m_S/s, 6.3 to 9.7x this run's error bar (+- 17)"), std::string::npos) << end;
   // An ordinary scene's results have none, and say nothing.
   const Results plain = results_header(read_scene(kSrc + "/data/scenes/paper.toml"), "dem", 1);
   EXPECT_FALSE(plain.reduction);
