@@ -5,7 +5,8 @@ paper's packings) beside the default batches, as Markdown:
 
 No simulation. Reads
 - full fill, D = 30 mm, one pile per protocol and mixture: data/structure/flow_frictionless_D30
-  (frictionless) and data/validation/fig5_full_D30 (batches), both with measure.structure;
+  (frictionless), data/structure/flow_rain_D30 (the rain piles, flow_rain_D30.sh) and
+  data/validation/fig5_full_D30 (batches), all with measure.structure;
 - reduced scene, 5 outlets, X_B 0 / 0.5 / 1: data/structure/flow_frictionless_reduced (3 piles
   per point; its table.json has the pooled errors, its beverloo.json the fits) and the
   validation campaign (data/validation/table.json, beverloo.json: batches, one pile per point).
@@ -26,7 +27,8 @@ HERE = Path(__file__).resolve().parent
 VAL = HERE.parent / "validation"
 sys.path.insert(0, str(VAL))
 import hc_thresholds  # noqa: E402  (the funnel-depth rule for runs older than the observer's)
-FULL = [("frictionless", HERE / "flow_frictionless_D30"), ("batches", VAL / "fig5_full_D30")]
+FULL = [("frictionless", HERE / "flow_frictionless_D30"), ("rain", HERE / "flow_rain_D30"),
+        ("batches", VAL / "fig5_full_D30")]
 XBS = (0.0, 0.5, 1.0)
 PAPER_K = {0.0: 1.43, 0.5: 1.90, 1.0: 1.95}
 PAPER_PILE = {0.0: 0.87, 0.5: 0.83, 1.0: 0.87}

@@ -17,15 +17,19 @@ from .figures import Skip
 
 PAPER_STATIC = {0.0: 0.87, 0.5: 0.83, 1.0: 0.87}  # the paper's static packing fractions (its Sec. III)
 SIZE_IN = (10.5, 3.9)
-KEY_NAMES = {"friction": "friction", "restitution": "restitution", "rain_band_mm": "rain band (mm)",
-             "drop_height_mm": "drop (mm)", "pour_packing_fraction": "pour phi", "pour_interval_s": "pour interval (s)"}
+# How a [fill] key and its value read in a label ("{}" the value).
+KEY_NAMES = {"friction": "friction {}", "restitution": "restitution {}", "rain_band_mm": "band {} mm",
+             "drop_height_mm": "drop {} mm", "pour_packing_fraction": "pour phi {}", "pour_interval_s": "pour interval {} s"}
+# Keys that bound a fill without shaping its pile (a pour that finishes within either limit
+# is the same pour): two folders that differ only in these are one protocol.
+LIMITS = {"max_time_s"}
 
 
 def _protocol_keys(rfs) -> list[str]:
     keys = set()
     for rf in rfs:
         keys |= set(rf.scene.get("fill", {}))
-    return sorted(k for k in keys if len({repr(rf.scene.get("fill", {}).get(k)) for rf in rfs}) > 1)
+    return sorted(k for k in keys - LIMITS if len({repr(rf.scene.get("fill", {}).get(k)) for rf in rfs}) > 1)
 
 
 # Values that mean "not this protocol" (docs/scene.md [fill]): -1 the scene's material, a
@@ -41,7 +45,7 @@ def _label(rf, keys: list[str]) -> str:
         v = f.get(k)
         if v is None or OFF.get(k) == v:
             continue
-        parts.append(f"{KEY_NAMES.get(k, k)} {v:g}" if isinstance(v, (int, float)) else f"{KEY_NAMES.get(k, k)} {v}")
+        parts.append(KEY_NAMES.get(k, k + " {}").format(f"{v:g}" if isinstance(v, (int, float)) else v))
     return ", ".join(parts) or "default batches"
 
 

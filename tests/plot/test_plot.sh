@@ -190,6 +190,15 @@ d = ff.prepare_fills_structure(rfs, None, {})
 print({k: [round(p[1], 3) for p in v] for k, v in d['groups'].items()})" data/structure/batches_xb0 data/structure/batches_xb1 \
   data/structure/frictionless_xb0 data/structure/frictionless_xb1)
 [ "$got" = "{'default batches': [0.821, 0.818], 'friction 0': [0.878, 0.872]}" ] && ok || bad "fills_structure groups: $got"
+# A time limit is not a protocol: the rain poured with max_time_s 10 and with 20 is one line.
+got=$(PYTHONPATH=scripts $py -c "
+import sys
+from hopperplot import readers, fill_figures as ff
+d = ff.prepare_fills_structure([readers.read_results(p) for p in sys.argv[1:]], None, {})
+print({k: [round(p[1], 3) for p in v] for k, v in d['groups'].items()})" data/structure/batches_xb0 \
+  data/structure/rain_xb0 data/structure/rain_xb0.5)
+[ "$got" = "{'default batches': [0.821], 'drop 100 mm, pour phi 0.2, band 20 mm': [0.868, 0.83]}" ] && ok ||
+  bad "fills_structure groups with two rain limits: $got"
 expect 2 "fill folders are drawn without runs" -- "$hopper" plot "$tmp/fill0" "$f" --out "$tmp/err/mixed"
 [ ! -e "$tmp/err/mixed" ] && ok || bad "a refused fill-and-run plot wrote $tmp/err/mixed"
 # The export itself: one row per grain after the header, the pile values in its comments.
