@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "core/scene_reader.hpp"
@@ -210,14 +211,10 @@ std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRo
   std::vector<SweepRun>& runs = plan.runs;
   // One list: the piles not yet made (one `hopper fill` per fill, kept for the next
   // sweep), then the runs not finished, each waiting for its pile when that is made here.
-  std::vector<Job> jobs;
-  std::map<std::string, std::size_t> pile_job;  // pile.bin path -> its job
-  for (const auto& c : plan.piles) {
-    if (fs::exists(c.dir + "/pile.bin")) continue;
-    fs::create_directories(c.dir);
-    pile_job[c.dir + "/pile.bin"] = jobs.size();
-    jobs.push_back({c.args, c.dir + "/log.txt", kNoJob, c.cost});
-  }
+  // A finished run is reused (a damaged result runs again), and a pile is made only for
+  // runs still to do: the piles of a finished sweep may be deleted to save disk, and runs
+  // copied in from elsewhere need none.
+  std::set<std::string> piles_needed;
   for (const auto& c : plan.commands) {
     SweepRun& r = runs[c.row];
     if (fs::exists(r.dir + "/results.json")) {
@@ -225,9 +222,22 @@ std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRo
         r.results = read_results(r.dir + "/results.json");
         r.ok = r.reused = true, r.exit_code = 0;
         continue;
-      } catch (const InputError&) {  // a damaged result: run again
+      } catch (const InputError&) {
       }
     }
+    piles_needed.insert(r.row.pile);
+  }
+  std::vector<Job> jobs;
+  std::map<std::string, std::size_t> pile_job;  // pile.bin path -> its job
+  for (const auto& c : plan.piles) {
+    if (fs::exists(c.dir + "/pile.bin") || !piles_needed.count(c.dir + "/pile.bin")) continue;
+    fs::create_directories(c.dir);
+    pile_job[c.dir + "/pile.bin"] = jobs.size();
+    jobs.push_back({c.args, c.dir + "/log.txt", kNoJob, c.cost});
+  }
+  for (const auto& c : plan.commands) {
+    SweepRun& r = runs[c.row];
+    if (r.reused) continue;
     const auto made_here = pile_job.find(r.row.pile);
     if (!r.row.pile.empty() && made_here == pile_job.end() && !fs::exists(r.row.pile)) {
       r.error = "its pile does not exist: " + r.row.pile;

@@ -46,6 +46,11 @@ before=$(stat -c %Y "$tmp/s1/outlet_mm-12/results.json")
 sleep 1
 "$hopper" sweep "$tmp/tiny.toml" --out "$tmp/s1" --quiet > /dev/null 2>&1 && ok || bad "rerun failed"
 [ "$(stat -c %Y "$tmp/s1/outlet_mm-12/results.json")" = "$before" ] && ok || bad "a finished run was rerun"
+# Its piles deleted (to save disk), a finished sweep makes none again: a pile is for runs to do.
+rm -rf "$tmp/s1/piles"
+"$hopper" sweep "$tmp/tiny.toml" --out "$tmp/s1" --quiet > /dev/null 2>&1 && ok || bad "rerun without piles failed"
+[ ! -e "$tmp/s1/piles" ] || [ -z "$(ls -A "$tmp/s1/piles")" ] && ok || bad "a pile was made for finished runs: $(ls "$tmp/s1/piles")"
+[ "$(stat -c %Y "$tmp/s1/outlet_mm-12/results.json")" = "$before" ] && ok || bad "a finished run was rerun without its pile"
 
 # 1b. Replicas (--replicas over the file's): two outlets x two piles, replica r of both outlets
 # on pile r; each point's pooled Q on both of its rows; the merge again gives the same bytes.
