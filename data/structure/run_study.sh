@@ -9,6 +9,7 @@ set -e
 cd "$(dirname "$0")/../.."
 H=${HOPPER:-build/hopper}
 O=${O:-out/structure}
+mkdir -p "$O"
 # name | overrides
 cat >"$O.list" <<LIST
 batches_xb0|grains.big_mass_fraction=0

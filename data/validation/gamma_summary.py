@@ -39,14 +39,15 @@ def load():
         if not table.is_file():
             continue
         for r in json.loads(table.read_text()):
-            if r.get("name", "").startswith("hc_") or r.get("outlet_mm") not in (20.0, 30.0):
+            if r.get("name", "").startswith("hc_") or r.get("outlet_mm") is None or \
+                    round(r["outlet_mm"], 6) not in (20.0, 30.0):
                 continue
             xb = round(r["big_mass_fraction"], 6)
             gammas = GAMMAS if xb == 0.0 else (round(r["size_ratio"], 6),)  # X_B 0: no big grain
             if src == HERE and xb == 0.0:
                 continue  # the small grains alone come from gamma_xb0's 3 piles
             for g in gammas:
-                key = (g, xb, r["outlet_mm"])
+                key = (g, xb, round(r["outlet_mm"], 6))
                 if not r.get("ok") or r.get("clogged") or not r.get("steady"):
                     clogged[key] = clogged.get(key, 0) + 1
                     continue
