@@ -149,8 +149,43 @@ def reduced_tables():
     print()
 
 
+def replicas_table():
+    """Full fill, D = 30 mm, the frictionless fill with 3 piles per mixture
+    (flow_frictionless_D30_replicas/, replica 0 the one-pile study's run): Q from the sweep's
+    pooled table, H_f pooled here by the same rule (hopperplot.sweep_figures.pool)."""
+    base = HERE / "flow_frictionless_D30_replicas"
+    if not (base / "table.json").is_file():
+        return
+    sys.path.insert(0, str(HERE.parents[1] / "scripts"))
+    from hopperplot.sweep_figures import pool
+    rows = json.loads((base / "table.json").read_text())
+    print("### Full fill, D = 30 mm, frictionless fill, 3 piles per mixture (pooled errors)\n")
+    print("| X_B | H_f per pile (mm) | H_f pooled (mm) | Q per pile (m_S/s) | Q pooled (m_S/s) | Q: chi2/ndf of the piles |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for xb in XBS:
+        mine = sorted((r for r in rows if round(r["big_mass_fraction"], 6) == xb and r.get("ok")),
+                      key=lambda r: r["replica"])
+        if not mine:
+            continue
+        hf, hfe, qs = [], [], []
+        for r in mine:
+            c = json.loads((base / r["results"]).read_text())["measurements"]["columns"]
+            v, e = c["values"].get("funnel_depth_mm"), c["values"].get("funnel_depth_err_mm")
+            if v is None:  # a run older than the observer's H_f
+                pe, pb = c["profiles"]["vy_E"], c["profiles"]["vy_B"]
+                v, e = hc_thresholds.funnel_depth(pe["x"], pe["mean"], pb["mean"]), math.nan
+            hf.append(v), hfe.append(e if e is not None else math.nan), qs.append(r["flow_mS_per_s"])
+        m, err, used = pool(hf, hfe)
+        pf = mine[0]["point_flow"]
+        print(f"| {xb:g} | {', '.join(f'{v:.1f}' for v in hf)} | {m:.1f} +- {err:.1f} ({used}) "
+              f"| {', '.join(f'{q:.0f}' for q in qs)} | {pf['mean']:.0f} +- {pf['err']:.0f} ({pf['error_used']}) "
+              f"| {pf['chi2']:.1f}/{pf['ndf']} (p {pf['p_value']:.2g}) |")
+    print()
+
+
 def main():
     full_fill_table()
+    replicas_table()
     reduced_tables()
 
 
