@@ -27,6 +27,8 @@ HERE = Path(__file__).resolve().parent
 VAL = HERE.parent / "validation"
 sys.path.insert(0, str(VAL))
 import hc_thresholds  # noqa: E402  (the funnel-depth rule for runs older than the observer's)
+sys.path.insert(0, str(HERE.parents[1] / "scripts"))
+from hopperplot.sweep_figures import pool  # noqa: E402  (the pooling rule of physics.md §6.11)
 FULL = [("frictionless", HERE / "flow_frictionless_D30"), ("rain", HERE / "flow_rain_D30"),
         ("batches", VAL / "fig5_full_D30")]
 XBS = (0.0, 0.5, 1.0)
@@ -156,8 +158,6 @@ def replicas_table():
     base = HERE / "flow_frictionless_D30_replicas"
     if not (base / "table.json").is_file():
         return
-    sys.path.insert(0, str(HERE.parents[1] / "scripts"))
-    from hopperplot.sweep_figures import pool
     rows = json.loads((base / "table.json").read_text())
     print("### Full fill, D = 30 mm, frictionless fill, 3 piles per mixture (pooled errors)\n")
     print("| X_B | H_f per pile (mm) | H_f pooled (mm) | Q per pile (m_S/s) | Q pooled (m_S/s) | Q: chi2/ndf of the piles |")

@@ -18,16 +18,12 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "scripts"))
 from hopperplot.sweep_figures import pool  # noqa: E402
+from summarize import est  # noqa: E402  (the campaign summary's reader of one estimate)
 
 XBS = (0.0, 0.2, 0.5, 0.8, 1.0)
 GAMMAS = (1.2, 1.5, 2.0)
 # (table.json, the folder its "results" paths start from): the campaign keeps its runs in runs/
 SOURCES = [(HERE / "gamma_reduced",) * 2, (HERE / "gamma_xb0",) * 2, (HERE, HERE / "runs")]
-
-
-def est(m, name, key):
-    e = m.get(name, {}).get("estimates", {}).get(key)
-    return (e["mean"], e["stderr"]) if e and e.get("mean") is not None else (math.nan, math.nan)
 
 
 def load():
@@ -51,7 +47,7 @@ def load():
                 if not r.get("ok") or r.get("clogged") or not r.get("steady"):
                     clogged[key] = clogged.get(key, 0) + 1
                     continue
-                m = json.loads((runs / r["results"]).read_text())["measurements"]
+                m = json.loads((runs / r["results"]).read_text())  # est() reads its "measurements"
                 pts.setdefault(key, []).append({
                     "q": est(m, "outlet_flow", "flow_rate"),
                     "vn": est(m, "key_area", "normal_velocity"),

@@ -12,17 +12,7 @@ import math
 import os
 import sys
 
-
-def chi2_sf(x, k):
-    """P(chi^2_k > x) by the series of the regularized lower incomplete gamma function."""
-    if x <= 0:
-        return 1.0
-    a, s, term, n = k / 2.0, 0.0, 1.0 / (k / 2.0), 0
-    while term > 1e-15 * s or n == 0:
-        s += term
-        n += 1
-        term *= (x / 2.0) / (a + n)
-    return max(0.0, 1.0 - math.exp(-x / 2.0 + a * math.log(x / 2.0) - math.lgamma(a)) * s)
+from scipy import stats
 
 
 def row(path, ratio):
@@ -50,7 +40,7 @@ def piles_table(title, piles):
     all_mean = sum(sizes) / len(sizes)
     all_se = math.sqrt(sum((s - all_mean) ** 2 for s in sizes) / (len(sizes) - 1) / len(sizes))
     print(f"\n- weighted mean {mean:.1f} +- {1 / math.sqrt(sum(w)):.1f}; chi^2 of the piles against "
-          f"their own errors {chi2:.2f}/{n - 1} (p {chi2_sf(chi2, n - 1):.2f})")
+          f"their own errors {chi2:.2f}/{n - 1} (p {stats.chi2.sf(chi2, n - 1):.2f})")
     print(f"- scatter of the piles' <s> (standard deviation) {sd:.1f} against the mean single-pile "
           f"error {sum(e) / n:.1f} (ratio {sd / (sum(e) / n):.2f})")
     print(f"- every avalanche pooled: {all_mean:.1f} +- {all_se:.1f} ({len(sizes)} avalanches)\n")
