@@ -209,11 +209,10 @@ std::vector<SweepRun> run_sweep(const SweepOptions& o, const std::vector<SweepRo
   const std::string exe = o.exe.empty() ? fs::read_symlink("/proc/self/exe").string() : o.exe;
   SweepPlan plan = plan_sweep(o, rows);
   std::vector<SweepRun>& runs = plan.runs;
-  // One list: the piles not yet made (one `hopper fill` per fill, kept for the next
-  // sweep), then the runs not finished, each waiting for its pile when that is made here.
-  // A finished run is reused (a damaged result runs again), and a pile is made only for
-  // runs still to do: the piles of a finished sweep may be deleted to save disk, and runs
-  // copied in from elsewhere need none.
+  // One list: the piles not yet made that unfinished runs need (one `hopper fill` per fill,
+  // kept for the next sweep), then those runs, each waiting for its pile when that is made
+  // here. A finished run is reused (a damaged result runs again) and needs no pile: the piles
+  // of a finished sweep may be deleted to save disk, and runs copied in need none.
   std::set<std::string> piles_needed;
   for (const auto& c : plan.commands) {
     SweepRun& r = runs[c.row];
